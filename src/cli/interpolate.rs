@@ -1,0 +1,163 @@
+//! `mocap-interp interpolate`: the course driver's command, with readable
+//! long forms.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use mocap_interp::formats::{read_amc, read_asf, write_amc_file};
+use mocap_interp::{Keyframes, Scheme, interpolate};
+
+use super::millis;
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  \
+    mocap-interp interpolate 131-dance.asf 131_04-dance.amc b e 10 131_04-dance-be-N10.amc\n  \
+    mocap-interp interpolate 131-dance.asf 131_04-dance.amc --method bezier-slerp -n 20 -o out.amc\n\n\
+    Course flags: l|b = linear or Bezier, e|q = Euler or quaternion\n  \
+    (l e = linear-euler, b e = bezier-euler, l q = slerp, b q = bezier-slerp)."
+)]
+pub struct Args {
+    /// Skeleton file (.asf).
+    pub skeleton: PathBuf,
+    /// Motion file (.amc).
+    pub motion: PathBuf,
+    /// The course driver's arguments: `<l|b> <e|q> <N> <out.amc>`, or just
+    /// `<out.amc>` with --method and -n.
+    #[arg(value_name = "COURSE_ARGS", num_args = 0..=4)]
+    pub rest: Vec<String>,
+    /// Scheme: linear-euler, bezier-euler, slerp or bezier-slerp.
+    #[arg(long, short = 'm')]
+    pub method: Option<Scheme>,
+    /// N: frames dropped between keyframes (keyframes are 0, N+1, 2(N+1), …).
+    #[arg(long = "dropped", short = 'n', value_name = "N")]
+    pub dropped: Option<usize>,
+    /// Output motion file (.amc).
+    #[arg(long, short = 'o')]
+    pub output: Option<PathBuf>,
+}
+
+/// What to do, once the two argument forms are reconciled.
+#[derive(Debug, PartialEq)]
+pub struct Request {
+    pub scheme: Scheme,
+    pub dropped: usize,
+    pub output: PathBuf,
+}
+
+pub fn request(args: &Args) -> Result<Request> {
+    match args.rest.as_slice() {
+        [kind, representation, dropped, output] => {
+            if args.method.is_some() || args.dropped.is_some() || args.output.is_some() {
+                bail!("give either the course form `<l|b> <e|q> <N> <out.amc>` or --method/-n/--output, not both");
+            }
+            let scheme = Scheme::from_course_flags(kind, representation).with_context(|| {
+                format!(
+                    "expected `l` or `b` (linear or Bezier) then `e` or `q` (Euler or quaternion), found `{kind} {representation}`"
+                )
+            })?;
+            let dropped = dropped.parse::<usize>().map_err(|_| {
+                anyhow::anyhow!(
+                    "N must be a whole number ≥ 0 (frames dropped between keyframes), found '{dropped}'"
+                )
+            })?;
+            Ok(Request {
+                scheme,
+                dropped,
+                output: PathBuf::from(output),
+            })
+        }
+        [] | [_] => {
+            let output = match (args.rest.first(), &args.output) {
+                (Some(_), Some(_)) => bail!("the output file is given twice (positional and --output)"),
+                (Some(path), None) => PathBuf::from(path),
+                (None, Some(path)) => path.clone(),
+                (None, None) => bail!("no output file: give `<out.amc>` or --output"),
+            };
+            let scheme = args
+                .method
+                .context("no scheme: give --method (linear-euler, bezier-euler, slerp, bezier-slerp) or the course form `<l|b> <e|q> <N> <out.amc>`")?;
+            let dropped = args
+                .dropped
+                .context("no N: give -n <N> (frames dropped between keyframes)")?;
+            Ok(Request {
+                scheme,
+                dropped,
+                output,
+            })
+        }
+        other => bail!(
+            "expected `<l|b> <e|q> <N> <out.amc>` after the two input files, found {} argument(s): {}",
+            other.len(),
+            other.join(" ")
+        ),
+    }
+}
+
+/// Refuses an output path that names one of the inputs: inputs are never modified.
+fn ensure_not_an_input(output: &Path, inputs: &[&Path]) -> Result<()> {
+    let Ok(output_canonical) = output.canonicalize() else {
+        return Ok(()); // does not exist yet, so it is no input
+    };
+    for input in inputs {
+        if input.canonicalize().ok().as_deref() == Some(output_canonical.as_path()) {
+            bail!(
+                "the output {} is the input {}; inputs are never overwritten",
+                output.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let request = request(&args)?;
+    ensure_not_an_input(&request.output, &[&args.skeleton, &args.motion])?;
+
+    let started = Instant::now();
+    let skeleton = read_asf(&args.skeleton)?;
+    let motion = read_amc(&args.motion, &skeleton)?;
+    let parsed = started.elapsed();
+    println!(
+        "read {} ({} bones) and {} ({} frames, {:.2} s at 120 fps) in {:.1} ms",
+        args.skeleton.display(),
+        skeleton.bone_count(),
+        args.motion.display(),
+        motion.frame_count(),
+        motion.duration_seconds(mocap_interp::FRAMES_PER_SECOND),
+        millis(parsed)
+    );
+
+    let keys = Keyframes::uniform(motion.frame_count(), request.dropped)?;
+    let interpolation_started = Instant::now();
+    let result = interpolate(&motion, &keys, request.scheme);
+    let interpolation_time = interpolation_started.elapsed();
+    let copied = motion.frame_count() - 1 - keys.frames().last().copied().unwrap_or(0);
+    println!(
+        "{} with N = {}: {}; {} frame(s) after the last keyframe copied; interpolation took {:.2} ms",
+        request.scheme,
+        request.dropped,
+        keys,
+        copied,
+        millis(interpolation_time)
+    );
+    if keys.len() == 1 {
+        println!(
+            "note: N = {} leaves only keyframe 0 in {} frames, so the motion is copied unchanged",
+            request.dropped,
+            motion.frame_count()
+        );
+    }
+
+    let write_started = Instant::now();
+    write_amc_file(&request.output, &skeleton, &result)?;
+    println!(
+        "wrote {} in {:.1} ms (total {:.1} ms)",
+        request.output.display(),
+        millis(write_started.elapsed()),
+        millis(started.elapsed())
+    );
+    Ok(())
+}

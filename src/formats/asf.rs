@@ -1,0 +1,593 @@
+//! ASF skeleton parser (the subset of the Acclaim format the CMU files use,
+//! plus any axis order string).
+
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::{FormatError, SourceLine, content_lines, read_text};
+use crate::rotation::AxisOrder;
+use crate::skeleton::{Bone, Dof, ROOT, Root, RootChannel, Skeleton, Units};
+
+/// Reads and parses an ASF file.
+pub fn read_asf(path: impl AsRef<Path>) -> Result<Skeleton, FormatError> {
+    let path = path.as_ref();
+    let text = read_text(path)?;
+    parse_asf(path, &text)
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Section {
+    Preamble,
+    Units,
+    Documentation,
+    Root,
+    BoneData,
+    Hierarchy,
+    /// `:version` and `:name` take their value on the keyword line itself.
+    SingleLine,
+}
+
+const SECTIONS: &str = ":version, :name, :units, :documentation, :root, :bonedata or :hierarchy";
+const BONE_FIELDS: &str = "id, name, direction, length, axis, dof, limits or end";
+
+/// A bone being read between `begin` and `end`.
+#[derive(Default)]
+struct BoneDraft {
+    begin_line: usize,
+    id: Option<i64>,
+    name: Option<String>,
+    direction: Option<DVec3>,
+    length: Option<f64>,
+    axis: Option<(DVec3, AxisOrder)>,
+    dofs: Vec<Dof>,
+    limits: Vec<(f64, f64)>,
+    /// Tokens of an unfinished `(min max)` pair that began on an earlier line.
+    pending_limit: Vec<f64>,
+    in_limits: bool,
+}
+
+struct Parser<'a> {
+    path: &'a Path,
+    name: Option<String>,
+    units: Units,
+    root: Root,
+    seen_root: bool,
+    bones: Vec<Bone>,
+    draft: Option<BoneDraft>,
+    hierarchy_open: Option<bool>,
+    seen_hierarchy: bool,
+}
+
+/// Parses ASF text; `path` is used in error messages only.
+pub fn parse_asf(path: &Path, text: &str) -> Result<Skeleton, FormatError> {
+    let mut parser = Parser {
+        path,
+        name: None,
+        units: Units::default(),
+        root: Root::default(),
+        seen_root: false,
+        bones: vec![root_bone(&Root::default())],
+        draft: None,
+        hierarchy_open: None,
+        seen_hierarchy: false,
+    };
+    let mut section = Section::Preamble;
+    let mut last_line = 0;
+    for line in content_lines(path, text) {
+        last_line = line.number;
+        if line.text.starts_with(':') {
+            parser.close_section(section, &line)?;
+            section = parser.open_section(&line)?;
+            continue;
+        }
+        match section {
+            Section::Preamble | Section::SingleLine => {
+                return Err(line.error(format_args!(
+                    "expected a section keyword ({SECTIONS}), found '{}'",
+                    line.text
+                )));
+            }
+            Section::Documentation => {}
+            Section::Units => parser.units_line(&line)?,
+            Section::Root => parser.root_line(&line)?,
+            Section::BoneData => parser.bone_line(&line)?,
+            Section::Hierarchy => parser.hierarchy_line(&line)?,
+        }
+    }
+    let end = SourceLine {
+        path,
+        number: last_line.max(1),
+        text: "",
+    };
+    parser.close_section(section, &end)?;
+    parser.finish()
+}
+
+fn root_bone(root: &Root) -> Bone {
+    Bone {
+        name: "root".to_string(),
+        id: None,
+        direction: DVec3::ZERO,
+        length: 0.0,
+        axis: root.orientation,
+        axis_order: root.axis_order,
+        dofs: Dof::ALL.to_vec(),
+        limits: Vec::new(),
+        parent: None,
+        children: Vec::new(),
+    }
+}
+
+fn expect_values<'t>(
+    line: &SourceLine<'_>,
+    tokens: &'t [&'t str],
+    count: usize,
+    what: &str,
+) -> Result<&'t [&'t str], FormatError> {
+    if tokens.len() == count + 1 {
+        Ok(&tokens[1..])
+    } else {
+        Err(line.error(format_args!(
+            "'{}' needs {count} {what}, found {}",
+            tokens[0],
+            tokens.len() - 1
+        )))
+    }
+}
+
+fn vector(line: &SourceLine<'_>, tokens: &[&str]) -> Result<DVec3, FormatError> {
+    let values = expect_values(line, tokens, 3, "numbers")?;
+    let mut v = [0.0; 3];
+    for (slot, (index, token)) in v.iter_mut().zip(values.iter().enumerate()) {
+        *slot = line.number(token, format_args!("'{}' value {}", tokens[0], index + 1))?;
+    }
+    Ok(DVec3::from_array(v))
+}
+
+fn axis_order(line: &SourceLine<'_>, token: &str) -> Result<AxisOrder, FormatError> {
+    AxisOrder::parse(token).ok_or_else(|| {
+        line.error(format_args!(
+            "expected an axis order such as XYZ (each of X, Y, Z once), found '{token}'"
+        ))
+    })
+}
+
+impl Parser<'_> {
+    fn open_section(&mut self, line: &SourceLine<'_>) -> Result<Section, FormatError> {
+        let mut tokens = line.text.split_whitespace();
+        let keyword = tokens.next().unwrap_or("");
+        let rest: Vec<&str> = tokens.collect();
+        let section = match keyword.to_ascii_lowercase().as_str() {
+            ":version" => Section::SingleLine,
+            ":name" => {
+                self.name = (!rest.is_empty()).then(|| rest.join(" "));
+                Section::SingleLine
+            }
+            ":units" => Section::Units,
+            ":documentation" => Section::Documentation,
+            ":root" => {
+                self.seen_root = true;
+                Section::Root
+            }
+            ":bonedata" => Section::BoneData,
+            ":hierarchy" => {
+                self.seen_hierarchy = true;
+                Section::Hierarchy
+            }
+            _ => {
+                return Err(line.error(format_args!(
+                    "unknown section '{keyword}' (expected {SECTIONS})"
+                )));
+            }
+        };
+        if section != Section::SingleLine && section != Section::Documentation && !rest.is_empty()
+        {
+            return Err(line.error(format_args!(
+                "'{keyword}' takes nothing on its line, found '{}'",
+                rest.join(" ")
+            )));
+        }
+        Ok(section)
+    }
+
+    /// Checks that a section did not end half-way (a bone or the hierarchy
+    /// still open) when the next section or the end of the file arrives.
+    fn close_section(&mut self, section: Section, at: &SourceLine<'_>) -> Result<(), FormatError> {
+        match section {
+            Section::BoneData => {
+                if let Some(draft) = &self.draft {
+                    let name = draft.name.as_deref().unwrap_or("?");
+                    return Err(at.error(format_args!(
+                        "bone '{name}' (begun on line {}) has no 'end'",
+                        draft.begin_line
+                    )));
+                }
+            }
+            Section::Hierarchy => {
+                if self.hierarchy_open != Some(false) {
+                    return Err(at.error(":hierarchy needs 'begin' ... 'end'; the 'end' is missing"));
+                }
+            }
+            Section::Root => {
+                // Keep the root bone in step with the :root section.
+                let order = self.root.axis_order;
+                let orientation = self.root.orientation;
+                let root = &mut self.bones[ROOT];
+                root.axis_order = order;
+                root.axis = orientation;
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn units_line(&mut self, line: &SourceLine<'_>) -> Result<(), FormatError> {
+        let tokens: Vec<&str> = line.text.split_whitespace().collect();
+        match tokens[0] {
+            "mass" | "length" => {
+                let value = expect_values(line, &tokens, 1, "number")?;
+                let value = line.number(value[0], format_args!("units '{}'", tokens[0]))?;
+                if !(value > 0.0) {
+                    return Err(line.error(format_args!(
+                        "units '{}' must be positive, found {value}",
+                        tokens[0]
+                    )));
+                }
+                if tokens[0] == "mass" {
+                    self.units.mass = value;
+                } else {
+                    self.units.length = value;
+                }
+            }
+            "angle" => {
+                let value = expect_values(line, &tokens, 1, "word")?;
+                if !value[0].eq_ignore_ascii_case("deg") {
+                    return Err(line.error(format_args!(
+                        "angle unit '{}' is not supported (expected deg)",
+                        value[0]
+                    )));
+                }
+            }
+            other => {
+                return Err(line.error(format_args!(
+                    "unknown unit '{other}' (expected mass, length or angle)"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    fn root_line(&mut self, line: &SourceLine<'_>) -> Result<(), FormatError> {
+        let tokens: Vec<&str> = line.text.split_whitespace().collect();
+        match tokens[0] {
+            "order" => {
+                let names = expect_values(line, &tokens, 6, "channels")?;
+                let mut order = Root::default().order;
+                for (slot, name) in order.iter_mut().zip(names) {
+                    *slot = match name.to_ascii_uppercase().as_str() {
+                        "TX" => RootChannel::Tx,
+                        "TY" => RootChannel::Ty,
+                        "TZ" => RootChannel::Tz,
+                        "RX" => RootChannel::Rx,
+                        "RY" => RootChannel::Ry,
+                        "RZ" => RootChannel::Rz,
+                        _ => {
+                            return Err(line.error(format_args!(
+                                "root order lists TX, TY, TZ, RX, RY, RZ; found '{name}'"
+                            )));
+                        }
+                    };
+                }
+                for (index, channel) in order.iter().enumerate() {
+                    if order[..index].contains(channel) {
+                        return Err(line.error(format_args!(
+                            "root order names '{}' twice",
+                            names[index]
+                        )));
+                    }
+                }
+                self.root.order = order;
+            }
+            "axis" => {
+                let value = expect_values(line, &tokens, 1, "axis order")?;
+                self.root.axis_order = axis_order(line, value[0])?;
+            }
+            "position" => self.root.position = vector(line, &tokens)?,
+            "orientation" => self.root.orientation = vector(line, &tokens)?,
+            other => {
+                return Err(line.error(format_args!(
+                    "unknown root field '{other}' (expected order, axis, position or orientation)"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    fn bone_line(&mut self, line: &SourceLine<'_>) -> Result<(), FormatError> {
+        let tokens: Vec<&str> = line.text.split_whitespace().collect();
+        let Some(draft) = self.draft.as_mut() else {
+            if tokens == ["begin"] {
+                self.draft = Some(BoneDraft {
+                    begin_line: line.number,
+                    ..BoneDraft::default()
+                });
+                return Ok(());
+            }
+            return Err(line.error(format_args!(
+                "expected 'begin' to start a bone, found '{}'",
+                line.text
+            )));
+        };
+        if draft.in_limits && line.text.starts_with('(') {
+            return limit_tokens(line, line.text, draft);
+        }
+        if draft.in_limits {
+            finish_limits(line, draft)?;
+        }
+        match tokens[0] {
+            "begin" => {
+                return Err(line.error(format_args!(
+                    "'begin' inside a bone (the bone begun on line {} has no 'end')",
+                    draft.begin_line
+                )));
+            }
+            "id" => {
+                let value = expect_values(line, &tokens, 1, "number")?;
+                let id = value[0].parse::<i64>().map_err(|_| {
+                    line.error(format_args!("bone id must be a whole number, found '{}'", value[0]))
+                })?;
+                draft.id = Some(id);
+            }
+            "name" => {
+                let value = expect_values(line, &tokens, 1, "word")?;
+                draft.name = Some(value[0].to_string());
+            }
+            "direction" => draft.direction = Some(vector(line, &tokens)?),
+            "length" => {
+                let value = expect_values(line, &tokens, 1, "number")?;
+                let length = line.number(value[0], "bone length")?;
+                if length < 0.0 {
+                    return Err(line.error(format_args!(
+                        "bone length must not be negative, found {length}"
+                    )));
+                }
+                draft.length = Some(length);
+            }
+            "axis" => {
+                let values = expect_values(line, &tokens, 4, "values (three angles and an order)")?;
+                let angles = vector(line, &tokens[..4])?;
+                draft.axis = Some((angles, axis_order(line, values[3])?));
+            }
+            "dof" => {
+                if tokens.len() == 1 {
+                    return Err(line.error("'dof' needs at least one of rx, ry, rz"));
+                }
+                let mut dofs = Vec::new();
+                for name in &tokens[1..] {
+                    let dof = match name.to_ascii_lowercase().as_str() {
+                        "rx" => Dof::Rx,
+                        "ry" => Dof::Ry,
+                        "rz" => Dof::Rz,
+                        _ => {
+                            return Err(line.error(format_args!(
+                                "dof '{name}' is not supported (expected rx, ry or rz)"
+                            )));
+                        }
+                    };
+                    if dofs.contains(&dof) {
+                        return Err(line.error(format_args!("dof '{name}' is listed twice")));
+                    }
+                    dofs.push(dof);
+                }
+                draft.dofs = dofs;
+            }
+            "limits" => {
+                draft.in_limits = true;
+                let rest = line.text["limits".len()..].trim_start();
+                if !rest.is_empty() {
+                    return limit_tokens(line, rest, draft);
+                }
+            }
+            "end" => {
+                if tokens.len() != 1 {
+                    return Err(line.error("'end' takes nothing on its line"));
+                }
+                let draft = self.draft.take().expect("a bone is open");
+                let bone = self.finish_bone(line, draft)?;
+                self.bones.push(bone);
+            }
+            other => {
+                return Err(line.error(format_args!(
+                    "unknown bone field '{other}' (expected {BONE_FIELDS})"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    fn finish_bone(&self, line: &SourceLine<'_>, draft: BoneDraft) -> Result<Bone, FormatError> {
+        let begin = draft.begin_line;
+        let Some(name) = draft.name else {
+            return Err(line.error(format_args!("the bone begun on line {begin} has no 'name'")));
+        };
+        let missing = |field: &str| {
+            line.error(format_args!(
+                "bone '{name}' (begun on line {begin}) has no '{field}'"
+            ))
+        };
+        let direction = draft.direction.ok_or_else(|| missing("direction"))?;
+        let length = draft.length.ok_or_else(|| missing("length"))?;
+        let (axis, axis_order) = draft.axis.ok_or_else(|| missing("axis"))?;
+        if name == "root" {
+            return Err(line.error("a bone may not be named 'root' (the root is declared by :root)"));
+        }
+        if self.bones.iter().any(|bone| bone.name == name) {
+            return Err(line.error(format_args!("bone '{name}' is declared twice")));
+        }
+        if !draft.limits.is_empty() && draft.limits.len() != draft.dofs.len() {
+            return Err(line.error(format_args!(
+                "bone '{name}' has {} dofs but {} limits",
+                draft.dofs.len(),
+                draft.limits.len()
+            )));
+        }
+        Ok(Bone {
+            name,
+            id: draft.id,
+            direction,
+            length,
+            axis,
+            axis_order,
+            dofs: draft.dofs,
+            limits: draft.limits,
+            parent: None,
+            children: Vec::new(),
+        })
+    }
+
+    fn hierarchy_line(&mut self, line: &SourceLine<'_>) -> Result<(), FormatError> {
+        match (self.hierarchy_open, line.text) {
+            (None, "begin") => {
+                self.hierarchy_open = Some(true);
+                return Ok(());
+            }
+            (None, _) => {
+                return Err(line.error(format_args!(
+                    "expected 'begin' to open :hierarchy, found '{}'",
+                    line.text
+                )));
+            }
+            (Some(true), "end") => {
+                self.hierarchy_open = Some(false);
+                return Ok(());
+            }
+            (Some(false), _) => {
+                return Err(line.error(format_args!(
+                    "expected a section keyword after the hierarchy's 'end', found '{}'",
+                    line.text
+                )));
+            }
+            (Some(true), _) => {}
+        }
+        let mut names = line.text.split_whitespace();
+        let parent_name = names.next().expect("content lines are not empty");
+        let parent = self.known_bone(line, parent_name)?;
+        let mut any_child = false;
+        for child_name in names {
+            any_child = true;
+            let child = self.known_bone(line, child_name)?;
+            if child == ROOT {
+                return Err(line.error("'root' cannot be a child"));
+            }
+            if let Some(existing) = self.bones[child].parent {
+                return Err(line.error(format_args!(
+                    "bone '{child_name}' already has parent '{}'",
+                    self.bones[existing].name
+                )));
+            }
+            if child == parent {
+                return Err(line.error(format_args!("bone '{child_name}' cannot be its own child")));
+            }
+            self.bones[child].parent = Some(parent);
+            self.bones[parent].children.push(child);
+        }
+        if !any_child {
+            return Err(line.error(format_args!(
+                "hierarchy line for '{parent_name}' lists no children"
+            )));
+        }
+        Ok(())
+    }
+
+    fn known_bone(&self, line: &SourceLine<'_>, name: &str) -> Result<usize, FormatError> {
+        self.bones
+            .iter()
+            .position(|bone| bone.name == name)
+            .ok_or_else(|| {
+                line.error(format_args!(
+                    "unknown bone '{name}' in :hierarchy (not declared in :bonedata)"
+                ))
+            })
+    }
+
+    fn finish(self) -> Result<Skeleton, FormatError> {
+        let file_error = |message: String| FormatError::File {
+            path: self.path.to_path_buf(),
+            message,
+        };
+        if !self.seen_root {
+            return Err(file_error("no :root section".to_string()));
+        }
+        if self.bones.len() > 1 && !self.seen_hierarchy {
+            return Err(file_error("no :hierarchy section".to_string()));
+        }
+        let orphans: Vec<&str> = self.bones[1..]
+            .iter()
+            .filter(|bone| bone.parent.is_none())
+            .map(|bone| bone.name.as_str())
+            .collect();
+        if !orphans.is_empty() {
+            return Err(file_error(format!(
+                "bones not attached by :hierarchy: {}",
+                orphans.join(", ")
+            )));
+        }
+        let skeleton = Skeleton::from_bones(self.name, self.units, self.root, self.bones);
+        if skeleton.parents_first().len() != skeleton.bone_count() {
+            let reached = skeleton.parents_first();
+            let cut_off: Vec<&str> = (0..skeleton.bone_count())
+                .filter(|index| !reached.contains(index))
+                .map(|index| skeleton.bone(index).name.as_str())
+                .collect();
+            return Err(file_error(format!(
+                ":hierarchy has a cycle; not reachable from root: {}",
+                cut_off.join(", ")
+            )));
+        }
+        Ok(skeleton)
+    }
+}
+
+/// Reads `(min max)` pairs from `text` (part of a `limits` line or a
+/// continuation line) into the draft.
+fn limit_tokens(line: &SourceLine<'_>, text: &str, draft: &mut BoneDraft) -> Result<(), FormatError> {
+    let spaced = text.replace('(', " ( ").replace(')', " ) ");
+    for token in spaced.split_whitespace() {
+        match token {
+            "(" if draft.pending_limit.is_empty() => draft.pending_limit.push(f64::NAN),
+            ")" if draft.pending_limit.len() == 3 => {
+                let (min, max) = (draft.pending_limit[1], draft.pending_limit[2]);
+                draft.limits.push((min, max));
+                draft.pending_limit.clear();
+            }
+            "(" | ")" => {
+                return Err(line.error("limits must be written as (min max) pairs"));
+            }
+            number if !draft.pending_limit.is_empty() && draft.pending_limit.len() < 3 => {
+                let value = number.parse::<f64>().map_err(|_| {
+                    line.error(format_args!("limit must be a number, found '{number}'"))
+                })?;
+                if value.is_nan() {
+                    return Err(line.error("limit must be a number, found NaN"));
+                }
+                draft.pending_limit.push(value);
+            }
+            other => {
+                return Err(line.error(format_args!(
+                    "limits must be written as (min max) pairs, found '{other}'"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn finish_limits(line: &SourceLine<'_>, draft: &mut BoneDraft) -> Result<(), FormatError> {
+    draft.in_limits = false;
+    if draft.pending_limit.is_empty() {
+        Ok(())
+    } else {
+        Err(line.error("a '(min max)' limit pair is not closed"))
+    }
+}

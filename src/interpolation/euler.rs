@@ -1,0 +1,81 @@
+//! Per-channel curves through scalar keys (Euler angles, root translation):
+//! linear, and the cubic Bezier of MOCAP.md with control points pulled to 1/3.
+
+/// `from + (to − from)·t`: exact at t = 0.
+pub fn lerp(from: f64, to: f64, t: f64) -> f64 {
+    from + (to - from) * t
+}
+
+/// Linear interpolation through the keys `p`: on segment `n`, from `p[n]` to `p[n+1]`.
+pub struct LinearCurve<'a> {
+    keys: &'a [f64],
+}
+
+impl<'a> LinearCurve<'a> {
+    pub fn new(keys: &'a [f64]) -> Self {
+        LinearCurve { keys }
+    }
+
+    pub fn evaluate(&self, segment: usize, t: f64) -> f64 {
+        lerp(self.keys[segment], self.keys[segment + 1], t)
+    }
+}
+
+/// A cubic Bezier segment `[p_n, a_n, b_{n+1}, p_{n+1}]`.
+pub type BezierSegment = [f64; 4];
+
+/// De Casteljau evaluation of one cubic Bezier segment.
+pub fn de_casteljau(control: &BezierSegment, t: f64) -> f64 {
+    let [p0, a, b, p1] = *control;
+    let (p0a, ab, bp1) = (lerp(p0, a, t), lerp(a, b, t), lerp(b, p1, t));
+    let (left, right) = (lerp(p0a, ab, t), lerp(ab, bp1, t));
+    lerp(left, right, t)
+}
+
+/// The piecewise cubic Bezier through scalar keys `p_0 … p_m` (MOCAP.md,
+/// scheme 2): interior control points from `ā_n = ((2p_n − p_{n−1}) + p_{n+1})/2`,
+/// `a_n = p_n + (ā_n − p_n)/3`, `b_n = p_n − (ā_n − p_n)/3`; the end keys
+/// reflect their neighbour; with two keys the segment is a straight line.
+pub struct BezierCurve {
+    segments: Vec<BezierSegment>,
+}
+
+impl BezierCurve {
+    pub fn new(p: &[f64]) -> Self {
+        let key_count = p.len();
+        if key_count < 2 {
+            return BezierCurve {
+                segments: Vec::new(),
+            };
+        }
+        let m = key_count - 1;
+        // after[n] = a_n (n in 0..m), before[n] = b_n (n in 1..=m).
+        let mut after = vec![0.0; key_count];
+        let mut before = vec![0.0; key_count];
+        if key_count == 2 {
+            after[0] = p[0] + (p[1] - p[0]) / 3.0;
+            before[1] = p[1] - (p[1] - p[0]) / 3.0;
+        } else {
+            for n in 1..m {
+                let a_bar = ((2.0 * p[n] - p[n - 1]) + p[n + 1]) / 2.0;
+                after[n] = p[n] + (a_bar - p[n]) / 3.0;
+                before[n] = p[n] - (a_bar - p[n]) / 3.0;
+            }
+            after[0] = p[0] + ((2.0 * p[1] - p[2]) - p[0]) / 3.0;
+            before[m] = p[m] + ((2.0 * p[m - 1] - p[m - 2]) - p[m]) / 3.0;
+        }
+        let segments = (0..m)
+            .map(|n| [p[n], after[n], before[n + 1], p[n + 1]])
+            .collect();
+        BezierCurve { segments }
+    }
+
+    /// The control points of segment `n`: `[p_n, a_n, b_{n+1}, p_{n+1}]`.
+    pub fn segment(&self, n: usize) -> &BezierSegment {
+        &self.segments[n]
+    }
+
+    pub fn evaluate(&self, segment: usize, t: f64) -> f64 {
+        de_casteljau(&self.segments[segment], t)
+    }
+}

@@ -1,0 +1,23 @@
+//! mocap-interp: motion-capture keyframe interpolation for CMU ASF/AMC data.
+//!
+//! Data flows one way: files ([`formats`]) → [`Skeleton`] and [`Motion`] →
+//! [`interpolation`] with a [`Keyframes`] schedule and a [`Scheme`] →
+//! interpolated motions → [`kinematics`] for positions. [`rotation`] holds
+//! the f64 rotation math every stage shares.
+
+pub mod formats;
+pub mod interpolation;
+pub mod kinematics;
+pub mod motion;
+pub mod output;
+pub mod rotation;
+pub mod skeleton;
+
+pub use formats::FormatError;
+pub use interpolation::{Keyframes, Scheme, interpolate};
+pub use kinematics::Kinematics;
+pub use motion::{Motion, Pose};
+pub use skeleton::{Bone, Dof, Skeleton};
+
+/// Frame rate of the CMU captures.
+pub const FRAMES_PER_SECOND: f64 = 120.0;

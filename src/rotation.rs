@@ -1,0 +1,265 @@
+//! Rotation math in f64: Euler triples (degrees) ↔ matrices ↔ unit
+//! quaternions, the equivalent Euler triple nearest another, shorter-arc
+//! slerp, and the geodesic angle between two rotations.
+//!
+//! Conventions (MOCAP.md): an AMC triple `(rx, ry, rz)` is the matrix
+//! `M = Rz(rz) · Ry(ry) · Rx(rx)` acting on column vectors (Rx applied first).
+
+use glam::{DMat3, DQuat, DVec3, DVec4};
+
+/// Below this `cos(ry)` (MOCAP.md: 16 machine epsilons) the matrix → Euler
+/// conversion treats the rotation as gimbal-locked and sets `rz = 0`.
+pub const GIMBAL_LOCK_COS: f64 = 16.0 * f64::EPSILON;
+
+/// Below this half-angle (radians) slerp falls back to normalized lerp; the
+/// two differ there by far less than an ulp of the result.
+pub const SLERP_NLERP_HALF_ANGLE: f64 = 1e-9;
+
+/// A coordinate axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+
+    /// Rotation by `degrees` about this axis.
+    pub fn rotation(self, degrees: f64) -> DMat3 {
+        let radians = degrees.to_radians();
+        match self {
+            Axis::X => DMat3::from_rotation_x(radians),
+            Axis::Y => DMat3::from_rotation_y(radians),
+            Axis::Z => DMat3::from_rotation_z(radians),
+        }
+    }
+
+    fn quat(self, degrees: f64) -> DQuat {
+        let radians = degrees.to_radians();
+        match self {
+            Axis::X => DQuat::from_rotation_x(radians),
+            Axis::Y => DQuat::from_rotation_y(radians),
+            Axis::Z => DQuat::from_rotation_z(radians),
+        }
+    }
+}
+
+/// The order in which three axis rotations are applied, as an ASF `axis` line
+/// writes it: `XYZ` applies X first, so its matrix is `Rz · Ry · Rx`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct AxisOrder(pub [Axis; 3]);
+
+impl AxisOrder {
+    pub const XYZ: AxisOrder = AxisOrder([Axis::X, Axis::Y, Axis::Z]);
+
+    /// Parses an order string such as `XYZ` or `zyx` (each axis once).
+    pub fn parse(text: &str) -> Option<AxisOrder> {
+        let mut axes = [Axis::X; 3];
+        let mut chars = text.chars();
+        for slot in &mut axes {
+            *slot = match chars.next()?.to_ascii_uppercase() {
+                'X' => Axis::X,
+                'Y' => Axis::Y,
+                'Z' => Axis::Z,
+                _ => return None,
+            };
+        }
+        let distinct = axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
+        (chars.next().is_none() && distinct).then_some(AxisOrder(axes))
+    }
+
+    /// The rotation for angles (degrees) indexed x, y, z, applied in this order.
+    pub fn matrix(self, angles: DVec3) -> DMat3 {
+        let [first, second, third] = self.0;
+        third.rotation(angles[third.index()])
+            * second.rotation(angles[second.index()])
+            * first.rotation(angles[first.index()])
+    }
+}
+
+impl std::fmt::Display for AxisOrder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for axis in self.0 {
+            let letter = match axis {
+                Axis::X => 'X',
+                Axis::Y => 'Y',
+                Axis::Z => 'Z',
+            };
+            write!(f, "{letter}")?;
+        }
+        Ok(())
+    }
+}
+
+/// `Rz(rz) · Ry(ry) · Rx(rx)` for an AMC triple in degrees.
+pub fn euler_to_matrix(euler_degrees: DVec3) -> DMat3 {
+    AxisOrder::XYZ.matrix(euler_degrees)
+}
+
+/// The unit quaternion of an AMC triple in degrees (`qz · qy · qx`).
+pub fn euler_to_quat(euler_degrees: DVec3) -> DQuat {
+    Axis::Z.quat(euler_degrees.z) * Axis::Y.quat(euler_degrees.y) * Axis::X.quat(euler_degrees.x)
+}
+
+/// The AMC triple (degrees, each in (−180°, 180°]) of a rotation matrix,
+/// by MOCAP.md's formula for `M = Rz · Ry · Rx`.
+pub fn matrix_to_euler(m: DMat3) -> DVec3 {
+    // glam is column-major: m.col(c)[r] is R(r, c).
+    let r = |row: usize, col: usize| m.col(col)[row];
+    let cy = r(0, 0).hypot(r(1, 0));
+    let (rx, ry, rz) = if cy > GIMBAL_LOCK_COS {
+        (
+            r(2, 1).atan2(r(2, 2)),
+            (-r(2, 0)).atan2(cy),
+            r(1, 0).atan2(r(0, 0)),
+        )
+    } else {
+        ((-r(1, 2)).atan2(r(1, 1)), (-r(2, 0)).atan2(cy), 0.0)
+    };
+    DVec3::new(
+        principal_degrees(rx.to_degrees()),
+        principal_degrees(ry.to_degrees()),
+        principal_degrees(rz.to_degrees()),
+    )
+}
+
+/// The AMC triple (degrees) of a unit quaternion.
+pub fn quat_to_euler(q: DQuat) -> DVec3 {
+    matrix_to_euler(DMat3::from_quat(q.normalize()))
+}
+
+/// Maps an angle in degrees to (−180°, 180°]; also turns −0 into 0.
+fn principal_degrees(degrees: f64) -> f64 {
+    let wrapped = if degrees <= -180.0 {
+        degrees + 360.0
+    } else if degrees > 180.0 {
+        degrees - 360.0
+    } else {
+        degrees
+    };
+    wrapped + 0.0
+}
+
+/// The angle equal to `degrees` modulo 360° that is nearest `reference`.
+pub fn nearest_equivalent_angle(degrees: f64, reference: f64) -> f64 {
+    let turns = ((reference - degrees) / 360.0).round();
+    degrees + 360.0 * turns
+}
+
+/// Among the Euler triples that give the same rotation as `euler` (angles
+/// modulo 360°, and the flipped solution `(rx+180°, 180°−ry, rz+180°)`), the
+/// one nearest `reference` (squared distance summed over the three angles).
+///
+/// At gimbal lock (ry = ±90°) a continuum of triples exists; this function
+/// only considers the two families above.
+pub fn nearest_equivalent_euler(euler: DVec3, reference: DVec3) -> DVec3 {
+    let fit = |candidate: DVec3| {
+        DVec3::new(
+            nearest_equivalent_angle(candidate.x, reference.x),
+            nearest_equivalent_angle(candidate.y, reference.y),
+            nearest_equivalent_angle(candidate.z, reference.z),
+        )
+    };
+    let direct = fit(euler);
+    let flipped = fit(DVec3::new(euler.x + 180.0, 180.0 - euler.y, euler.z + 180.0));
+    if (flipped - reference).length_squared() < (direct - reference).length_squared() {
+        flipped
+    } else {
+        direct
+    }
+}
+
+fn as_vec4(q: DQuat) -> DVec4 {
+    DVec4::from(q)
+}
+
+fn from_vec4(v: DVec4) -> DQuat {
+    DQuat::from_vec4(v)
+}
+
+/// `q` or `−q`, whichever lies on the same side as `reference` (dot ≥ 0).
+pub fn same_hemisphere(q: DQuat, reference: DQuat) -> DQuat {
+    if reference.dot(q) < 0.0 { -q } else { q }
+}
+
+/// The angle in radians between two unit 4-vectors, accurate for all angles
+/// (`2·atan2(|a−b|, |a+b|)`: no `acos` of a dot product that rounds past 1).
+fn angle_between_unit(a: DVec4, b: DVec4) -> f64 {
+    2.0 * (a - b).length().atan2((a + b).length())
+}
+
+/// Spherical linear interpolation from `from` (u = 0) to `to` (u = 1) along
+/// the shorter arc; `u` outside [0, 1] extrapolates along the same great
+/// circle. Falls back to normalized lerp when the arc is tiny.
+pub fn slerp(from: DQuat, to: DQuat, u: f64) -> DQuat {
+    SlerpArc::new(from, to).at(u)
+}
+
+/// The shorter great-circle arc from one unit quaternion to another, with its
+/// angle precomputed so that each point along it costs two sines.
+#[derive(Clone, Copy, Debug)]
+pub struct SlerpArc {
+    from: DVec4,
+    to: DVec4,
+    /// Angle between the two 4-vectors (half the rotation angle), ≤ π/2.
+    theta: f64,
+    sin_theta: f64,
+}
+
+impl SlerpArc {
+    pub fn new(from: DQuat, to: DQuat) -> SlerpArc {
+        let from4 = as_vec4(from);
+        let to4 = as_vec4(same_hemisphere(to, from));
+        let theta = angle_between_unit(from4, to4);
+        SlerpArc {
+            from: from4,
+            to: to4,
+            theta,
+            sin_theta: theta.sin(),
+        }
+    }
+
+    /// The point at fraction `u` (0 → from, 1 → to, beyond extrapolates).
+    pub fn at(&self, u: f64) -> DQuat {
+        let blended = if self.theta < SLERP_NLERP_HALF_ANGLE {
+            self.from + (self.to - self.from) * u
+        } else {
+            self.from * (((1.0 - u) * self.theta).sin() / self.sin_theta)
+                + self.to * ((u * self.theta).sin() / self.sin_theta)
+        };
+        from_vec4(blended.normalize())
+    }
+}
+
+/// Shoemake's `Double(p, q) = 2(p·q)q − p`: `p` reflected through `q`.
+pub fn double(p: DQuat, q: DQuat) -> DQuat {
+    let (p, q) = (as_vec4(p), as_vec4(q));
+    from_vec4((q * (2.0 * p.dot(q)) - p).normalize())
+}
+
+/// Shoemake's `Bisect(p, q)`: the midpoint of the shorter arc from `p` to `q`.
+pub fn bisect(p: DQuat, q: DQuat) -> DQuat {
+    let sum = as_vec4(p) + as_vec4(same_hemisphere(q, p));
+    from_vec4(sum.normalize())
+}
+
+/// The rotation angle in degrees that takes rotation `a` to rotation `b`
+/// (`q` and `−q` are the same rotation; the result is in [0°, 180°]).
+pub fn rotation_angle_between(a: DQuat, b: DQuat) -> f64 {
+    let (a, b) = (as_vec4(a), as_vec4(same_hemisphere(b, a)));
+    // Half of the rotation angle is the angle between the two 4-vectors.
+    (2.0 * angle_between_unit(a, b)).to_degrees().min(180.0)
+}
+
+/// The rotation angle in degrees between two AMC Euler triples.
+pub fn euler_angle_between(a: DVec3, b: DVec3) -> f64 {
+    rotation_angle_between(euler_to_quat(a), euler_to_quat(b))
+}

@@ -1,0 +1,458 @@
+#!/usr/bin/env python3
+"""Independent pure-Python reference for the four mocap interpolation schemes.
+
+Usage:
+    python3 reference_interp.py <skeleton.asf> <motion.amc> <l|b> <e|q> <N> <out.amc>
+
+    l e  linear Euler          b e  Bezier Euler
+    l q  SLERP quaternion      b q  Bezier SLERP quaternion (Shoemake)
+
+Follows /work/shared/docs/MOCAP.md literally (standard library only, doubles):
+  * rotation of a bone: M = Rz(rz) . Ry(ry) . Rx(rx), column vectors, degrees,
+    missing dofs are 0;
+  * keyframes 0, N+1, 2(N+1), ... <= L-1; frames strictly between two keys get
+    t = j/(N+1); frames after the last key are copied; keyframes are copied
+    verbatim from the input (so they are reproduced exactly);
+  * Bezier Euler / Bezier SLERP control points per MOCAP.md (first/last rules,
+    two keys -> straight line / plain slerp), shorter-arc slerps everywhere;
+  * quaternion -> matrix -> Euler with the MOCAP.md formula (cy > 16*eps).
+Output AMC: :FULLY-SPECIFIED, :DEGREES, :FORCE-ALL-JOINTS-BE-3DOF; every bone
+with dofs is written with 3 values: its own dofs in ASF order, then the missing
+ones in the order rx, ry, rz.  Numbers are written with repr().
+"""
+
+import math
+import sys
+
+AXES = ("rx", "ry", "rz")
+ROOT_CHANNELS = ("tx", "ty", "tz", "rx", "ry", "rz")
+EPS = sys.float_info.epsilon  # DBL_EPSILON: "use double precision throughout"
+NLERP_THETA = 1e-6            # 4D angle (rad) below which slerp -> normalized lerp
+
+
+class ParseError(Exception):
+    pass
+
+
+# --------------------------------------------------------------------------
+# ASF
+# --------------------------------------------------------------------------
+
+class Skeleton:
+    """What the interpolator needs from an ASF file."""
+
+    def __init__(self, root_order, bones):
+        self.root_order = root_order  # list like ['tx','ty','tz','rx','ry','rz']
+        self.bones = bones            # list of (name, [dofs]) in ASF order (all bones)
+        self.dof_bones = [(n, d) for (n, d) in bones if d]
+        self.dof_of = {n: d for (n, d) in bones}
+
+    @staticmethod
+    def amc_order(dofs):
+        """Value order of a bone line under :FORCE-ALL-JOINTS-BE-3DOF."""
+        return list(dofs) + [a for a in AXES if a not in dofs]
+
+
+def parse_asf(path):
+    try:
+        with open(path, "r") as f:
+            lines = f.read().splitlines()
+    except OSError as e:
+        raise ParseError("cannot read ASF %s: %s" % (path, e))
+    section = None
+    root_order = None
+    bones = []
+    cur = None  # dict while inside begin/end
+    for lineno, raw in enumerate(lines, 1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        if line.startswith(":"):
+            section = line.split()[0].lower()
+            continue
+        tok = line.split()
+        key = tok[0].lower()
+        if section == ":root":
+            if key == "order":
+                root_order = [t.lower() for t in tok[1:]]
+                for t in root_order:
+                    if t not in ROOT_CHANNELS:
+                        raise ParseError("%s:%d: unknown root channel %r" % (path, lineno, t))
+        elif section == ":bonedata":
+            if key == "begin":
+                cur = {"name": None, "dof": []}
+            elif key == "end":
+                if cur is None or cur["name"] is None:
+                    raise ParseError("%s:%d: bone block without a name" % (path, lineno))
+                bones.append((cur["name"], cur["dof"]))
+                cur = None
+            elif cur is not None:
+                if key == "name":
+                    if len(tok) < 2:
+                        raise ParseError("%s:%d: empty bone name" % (path, lineno))
+                    cur["name"] = tok[1]
+                elif key == "dof":
+                    dofs = [t.lower() for t in tok[1:]]
+                    for d in dofs:
+                        if d not in AXES:
+                            raise ParseError("%s:%d: unsupported dof %r (only rx ry rz)"
+                                             % (path, lineno, d))
+                    if len(set(dofs)) != len(dofs):
+                        raise ParseError("%s:%d: repeated dof" % (path, lineno))
+                    cur["dof"] = dofs
+    if root_order is None:
+        raise ParseError("%s: no ':root' 'order' line" % path)
+    if not bones:
+        raise ParseError("%s: no bones in :bonedata" % path)
+    names = [n for n, _ in bones]
+    if "root" in names or len(set(names)) != len(names):
+        raise ParseError("%s: duplicate bone names (or a bone called root)" % path)
+    return Skeleton(root_order, bones)
+
+
+# --------------------------------------------------------------------------
+# AMC -> frames.  A frame is a flat list of channels:
+#   [tx, ty, tz, root rx, root ry, root rz, then (rx, ry, rz) per dof bone in ASF order]
+# --------------------------------------------------------------------------
+
+def parse_amc(path, skel):
+    try:
+        with open(path, "r") as f:
+            lines = f.read().splitlines()
+    except OSError as e:
+        raise ParseError("cannot read AMC %s: %s" % (path, e))
+    force3 = False
+    slot = {}
+    for i, (name, _d) in enumerate(skel.dof_bones):
+        slot[name] = 6 + 3 * i
+    width = 6 + 3 * len(skel.dof_bones)
+    frames = []
+    numbers = []
+    cur = None
+    for lineno, raw in enumerate(lines, 1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        if line.startswith(":"):
+            if line.split()[0].upper() == ":FORCE-ALL-JOINTS-BE-3DOF":
+                force3 = True
+            continue
+        tok = line.split()
+        if len(tok) == 1 and tok[0].isdigit():
+            cur = [0.0] * width
+            frames.append(cur)
+            numbers.append(int(tok[0]))
+            continue
+        if cur is None:
+            raise ParseError("%s:%d: bone line before the first frame number" % (path, lineno))
+        name = tok[0]
+        try:
+            vals = [float(v) for v in tok[1:]]
+        except ValueError:
+            raise ParseError("%s:%d: bad number in %r" % (path, lineno, line))
+        for v in vals:
+            if not math.isfinite(v):
+                raise ParseError("%s:%d: non-finite value" % (path, lineno))
+        if name == "root":
+            if len(vals) != len(skel.root_order):
+                raise ParseError("%s:%d: root has %d values, order line has %d"
+                                 % (path, lineno, len(vals), len(skel.root_order)))
+            for ch, v in zip(skel.root_order, vals):
+                cur[ROOT_CHANNELS.index(ch)] = v
+            continue
+        if name not in skel.dof_of:
+            raise ParseError("%s:%d: bone %r not in the ASF" % (path, lineno, name))
+        dofs = skel.dof_of[name]
+        if not dofs:
+            raise ParseError("%s:%d: bone %r has no dofs in the ASF" % (path, lineno, name))
+        order = Skeleton.amc_order(dofs) if force3 else list(dofs)
+        if len(vals) != len(order):
+            raise ParseError("%s:%d: bone %r has %d values, expected %d (%s)%s"
+                             % (path, lineno, name, len(vals), len(order), " ".join(order),
+                                " under :FORCE-ALL-JOINTS-BE-3DOF" if force3 else ""))
+        base = slot[name]
+        for ax, v in zip(order, vals):
+            cur[base + AXES.index(ax)] = v
+    if not frames:
+        raise ParseError("%s: no frames" % path)
+    if numbers != list(range(1, len(frames) + 1)):
+        sys.stderr.write("warning: %s: frame numbers are not 1..%d in order\n"
+                         % (path, len(frames)))
+    return frames
+
+
+def write_amc(path, skel, frames):
+    out = [":FULLY-SPECIFIED", ":DEGREES", ":FORCE-ALL-JOINTS-BE-3DOF"]
+    r = repr
+    for fi, fr in enumerate(frames):
+        out.append(str(fi + 1))
+        # root values in the ASF order line's sequence (TX TY TZ RX RY RZ in CMU files)
+        out.append("root " + " ".join(r(fr[ROOT_CHANNELS.index(ch)]) for ch in skel.root_order))
+        for i, (name, dofs) in enumerate(skel.dof_bones):
+            base = 6 + 3 * i
+            out.append(name + " " + " ".join(r(fr[base + AXES.index(a)])
+                                             for a in Skeleton.amc_order(dofs)))
+    with open(path, "w") as f:
+        f.write("\n".join(out) + "\n")
+
+
+# --------------------------------------------------------------------------
+# Quaternions (w, x, y, z), Hamilton product, v' = q v q*
+# --------------------------------------------------------------------------
+
+def qmul(a, b):
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
+
+
+def qdot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+
+
+def qneg(a):
+    return (-a[0], -a[1], -a[2], -a[3])
+
+
+def qnorm(a):
+    return math.sqrt(qdot(a, a))
+
+
+def qnormalize(a):
+    n = qnorm(a)
+    if n == 0.0:
+        raise ArithmeticError("zero quaternion")
+    return (a[0] / n, a[1] / n, a[2] / n, a[3] / n)
+
+
+def euler_to_quat(rx, ry, rz):
+    """Degrees -> unit quaternion of M = Rz(rz) Ry(ry) Rx(rx)."""
+    hx = math.radians(rx) * 0.5
+    hy = math.radians(ry) * 0.5
+    hz = math.radians(rz) * 0.5
+    qx = (math.cos(hx), math.sin(hx), 0.0, 0.0)
+    qy = (math.cos(hy), 0.0, math.sin(hy), 0.0)
+    qz = (math.cos(hz), 0.0, 0.0, math.sin(hz))
+    return qmul(qz, qmul(qy, qx))
+
+
+def quat_to_matrix(q):
+    w, x, y, z = qnormalize(q)
+    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
+
+
+def matrix_to_euler(R):
+    """MOCAP.md formula, M = Rz Ry Rx, 0-based (row, col); returns degrees."""
+    cy = math.sqrt(R[0][0] * R[0][0] + R[1][0] * R[1][0])
+    if cy > 16.0 * EPS:
+        rx = math.atan2(R[2][1], R[2][2])
+        ry = math.atan2(-R[2][0], cy)
+        rz = math.atan2(R[1][0], R[0][0])
+    else:
+        rx = math.atan2(-R[1][2], R[1][1])
+        ry = math.atan2(-R[2][0], cy)
+        rz = 0.0
+    return [math.degrees(rx), math.degrees(ry), math.degrees(rz)]
+
+
+def quat_to_euler(q):
+    return matrix_to_euler(quat_to_matrix(q))
+
+
+def slerp(q1, q2, u):
+    """Shorter-arc slerp; u may lie outside [0, 1] (b_n uses u = -1/3)."""
+    if qdot(q1, q2) < 0.0:
+        q2 = qneg(q2)
+    d = math.sqrt(sum((a - b) ** 2 for a, b in zip(q1, q2)))
+    s = math.sqrt(sum((a + b) ** 2 for a, b in zip(q1, q2)))
+    theta = 2.0 * math.atan2(d, s)  # robust 4D angle, cos(theta) = q1.q2, in [0, pi/2]
+    if theta < NLERP_THETA:
+        w1, w2 = 1.0 - u, u
+    else:
+        st = math.sin(theta)
+        w1 = math.sin((1.0 - u) * theta) / st
+        w2 = math.sin(u * theta) / st
+    return qnormalize(tuple(w1 * a + w2 * b for a, b in zip(q1, q2)))
+
+
+def double(p, q):
+    """Double(p, q) = 2 (p.q) q - p  (reflection of p through q)."""
+    k = 2.0 * qdot(p, q)
+    return tuple(k * b - a for a, b in zip(p, q))
+
+
+def bisect(p, q):
+    """(p + q')/|p + q'| with q' = +-q chosen so that p.q' >= 0."""
+    if qdot(p, q) < 0.0:
+        q = qneg(q)
+    return qnormalize(tuple(a + b for a, b in zip(p, q)))
+
+
+# --------------------------------------------------------------------------
+# Scalar Bezier (Euler channels, root translation)
+# --------------------------------------------------------------------------
+
+def bezier_controls_scalar(p):
+    """Control points (a_n, b_n) for keys p_0..p_m per MOCAP.md.  a[m] and b[0] unused."""
+    m = len(p) - 1
+    a = [None] * (m + 1)
+    b = [None] * (m + 1)
+    if m == 1:
+        a[0] = p[0] + (p[1] - p[0]) / 3.0
+        b[1] = p[0] + 2.0 * (p[1] - p[0]) / 3.0
+        return a, b
+    for n in range(1, m):
+        abar = ((2.0 * p[n] - p[n - 1]) + p[n + 1]) / 2.0
+        a[n] = p[n] + (abar - p[n]) / 3.0
+        b[n] = p[n] - (abar - p[n]) / 3.0
+    a[0] = p[0] + ((2.0 * p[1] - p[2]) - p[0]) / 3.0
+    b[m] = p[m] + ((2.0 * p[m - 1] - p[m - 2]) - p[m]) / 3.0
+    return a, b
+
+
+def de_casteljau_scalar(p0, p1, p2, p3, t):
+    q0 = p0 + (p1 - p0) * t
+    q1 = p1 + (p2 - p1) * t
+    q2 = p2 + (p3 - p2) * t
+    r0 = q0 + (q1 - q0) * t
+    r1 = q1 + (q2 - q1) * t
+    return r0 + (r1 - r0) * t
+
+
+def lerp(a, b, t):
+    return a + (b - a) * t
+
+
+# --------------------------------------------------------------------------
+# Quaternion Bezier controls (Shoemake)
+# --------------------------------------------------------------------------
+
+def bezier_controls_quat(q):
+    m = len(q) - 1
+    a = [None] * (m + 1)
+    b = [None] * (m + 1)
+    if m == 1:
+        # Not spelled out for quaternions in MOCAP.md; the analogue of the Euler
+        # straight-line rule: controls at 1/3 and 2/3 of the arc (curve == slerp).
+        a[0] = slerp(q[0], q[1], 1.0 / 3.0)
+        b[1] = slerp(q[0], q[1], 2.0 / 3.0)
+        return a, b
+    for n in range(1, m):
+        abar = bisect(double(q[n - 1], q[n]), q[n + 1])
+        a[n] = slerp(q[n], abar, 1.0 / 3.0)
+        b[n] = slerp(q[n], abar, -1.0 / 3.0)
+    a[0] = slerp(q[0], double(q[2], q[1]), 1.0 / 3.0)
+    b[m] = slerp(q[m], double(q[m - 2], q[m - 1]), 1.0 / 3.0)
+    return a, b
+
+
+def de_casteljau_quat(p0, p1, p2, p3, t):
+    q0 = slerp(p0, p1, t)
+    q1 = slerp(p1, p2, t)
+    q2 = slerp(p2, p3, t)
+    r0 = slerp(q0, q1, t)
+    r1 = slerp(q1, q2, t)
+    return slerp(r0, r1, t)
+
+
+# --------------------------------------------------------------------------
+# Driver
+# --------------------------------------------------------------------------
+
+def interpolate(frames, n_bones, kind, rep, N):
+    L = len(frames)
+    out = [list(f) for f in frames]  # keys and trailing frames copied verbatim
+    if N <= 0:
+        return out
+    step = N + 1
+    keys = list(range(0, L, step))
+    if len(keys) < 2:
+        return out
+    width = len(frames[0])
+    m = len(keys) - 1
+    ts = [j / float(step) for j in range(1, step)]
+
+    if rep == "e":
+        euler_channels = range(width)        # every channel, root translation included
+        quat_bones = []
+    else:
+        euler_channels = range(3)            # root translation only
+        quat_bones = [3 + 3 * i for i in range(n_bones + 1)]  # root rot at 3, bones at 6, 9, ...
+
+    # --- per-channel (Euler / root translation) ---
+    for c in euler_channels:
+        p = [frames[k][c] for k in keys]
+        if kind == "b":
+            a, b = bezier_controls_scalar(p)
+        for s in range(m):
+            k0 = keys[s]
+            for j, t in enumerate(ts, 1):
+                if kind == "l":
+                    v = lerp(p[s], p[s + 1], t)
+                else:
+                    v = de_casteljau_scalar(p[s], a[s], b[s + 1], p[s + 1], t)
+                out[k0 + j][c] = v
+
+    # --- per-bone quaternions ---
+    for base in quat_bones:
+        q = [euler_to_quat(*frames[k][base:base + 3]) for k in keys]
+        if kind == "b":
+            # sign-consistent keys first (MOCAP.md scheme 4)
+            for n in range(m):
+                if qdot(q[n], q[n + 1]) < 0.0:
+                    q[n + 1] = qneg(q[n + 1])
+            a, b = bezier_controls_quat(q)
+        for s in range(m):
+            k0 = keys[s]
+            for j, t in enumerate(ts, 1):
+                if kind == "l":
+                    r = slerp(q[s], q[s + 1], t)
+                else:
+                    r = de_casteljau_quat(q[s], a[s], b[s + 1], q[s + 1], t)
+                out[k0 + j][base:base + 3] = quat_to_euler(r)
+    return out
+
+
+def main(argv):
+    if len(argv) != 7:
+        sys.stderr.write("usage: %s <skeleton.asf> <motion.amc> <l|b> <e|q> <N> <out.amc>\n"
+                         % argv[0])
+        return 2
+    asf, amc, kind, rep, n_str, out_path = argv[1:]
+    if kind not in ("l", "b") or rep not in ("e", "q"):
+        sys.stderr.write("error: interpolation type must be l|b and representation e|q\n")
+        return 2
+    try:
+        N = int(n_str)
+    except ValueError:
+        N = -1
+    if N < 0:
+        sys.stderr.write("error: N must be a non-negative integer, got %r\n" % n_str)
+        return 2
+    try:
+        skel = parse_asf(asf)
+        frames = parse_amc(amc, skel)
+    except ParseError as e:
+        sys.stderr.write("error: %s\n" % e)
+        return 1
+    result = interpolate(frames, len(skel.dof_bones), kind, rep, N)
+    for fi, fr in enumerate(result):
+        for v in fr:
+            if not math.isfinite(v):
+                sys.stderr.write("error: non-finite value produced at frame %d\n" % fi)
+                return 3
+    try:
+        write_amc(out_path, skel, result)
+    except OSError as e:
+        sys.stderr.write("error: cannot write %s: %s\n" % (out_path, e))
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
