@@ -1,1 +1,53 @@
-fn main() {}
+//! Core benchmarks on 135_06-martialArts (3261 frames) at N = 40: parsing,
+//! each scheme, and writing. Run with `cargo bench --bench core` after
+//! `scripts/setup-data`.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use mocap_interp::formats::{parse_amc, parse_asf, write_amc};
+use mocap_interp::{Keyframes, Scheme, interpolate};
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(name)
+}
+
+fn core(c: &mut Criterion) {
+    let asf_text =
+        std::fs::read_to_string(data("135-martialArts.asf")).expect("run scripts/setup-data first");
+    let amc_text = std::fs::read_to_string(data("135_06-martialArts.amc"))
+        .expect("run scripts/setup-data first");
+    let skeleton = parse_asf(Path::new("135-martialArts.asf"), &asf_text).unwrap();
+    let motion = parse_amc(Path::new("135_06-martialArts.amc"), &amc_text, &skeleton).unwrap();
+    let keys = Keyframes::uniform(motion.frame_count(), 40).unwrap();
+
+    c.bench_function("parse asf", |b| {
+        b.iter(|| parse_asf(Path::new("x.asf"), black_box(&asf_text)).unwrap())
+    });
+    c.bench_function("parse amc martialArts", |b| {
+        b.iter(|| parse_amc(Path::new("x.amc"), black_box(&amc_text), &skeleton).unwrap())
+    });
+    for scheme in Scheme::ALL {
+        c.bench_function(&format!("interpolate martialArts N=40 {scheme}"), |b| {
+            b.iter(|| interpolate(black_box(&motion), &keys, scheme))
+        });
+    }
+    let result = interpolate(&motion, &keys, Scheme::BezierSlerp);
+    c.bench_function("write amc martialArts", |b| {
+        b.iter(|| {
+            let mut out = Vec::with_capacity(4 << 20);
+            write_amc(&mut out, &skeleton, black_box(&result)).unwrap();
+            out
+        })
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
+    targets = core
+}
+criterion_main!(benches);

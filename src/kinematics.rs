@@ -39,8 +39,14 @@ impl Kinematics {
             parents_first: skeleton.parents_first().to_vec(),
             parent: bones.iter().map(|bone| bone.parent).collect(),
             axis: bones.iter().map(|bone| bone.axis_matrix()).collect(),
-            axis_inverse: bones.iter().map(|bone| bone.axis_matrix().transpose()).collect(),
-            rest_vector: bones.iter().map(|bone| bone.direction * bone.length).collect(),
+            axis_inverse: bones
+                .iter()
+                .map(|bone| bone.axis_matrix().transpose())
+                .collect(),
+            rest_vector: bones
+                .iter()
+                .map(|bone| bone.direction * bone.length)
+                .collect(),
         }
     }
 
@@ -53,7 +59,8 @@ impl Kinematics {
         placements.clear();
         placements.resize(self.bone_count(), BonePlacement::default());
         for &bone in &self.parents_first {
-            let local = self.axis[bone] * euler_to_matrix(pose.rotation(bone)) * self.axis_inverse[bone];
+            let local =
+                self.axis[bone] * euler_to_matrix(pose.rotation(bone)) * self.axis_inverse[bone];
             let (rotation, start) = match self.parent[bone] {
                 Some(parent) => (placements[parent].rotation * local, placements[parent].end),
                 None => (local, pose.root_translation()),
@@ -76,6 +83,9 @@ impl Kinematics {
     /// The world position of every joint (each bone's end; the root's is the
     /// root translation), indexed by bone, in ASF/AMC length units.
     pub fn joint_positions(&self, pose: Pose<'_>) -> Vec<DVec3> {
-        self.solve(pose).iter().map(|placement| placement.end).collect()
+        self.solve(pose)
+            .iter()
+            .map(|placement| placement.end)
+            .collect()
     }
 }

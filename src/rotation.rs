@@ -169,7 +169,11 @@ pub fn nearest_equivalent_euler(euler: DVec3, reference: DVec3) -> DVec3 {
         )
     };
     let direct = fit(euler);
-    let flipped = fit(DVec3::new(euler.x + 180.0, 180.0 - euler.y, euler.z + 180.0));
+    let flipped = fit(DVec3::new(
+        euler.x + 180.0,
+        180.0 - euler.y,
+        euler.z + 180.0,
+    ));
     if (flipped - reference).length_squared() < (direct - reference).length_squared() {
         flipped
     } else {
@@ -204,7 +208,7 @@ pub fn slerp(from: DQuat, to: DQuat, u: f64) -> DQuat {
 }
 
 /// The shorter great-circle arc from one unit quaternion to another, with its
-/// angle precomputed so that each point along it costs two sines.
+/// angle precomputed so that each point along it costs one `sin_cos`.
 #[derive(Clone, Copy, Debug)]
 pub struct SlerpArc {
     from: DVec4,
@@ -212,28 +216,40 @@ pub struct SlerpArc {
     /// Angle between the two 4-vectors (half the rotation angle), ≤ π/2.
     theta: f64,
     sin_theta: f64,
+    cos_theta: f64,
 }
 
 impl SlerpArc {
     pub fn new(from: DQuat, to: DQuat) -> SlerpArc {
         let from4 = as_vec4(from);
         let to4 = as_vec4(same_hemisphere(to, from));
-        let theta = angle_between_unit(from4, to4);
+        // For unit vectors, |a+b|/2 = cos(θ/2) and |a−b|/2 = sin(θ/2): θ from
+        // atan2 (no acos of a dot product that rounds past 1), and sin θ,
+        // cos θ by the double-angle formulas.
+        let half_cos = (from4 + to4).length();
+        let half_sin = (from4 - to4).length();
+        let theta = 2.0 * half_sin.atan2(half_cos);
+        let radius_squared = half_cos * half_cos + half_sin * half_sin;
         SlerpArc {
             from: from4,
             to: to4,
             theta,
-            sin_theta: theta.sin(),
+            sin_theta: 2.0 * half_cos * half_sin / radius_squared,
+            cos_theta: (half_cos * half_cos - half_sin * half_sin) / radius_squared,
         }
     }
 
-    /// The point at fraction `u` (0 → from, 1 → to, beyond extrapolates).
+    /// The point at fraction `u` (0 → from, 1 → to, beyond extrapolates):
+    /// `sin((1−u)θ)/sin θ · from + sin(uθ)/sin θ · to`.
     pub fn at(&self, u: f64) -> DQuat {
         let blended = if self.theta < SLERP_NLERP_HALF_ANGLE {
             self.from + (self.to - self.from) * u
         } else {
-            self.from * (((1.0 - u) * self.theta).sin() / self.sin_theta)
-                + self.to * ((u * self.theta).sin() / self.sin_theta)
+            let (sin_u, cos_u) = (u * self.theta).sin_cos();
+            let to_weight = sin_u / self.sin_theta;
+            // sin((1−u)θ) = sin θ cos uθ − cos θ sin uθ.
+            let from_weight = cos_u - self.cos_theta * to_weight;
+            self.from * from_weight + self.to * to_weight
         };
         from_vec4(blended.normalize())
     }

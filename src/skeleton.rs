@@ -190,7 +190,12 @@ pub const ROOT: usize = 0;
 impl Skeleton {
     /// Builds a skeleton from bones whose `parent`/`children` are already set
     /// and form a tree rooted at bone 0 (the ASF parser guarantees this).
-    pub(crate) fn from_bones(name: Option<String>, units: Units, root: Root, bones: Vec<Bone>) -> Self {
+    pub(crate) fn from_bones(
+        name: Option<String>,
+        units: Units,
+        root: Root,
+        bones: Vec<Bone>,
+    ) -> Self {
         let by_name = bones
             .iter()
             .enumerate()
@@ -241,6 +246,9 @@ impl Skeleton {
 
     /// Total number of values one AMC frame carries (root 6 + each bone's dofs).
     pub fn dof_count(&self) -> usize {
-        6 + self.bones[1..].iter().map(|bone| bone.dofs.len()).sum::<usize>()
+        6 + self.bones[1..]
+            .iter()
+            .map(|bone| bone.dofs.len())
+            .sum::<usize>()
     }
 }

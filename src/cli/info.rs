@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use mocap_interp::FRAMES_PER_SECOND;
-use mocap_interp::formats::{read_amc, read_asf};
+use mocap_interp::formats::{format_number, read_amc, read_asf};
+
+use super::say;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -16,8 +18,12 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<()> {
     let skeleton = read_asf(&args.skeleton)?;
-    let moving = skeleton.bones().iter().filter(|bone| bone.has_dofs()).count();
-    println!(
+    let moving = skeleton
+        .bones()
+        .iter()
+        .filter(|bone| bone.has_dofs())
+        .count();
+    say!(
         "skeleton {}{}: {} bones ({} with dofs), {} values per frame; length unit {} (1 unit = {:.4} cm)",
         args.skeleton.display(),
         skeleton
@@ -31,7 +37,13 @@ pub fn run(args: Args) -> Result<()> {
         skeleton.units.length,
         skeleton.units.centimetres_per_unit()
     );
-    println!("  {:<12} {:<12} {:<10} {:>9}  axis", "bone", "parent", "dofs", "length");
+    say!(
+        "  {:<12} {:<12} {:<17} {:>9}  axis",
+        "bone",
+        "parent",
+        "dofs",
+        "length"
+    );
     for bone in skeleton.bones() {
         let parent = bone
             .parent
@@ -42,23 +54,27 @@ pub fn run(args: Args) -> Result<()> {
         } else if bone.dofs.is_empty() {
             "-".to_string()
         } else {
-            bone.dofs.iter().map(|dof| dof.name()).collect::<Vec<_>>().join(" ")
+            bone.dofs
+                .iter()
+                .map(|dof| dof.name())
+                .collect::<Vec<_>>()
+                .join(" ")
         };
-        println!(
-            "  {:<12} {:<12} {:<10} {:>9.5}  {} {} {} {}",
+        say!(
+            "  {:<12} {:<12} {:<17} {:>9.5}  {} {} {} {}",
             bone.name,
             parent,
             dofs,
             bone.length,
-            bone.axis.x,
-            bone.axis.y,
-            bone.axis.z,
+            format_number(bone.axis.x),
+            format_number(bone.axis.y),
+            format_number(bone.axis.z),
             bone.axis_order
         );
     }
     if let Some(path) = &args.motion {
         let motion = read_amc(path, &skeleton)?;
-        println!(
+        say!(
             "motion {}: {} frames, {:.3} s at {} fps",
             path.display(),
             motion.frame_count(),

@@ -8,16 +8,14 @@ use anyhow::{Context, Result, bail};
 use mocap_interp::formats::{read_amc, read_asf, write_amc_file};
 use mocap_interp::{Keyframes, Scheme, interpolate};
 
-use super::millis;
+use super::{millis, say};
 
 #[derive(clap::Args)]
-#[command(
-    after_help = "Examples:\n  \
+#[command(after_help = "Examples:\n  \
     mocap-interp interpolate 131-dance.asf 131_04-dance.amc b e 10 131_04-dance-be-N10.amc\n  \
     mocap-interp interpolate 131-dance.asf 131_04-dance.amc --method bezier-slerp -n 20 -o out.amc\n\n\
     Course flags: l|b = linear or Bezier, e|q = Euler or quaternion\n  \
-    (l e = linear-euler, b e = bezier-euler, l q = slerp, b q = bezier-slerp)."
-)]
+    (l e = linear-euler, b e = bezier-euler, l q = slerp, b q = bezier-slerp).")]
 pub struct Args {
     /// Skeleton file (.asf).
     pub skeleton: PathBuf,
@@ -25,7 +23,7 @@ pub struct Args {
     pub motion: PathBuf,
     /// The course driver's arguments: `<l|b> <e|q> <N> <out.amc>`, or just
     /// `<out.amc>` with --method and -n.
-    #[arg(value_name = "COURSE_ARGS", num_args = 0..=4)]
+    #[arg(value_name = "COURSE_ARGS", num_args = 0..=4, allow_negative_numbers = true)]
     pub rest: Vec<String>,
     /// Scheme: linear-euler, bezier-euler, slerp or bezier-slerp.
     #[arg(long, short = 'm')]
@@ -50,7 +48,9 @@ pub fn request(args: &Args) -> Result<Request> {
     match args.rest.as_slice() {
         [kind, representation, dropped, output] => {
             if args.method.is_some() || args.dropped.is_some() || args.output.is_some() {
-                bail!("give either the course form `<l|b> <e|q> <N> <out.amc>` or --method/-n/--output, not both");
+                bail!(
+                    "give either the course form `<l|b> <e|q> <N> <out.amc>` or --method/-n/--output, not both"
+                );
             }
             let scheme = Scheme::from_course_flags(kind, representation).with_context(|| {
                 format!(
@@ -70,7 +70,9 @@ pub fn request(args: &Args) -> Result<Request> {
         }
         [] | [_] => {
             let output = match (args.rest.first(), &args.output) {
-                (Some(_), Some(_)) => bail!("the output file is given twice (positional and --output)"),
+                (Some(_), Some(_)) => {
+                    bail!("the output file is given twice (positional and --output)")
+                }
                 (Some(path), None) => PathBuf::from(path),
                 (None, Some(path)) => path.clone(),
                 (None, None) => bail!("no output file: give `<out.amc>` or --output"),
@@ -120,7 +122,7 @@ pub fn run(args: Args) -> Result<()> {
     let skeleton = read_asf(&args.skeleton)?;
     let motion = read_amc(&args.motion, &skeleton)?;
     let parsed = started.elapsed();
-    println!(
+    say!(
         "read {} ({} bones) and {} ({} frames, {:.2} s at 120 fps) in {:.1} ms",
         args.skeleton.display(),
         skeleton.bone_count(),
@@ -135,7 +137,7 @@ pub fn run(args: Args) -> Result<()> {
     let result = interpolate(&motion, &keys, request.scheme);
     let interpolation_time = interpolation_started.elapsed();
     let copied = motion.frame_count() - 1 - keys.frames().last().copied().unwrap_or(0);
-    println!(
+    say!(
         "{} with N = {}: {}; {} frame(s) after the last keyframe copied; interpolation took {:.2} ms",
         request.scheme,
         request.dropped,
@@ -144,7 +146,7 @@ pub fn run(args: Args) -> Result<()> {
         millis(interpolation_time)
     );
     if keys.len() == 1 {
-        println!(
+        say!(
             "note: N = {} leaves only keyframe 0 in {} frames, so the motion is copied unchanged",
             request.dropped,
             motion.frame_count()
@@ -153,7 +155,7 @@ pub fn run(args: Args) -> Result<()> {
 
     let write_started = Instant::now();
     write_amc_file(&request.output, &skeleton, &result)?;
-    println!(
+    say!(
         "wrote {} in {:.1} ms (total {:.1} ms)",
         request.output.display(),
         millis(write_started.elapsed()),

@@ -12,5 +12,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    bail!("the report command is not built yet (spec {})", args.spec.display())
+    bail!(
+        "the report command is not built yet (spec {})",
+        args.spec.display()
+    )
 }

@@ -10,7 +10,9 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
-use super::{FormatError, SourceLine, content_lines, read_text};
+use rayon::prelude::*;
+
+use super::{FormatError, SourceLine, content_lines, content_lines_from, read_text};
 use crate::motion::{Motion, channel_of_rotation};
 use crate::output::write_atomically;
 use crate::skeleton::{Dof, ROOT, Skeleton};
@@ -76,61 +78,235 @@ struct OpenFrame {
     bones_seen: usize,
 }
 
+/// What the reader knows about the skeleton's bone lines.
+struct BoneLines<'s> {
+    skeleton: &'s Skeleton,
+    layouts: Vec<BoneLayout>,
+    slot_of: HashMap<&'s str, usize>,
+    channels_per_frame: usize,
+}
+
+/// The frames of one piece of the body, parsed on their own.
+struct Piece {
+    channels: Vec<f64>,
+    frame_count: usize,
+    /// The piece's last frame, which the next piece (or the file's end) closes.
+    last: Option<OpenFrame>,
+    /// For each layout slot, the frame index (within the piece) it was last seen in.
+    seen_in_frame: Vec<usize>,
+    /// The piece's last content line.
+    last_line: usize,
+}
+
+/// Pieces smaller than this are not worth a thread of their own.
+const MIN_PIECE_BYTES: usize = 256 * 1024;
+
 /// Parses AMC text against a skeleton; `path` is used in error messages only.
+///
+/// Large bodies are split at frame-number lines and the pieces parsed in
+/// parallel; errors are the same as a single pass would give (the first in
+/// file order wins).
 pub fn parse_amc(path: &Path, text: &str, skeleton: &Skeleton) -> Result<Motion, FormatError> {
-    let mut lines = content_lines(path, text).peekable();
+    let pieces = (text.len() / MIN_PIECE_BYTES).clamp(1, 2 * rayon::current_num_threads());
+    parse_amc_in_pieces(path, text, skeleton, pieces)
+}
+
+/// [`parse_amc`] with the body split into (at most) `pieces` pieces; any
+/// number of pieces gives the same motion or the same error.
+#[doc(hidden)]
+pub fn parse_amc_in_pieces(
+    path: &Path,
+    text: &str,
+    skeleton: &Skeleton,
+    pieces: usize,
+) -> Result<Motion, FormatError> {
     // Header: keywords up to the first frame number.
     let mut forced_3dof = false;
-    while let Some(line) = lines.peek() {
+    let mut body_line = 1;
+    let mut body_offset = 0;
+    for line in content_lines(path, text) {
         if !line.text.starts_with(':') {
+            body_line = line.number;
             break;
         }
         let keyword = line.text.split_whitespace().next().unwrap_or("");
         match keyword.to_ascii_uppercase().as_str() {
             FORCE_3DOF => forced_3dof = true,
             ":RADIANS" => {
-                return Err(line.error("angles in radians (:RADIANS) are not supported; expected :DEGREES"));
+                return Err(
+                    line.error("angles in radians (:RADIANS) are not supported; expected :DEGREES")
+                );
             }
             _ => {}
         }
-        lines.next();
+        body_line = line.number + 1;
+    }
+    // Byte offset of the body's first line.
+    for _ in 1..body_line {
+        match text[body_offset..].find('\n') {
+            Some(at) => body_offset += at + 1,
+            None => {
+                body_offset = text.len();
+                break;
+            }
+        }
     }
 
     let layouts = bone_layouts(skeleton, forced_3dof);
-    let layout_of: HashMap<&str, usize> = layouts
+    let slot_of = layouts
         .iter()
         .enumerate()
         .map(|(slot, layout)| (skeleton.bone(layout.bone).name.as_str(), slot))
         .collect();
-    let per_frame = 3 + 3 * skeleton.bone_count();
-    let mut channels: Vec<f64> = Vec::with_capacity(per_frame * (text.len() / 1200 + 1));
+    let bones = BoneLines {
+        skeleton,
+        layouts,
+        slot_of,
+        channels_per_frame: 3 + 3 * skeleton.bone_count(),
+    };
+    let pieces = split_at_frames(&text[body_offset..], body_line, pieces);
+    let parsed: Vec<Result<Piece, FormatError>> = pieces
+        .par_iter()
+        .map(|&(piece, first_line)| parse_piece(path, piece, first_line, &bones))
+        .collect();
+
+    let mut channels = Vec::new();
+    let mut frame_count = 0;
+    // The last frame so far, its piece's seen-in-frame slots and its index there.
+    let mut open: Option<(OpenFrame, Vec<usize>, usize)> = None;
+    let mut last_line = body_line.saturating_sub(1).max(1);
+    for (result, &(piece_text, piece_line)) in parsed.into_iter().zip(&pieces) {
+        // A piece after the first begins with its frame-number line, so the
+        // checks where it meets the previous piece come before its own lines.
+        if let Some((previous, seen, index)) = &open {
+            let number: i64 = piece_text
+                .lines()
+                .next()
+                .unwrap_or("")
+                .trim()
+                .parse()
+                .unwrap_or(i64::MIN);
+            let at = SourceLine {
+                path,
+                number: piece_line,
+                text: "next frame",
+            };
+            check_complete(&at, previous, seen, *index, &bones)?;
+            if number != previous.number + 1 {
+                return Err(at.error(format_args!(
+                    "frame numbers must be consecutive: expected {}, found {number}",
+                    previous.number + 1
+                )));
+            }
+        }
+        let piece = result?;
+        if channels.is_empty() {
+            channels = piece.channels;
+        } else {
+            channels.extend_from_slice(&piece.channels);
+        }
+        frame_count += piece.frame_count;
+        last_line = last_line.max(piece.last_line);
+        if let Some(last) = piece.last {
+            open = Some((last, piece.seen_in_frame, piece.frame_count - 1));
+        }
+    }
+    let Some((last, seen, index)) = open else {
+        return Err(FormatError::File {
+            path: path.to_path_buf(),
+            message: "no frames (expected a frame number after the header)".to_string(),
+        });
+    };
+    let end = SourceLine {
+        path,
+        number: last_line,
+        text: "",
+    };
+    check_complete(&end, &last, &seen, index, &bones)?;
+    Ok(Motion::from_channels(
+        skeleton.bone_count(),
+        frame_count,
+        channels,
+    ))
+}
+
+/// Splits an AMC body into pieces that each begin with a frame-number line
+/// (a line of digits only), with the line number each piece starts on.
+fn split_at_frames(body: &str, first_line: usize, wanted: usize) -> Vec<(&str, usize)> {
+    let wanted = wanted.max(1);
+    let mut pieces = Vec::with_capacity(wanted);
+    let (mut start, mut start_line) = (0, first_line);
+    for index in 1..wanted {
+        let target = body.len() * index / wanted;
+        if target <= start {
+            continue;
+        }
+        // The next line start after the target (searched as bytes: the
+        // target may fall inside a character) that is a frame number.
+        let mut at = match body.as_bytes()[target..]
+            .iter()
+            .position(|&byte| byte == b'\n')
+        {
+            Some(offset) => target + offset + 1,
+            None => break,
+        };
+        let split = loop {
+            if at >= body.len() {
+                break None;
+            }
+            let end = body[at..]
+                .find('\n')
+                .map_or(body.len(), |offset| at + offset);
+            let line = body[at..end].trim();
+            if (1..=18).contains(&line.len()) && line.bytes().all(|byte| byte.is_ascii_digit()) {
+                break Some(at);
+            }
+            at = end + 1;
+        };
+        let Some(split) = split else { break };
+        let piece = &body[start..split];
+        pieces.push((piece, start_line));
+        start_line += piece.bytes().filter(|&byte| byte == b'\n').count();
+        start = split;
+    }
+    pieces.push((&body[start..], start_line));
+    pieces
+}
+
+fn parse_piece(
+    path: &Path,
+    piece: &str,
+    first_line: usize,
+    bones: &BoneLines<'_>,
+) -> Result<Piece, FormatError> {
+    let per_frame = bones.channels_per_frame;
+    let mut channels: Vec<f64> = Vec::with_capacity(per_frame * (piece.len() / 1200 + 1));
     // For each layout slot, the frame index in which it was last seen.
-    let mut seen_in_frame: Vec<usize> = vec![usize::MAX; layouts.len()];
+    let mut seen_in_frame: Vec<usize> = vec![usize::MAX; bones.layouts.len()];
     let mut frame: Option<OpenFrame> = None;
     let mut frame_count = 0usize;
-    let mut last_line = 0;
-
-    for line in lines {
+    let mut last_line = first_line;
+    for line in content_lines_from(path, piece, first_line) {
         last_line = line.number;
         let mut tokens = line.text.split_ascii_whitespace();
-        let first = tokens.next().expect("content lines are not empty");
-        if first.starts_with(':') {
+        let name = tokens.next().expect("content lines are not empty");
+        if name.starts_with(':') {
             return Err(line.error(format_args!(
-                "header keyword '{first}' after the frames began"
+                "header keyword '{name}' after the frames began"
             )));
         }
-        if first.as_bytes()[0].is_ascii_digit() || first.starts_with('-') {
+        if name.as_bytes()[0].is_ascii_digit() || name.starts_with('-') {
             // A frame number line.
-            let number = first.parse::<i64>().map_err(|_| {
-                line.error(format_args!("expected a frame number, found '{first}'"))
-            })?;
+            let number = name
+                .parse::<i64>()
+                .map_err(|_| line.error(format_args!("expected a frame number, found '{name}'")))?;
             if let Some(extra) = tokens.next() {
                 return Err(line.error(format_args!(
                     "a frame number stands alone on its line; found '{extra}' after {number}"
                 )));
             }
             if let Some(open) = &frame {
-                check_complete(&line, open, frame_count - 1, &seen_in_frame, &layouts, skeleton)?;
+                check_complete(&line, open, &seen_in_frame, frame_count - 1, bones)?;
                 if number != open.number + 1 {
                     return Err(line.error(format_args!(
                         "frame numbers must be consecutive: expected {}, found {number}",
@@ -149,31 +325,32 @@ pub fn parse_amc(path: &Path, text: &str, skeleton: &Skeleton) -> Result<Motion,
         }
         let Some(open) = frame.as_mut() else {
             return Err(line.error(format_args!(
-                "expected a frame number before the first bone line, found '{first}'"
+                "expected a frame number before the first bone line, found '{name}'"
             )));
         };
-        let Some(&slot) = layout_of.get(first) else {
-            return Err(unknown_bone(&line, first, skeleton));
+        let Some(&slot) = bones.slot_of.get(name) else {
+            return Err(unknown_bone(&line, name, bones.skeleton));
         };
         let frame_index = frame_count - 1;
         if seen_in_frame[slot] == frame_index {
             return Err(line.error(format_args!(
-                "bone '{first}' appears twice in frame {}",
+                "bone '{name}' appears twice in frame {}",
                 open.number
             )));
         }
         seen_in_frame[slot] = frame_index;
         open.bones_seen += 1;
-        let layout = &layouts[slot];
+        let layout = &bones.layouts[slot];
         let frame_channels = &mut channels[frame_index * per_frame..(frame_index + 1) * per_frame];
         let mut found = 0;
         for token in tokens {
             if found < layout.channels.len() {
-                let value = line.number(token, format_args!("value {} of '{first}'", found + 1))?;
+                let value = line.number(token, format_args!("value {} of '{name}'", found + 1))?;
                 if value.abs() > MAX_ABS_VALUE {
                     return Err(line.error(format_args!(
-                        "value {} of '{first}' is {value}, beyond the supported ±{MAX_ABS_VALUE:e}",
-                        found + 1
+                        "value {} of '{name}' is {}, beyond the supported ±{MAX_ABS_VALUE:e}",
+                        found + 1,
+                        format_number(value)
                     )));
                 }
                 frame_channels[layout.channels[found]] = value;
@@ -182,25 +359,18 @@ pub fn parse_amc(path: &Path, text: &str, skeleton: &Skeleton) -> Result<Motion,
         }
         if found != layout.channels.len() {
             return Err(line.error(format_args!(
-                "bone '{first}' needs {} values, found {found}",
+                "bone '{name}' needs {} values, found {found}",
                 layout.channels.len()
             )));
         }
     }
-
-    let Some(open) = frame else {
-        return Err(FormatError::File {
-            path: path.to_path_buf(),
-            message: "no frames (expected a frame number after the header)".to_string(),
-        });
-    };
-    let end = SourceLine {
-        path,
-        number: last_line,
-        text: "",
-    };
-    check_complete(&end, &open, frame_count - 1, &seen_in_frame, &layouts, skeleton)?;
-    Ok(Motion::from_channels(skeleton.bone_count(), frame_count, channels))
+    Ok(Piece {
+        channels,
+        frame_count,
+        last: frame,
+        seen_in_frame,
+        last_line,
+    })
 }
 
 fn unknown_bone(line: &SourceLine<'_>, name: &str, skeleton: &Skeleton) -> FormatError {
@@ -218,35 +388,36 @@ fn unknown_bone(line: &SourceLine<'_>, name: &str, skeleton: &Skeleton) -> Forma
     }
 }
 
-/// Checks that the frame that just ended had a line for every dof-bearing bone.
+/// Checks that the frame that just ended (index `frame_index` of its piece)
+/// had a line for every dof-bearing bone.
 fn check_complete(
     at: &SourceLine<'_>,
     open: &OpenFrame,
-    frame_index: usize,
     seen_in_frame: &[usize],
-    layouts: &[BoneLayout],
-    skeleton: &Skeleton,
+    frame_index: usize,
+    bones: &BoneLines<'_>,
 ) -> Result<(), FormatError> {
-    if open.bones_seen == layouts.len() {
+    if open.bones_seen == bones.layouts.len() {
         return Ok(());
     }
-    let missing: Vec<&str> = layouts
+    let missing: Vec<&str> = bones
+        .layouts
         .iter()
         .zip(seen_in_frame)
         .filter(|(_, seen)| **seen != frame_index)
-        .map(|(layout, _)| skeleton.bone(layout.bone).name.as_str())
+        .map(|(layout, _)| bones.skeleton.bone(layout.bone).name.as_str())
         .collect();
     let ended = if at.text.is_empty() {
-        "the file ends inside".to_string()
+        "the file ends inside"
     } else {
-        "incomplete".to_string()
+        "incomplete"
     };
     Err(at.error(format_args!(
         "{ended} frame {} (begun on line {}): no line for {} of {} bones: {}",
         open.number,
         open.line,
         missing.len(),
-        layouts.len(),
+        bones.layouts.len(),
         missing.join(", ")
     )))
 }
@@ -258,30 +429,56 @@ fn check_complete(
 /// order; then every bone with dofs, in skeleton order, with three values:
 /// its own dofs in ASF order, then the missing ones in the order rx, ry, rz.
 /// Numbers use the shortest form that reads back to the same f64.
-pub fn write_amc(out: &mut impl Write, skeleton: &Skeleton, motion: &Motion) -> std::io::Result<()> {
+pub fn write_amc(
+    out: &mut impl Write,
+    skeleton: &Skeleton,
+    motion: &Motion,
+) -> std::io::Result<()> {
     assert_eq!(
         motion.bone_count(),
         skeleton.bone_count(),
         "motion and skeleton must have the same bones"
     );
     let layouts = bone_layouts(skeleton, true);
-    let mut text = String::with_capacity(64 * 1024);
-    let mut number = ryu::Buffer::new();
     out.write_all(b":FULLY-SPECIFIED\n:FORCE-ALL-JOINTS-BE-3DOF\n:DEGREES\n")?;
-    for (frame, pose) in motion.poses().enumerate() {
-        text.clear();
-        writeln!(text, "{}", frame + 1).expect("writing to a String cannot fail");
-        for layout in &layouts {
-            text.push_str(&skeleton.bone(layout.bone).name);
-            for &channel in &layout.channels {
-                text.push(' ');
-                push_number(&mut text, &mut number, pose.channels()[channel]);
+    // Formatting numbers is the cost: format blocks of frames in parallel,
+    // then write them in order.
+    const FRAMES_PER_BLOCK: usize = 256;
+    let blocks: Vec<String> = (0..motion.frame_count())
+        .step_by(FRAMES_PER_BLOCK)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|first| {
+            let last = (first + FRAMES_PER_BLOCK).min(motion.frame_count());
+            let mut text = String::with_capacity((last - first) * 2048);
+            let mut number = ryu::Buffer::new();
+            for frame in first..last {
+                let pose = motion.pose(frame);
+                writeln!(text, "{}", frame + 1).expect("writing to a String cannot fail");
+                for layout in &layouts {
+                    text.push_str(&skeleton.bone(layout.bone).name);
+                    for &channel in &layout.channels {
+                        text.push(' ');
+                        push_number(&mut text, &mut number, pose.channels()[channel]);
+                    }
+                    text.push('\n');
+                }
             }
-            text.push('\n');
-        }
-        out.write_all(text.as_bytes())?;
+            text
+        })
+        .collect();
+    for block in blocks {
+        out.write_all(block.as_bytes())?;
     }
     Ok(())
+}
+
+/// The shortest text that reads back as the same f64 (e.g. `20`, `-0.25`,
+/// `7.62852e-16`), with −0 written as 0.
+pub fn format_number(value: f64) -> String {
+    let mut text = String::new();
+    push_number(&mut text, &mut ryu::Buffer::new(), value);
+    text
 }
 
 /// Appends the shortest round-trip form of `value`, without a trailing `.0`
@@ -293,7 +490,11 @@ fn push_number(text: &mut String, buffer: &mut ryu::Buffer, value: f64) {
 }
 
 /// Writes `motion` to `path` atomically (a temporary file renamed into place).
-pub fn write_amc_file(path: &Path, skeleton: &Skeleton, motion: &Motion) -> Result<(), FormatError> {
+pub fn write_amc_file(
+    path: &Path,
+    skeleton: &Skeleton,
+    motion: &Motion,
+) -> Result<(), FormatError> {
     write_atomically(path, |out| write_amc(out, skeleton, motion)).map_err(|source| {
         FormatError::Io {
             path: path.to_path_buf(),

@@ -44,6 +44,8 @@ struct BoneDraft {
     limits: Vec<(f64, f64)>,
     /// Tokens of an unfinished `(min max)` pair that began on an earlier line.
     pending_limit: Vec<f64>,
+    /// The line that unfinished pair began on.
+    pending_limit_line: usize,
     in_limits: bool,
 }
 
@@ -181,8 +183,7 @@ impl Parser<'_> {
                 )));
             }
         };
-        if section != Section::SingleLine && section != Section::Documentation && !rest.is_empty()
-        {
+        if section != Section::SingleLine && section != Section::Documentation && !rest.is_empty() {
             return Err(line.error(format_args!(
                 "'{keyword}' takes nothing on its line, found '{}'",
                 rest.join(" ")
@@ -204,10 +205,8 @@ impl Parser<'_> {
                     )));
                 }
             }
-            Section::Hierarchy => {
-                if self.hierarchy_open != Some(false) {
-                    return Err(at.error(":hierarchy needs 'begin' ... 'end'; the 'end' is missing"));
-                }
+            Section::Hierarchy if self.hierarchy_open != Some(false) => {
+                return Err(at.error(":hierarchy needs 'begin' ... 'end'; the 'end' is missing"));
             }
             Section::Root => {
                 // Keep the root bone in step with the :root section.
@@ -228,7 +227,7 @@ impl Parser<'_> {
             "mass" | "length" => {
                 let value = expect_values(line, &tokens, 1, "number")?;
                 let value = line.number(value[0], format_args!("units '{}'", tokens[0]))?;
-                if !(value > 0.0) {
+                if value <= 0.0 {
                     return Err(line.error(format_args!(
                         "units '{}' must be positive, found {value}",
                         tokens[0]
@@ -281,10 +280,9 @@ impl Parser<'_> {
                 }
                 for (index, channel) in order.iter().enumerate() {
                     if order[..index].contains(channel) {
-                        return Err(line.error(format_args!(
-                            "root order names '{}' twice",
-                            names[index]
-                        )));
+                        return Err(
+                            line.error(format_args!("root order names '{}' twice", names[index]))
+                        );
                     }
                 }
                 self.root.order = order;
@@ -335,7 +333,10 @@ impl Parser<'_> {
             "id" => {
                 let value = expect_values(line, &tokens, 1, "number")?;
                 let id = value[0].parse::<i64>().map_err(|_| {
-                    line.error(format_args!("bone id must be a whole number, found '{}'", value[0]))
+                    line.error(format_args!(
+                        "bone id must be a whole number, found '{}'",
+                        value[0]
+                    ))
                 })?;
                 draft.id = Some(id);
             }
@@ -420,7 +421,9 @@ impl Parser<'_> {
         let length = draft.length.ok_or_else(|| missing("length"))?;
         let (axis, axis_order) = draft.axis.ok_or_else(|| missing("axis"))?;
         if name == "root" {
-            return Err(line.error("a bone may not be named 'root' (the root is declared by :root)"));
+            return Err(
+                line.error("a bone may not be named 'root' (the root is declared by :root)")
+            );
         }
         if self.bones.iter().any(|bone| bone.name == name) {
             return Err(line.error(format_args!("bone '{name}' is declared twice")));
@@ -551,11 +554,18 @@ impl Parser<'_> {
 
 /// Reads `(min max)` pairs from `text` (part of a `limits` line or a
 /// continuation line) into the draft.
-fn limit_tokens(line: &SourceLine<'_>, text: &str, draft: &mut BoneDraft) -> Result<(), FormatError> {
+fn limit_tokens(
+    line: &SourceLine<'_>,
+    text: &str,
+    draft: &mut BoneDraft,
+) -> Result<(), FormatError> {
     let spaced = text.replace('(', " ( ").replace(')', " ) ");
     for token in spaced.split_whitespace() {
         match token {
-            "(" if draft.pending_limit.is_empty() => draft.pending_limit.push(f64::NAN),
+            "(" if draft.pending_limit.is_empty() => {
+                draft.pending_limit.push(f64::NAN);
+                draft.pending_limit_line = line.number;
+            }
             ")" if draft.pending_limit.len() == 3 => {
                 let (min, max) = (draft.pending_limit[1], draft.pending_limit[2]);
                 draft.limits.push((min, max));
@@ -588,6 +598,10 @@ fn finish_limits(line: &SourceLine<'_>, draft: &mut BoneDraft) -> Result<(), For
     if draft.pending_limit.is_empty() {
         Ok(())
     } else {
-        Err(line.error("a '(min max)' limit pair is not closed"))
+        let begun = SourceLine {
+            number: draft.pending_limit_line,
+            ..*line
+        };
+        Err(begun.error("a '(min max)' limit pair is not closed"))
     }
 }

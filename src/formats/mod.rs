@@ -10,7 +10,7 @@ pub mod asf;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-pub use amc::{parse_amc, read_amc, write_amc, write_amc_file};
+pub use amc::{format_number, parse_amc, read_amc, write_amc, write_amc_file};
 pub use asf::{parse_asf, read_asf};
 
 /// An error while reading or writing a skeleton or motion file.
@@ -67,7 +67,9 @@ pub(crate) fn read_text(path: &Path) -> Result<String, FormatError> {
     text_from_bytes(path, bytes)
 }
 
-pub(crate) fn text_from_bytes(path: &Path, bytes: Vec<u8>) -> Result<String, FormatError> {
+/// Turns file bytes into text, or an error on the line of the first invalid
+/// UTF-8 byte.
+pub fn text_from_bytes(path: &Path, bytes: Vec<u8>) -> Result<String, FormatError> {
     String::from_utf8(bytes).map_err(|err| {
         let valid = err.utf8_error().valid_up_to();
         let bytes = err.as_bytes();
@@ -116,6 +118,15 @@ pub(crate) fn content_lines<'a>(
     path: &'a Path,
     text: &'a str,
 ) -> impl Iterator<Item = SourceLine<'a>> + 'a {
+    content_lines_from(path, text, 1)
+}
+
+/// [`content_lines`] for a piece of a file whose first line is `first_line`.
+pub(crate) fn content_lines_from<'a>(
+    path: &'a Path,
+    text: &'a str,
+    first_line: usize,
+) -> impl Iterator<Item = SourceLine<'a>> + 'a {
     text.lines().enumerate().filter_map(move |(index, raw)| {
         let without_comment = match raw.find('#') {
             Some(at) => &raw[..at],
@@ -124,7 +135,7 @@ pub(crate) fn content_lines<'a>(
         let trimmed = without_comment.trim();
         (!trimmed.is_empty()).then_some(SourceLine {
             path,
-            number: index + 1,
+            number: first_line + index,
             text: trimmed,
         })
     })

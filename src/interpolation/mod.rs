@@ -10,6 +10,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use glam::{DQuat, DVec3};
+use rayon::prelude::*;
 
 pub use keyframes::{KeyframeError, Keyframes, SegmentPoint};
 
@@ -150,11 +151,23 @@ pub fn interpolate(motion: &Motion, keys: &Keyframes, scheme: Scheme) -> Motion 
             ChannelCurve::Bezier,
         ),
         Scheme::Slerp => {
-            interpolate_channels(motion, keys, &mut result, translation_channels, ChannelCurve::Linear);
+            interpolate_channels(
+                motion,
+                keys,
+                &mut result,
+                translation_channels,
+                ChannelCurve::Linear,
+            );
             interpolate_rotations(motion, keys, &mut result, RotationCurve::Slerp);
         }
         Scheme::BezierSlerp => {
-            interpolate_channels(motion, keys, &mut result, translation_channels, ChannelCurve::Bezier);
+            interpolate_channels(
+                motion,
+                keys,
+                &mut result,
+                translation_channels,
+                ChannelCurve::Bezier,
+            );
             interpolate_rotations(motion, keys, &mut result, RotationCurve::BezierSlerp);
         }
     }
@@ -189,54 +202,81 @@ fn interpolate_channels(
             ChannelCurve::Linear => {
                 let curve = LinearCurve::new(&key_values);
                 for point in keys.interpolated_frames() {
-                    result.set_channel(point.frame, channel, curve.evaluate(point.segment, point.t));
+                    result.set_channel(
+                        point.frame,
+                        channel,
+                        curve.evaluate(point.segment, point.t),
+                    );
                 }
             }
             ChannelCurve::Bezier => {
                 let curve = BezierCurve::new(&key_values);
                 for point in keys.interpolated_frames() {
-                    result.set_channel(point.frame, channel, curve.evaluate(point.segment, point.t));
+                    result.set_channel(
+                        point.frame,
+                        channel,
+                        curve.evaluate(point.segment, point.t),
+                    );
                 }
             }
         }
     }
 }
 
-fn interpolate_rotations(motion: &Motion, keys: &Keyframes, result: &mut Motion, curve: RotationCurve) {
-    let mut key_rotations: Vec<DQuat> = vec![DQuat::IDENTITY; keys.len()];
-    for bone in 0..motion.bone_count() {
-        for (rotation, &frame) in key_rotations.iter_mut().zip(keys.frames()) {
-            *rotation = euler_to_quat(motion.pose(frame).rotation(bone));
-        }
-        match curve {
-            RotationCurve::Slerp => {
-                let curve = SlerpCurve::new(&key_rotations);
-                write_rotations(keys, result, bone, |segment, t| curve.evaluate(segment, t));
+fn interpolate_rotations(
+    motion: &Motion,
+    keys: &Keyframes,
+    result: &mut Motion,
+    curve: RotationCurve,
+) {
+    // Bones are independent: compute them in parallel, then write in order.
+    let per_bone: Vec<Vec<DVec3>> = (0..motion.bone_count())
+        .into_par_iter()
+        .map(|bone| {
+            let key_rotations: Vec<DQuat> = keys
+                .frames()
+                .iter()
+                .map(|&frame| euler_to_quat(motion.pose(frame).rotation(bone)))
+                .collect();
+            match curve {
+                RotationCurve::Slerp => {
+                    let curve = SlerpCurve::new(&key_rotations);
+                    bone_eulers(motion, keys, bone, |segment, t| curve.evaluate(segment, t))
+                }
+                RotationCurve::BezierSlerp => {
+                    let curve = BezierSlerpCurve::new(&key_rotations);
+                    bone_eulers(motion, keys, bone, |segment, t| curve.evaluate(segment, t))
+                }
             }
-            RotationCurve::BezierSlerp => {
-                let curve = BezierSlerpCurve::new(&key_rotations);
-                write_rotations(keys, result, bone, |segment, t| curve.evaluate(segment, t));
-            }
+        })
+        .collect();
+    for (bone, eulers) in per_bone.into_iter().enumerate() {
+        for (point, euler) in keys.interpolated_frames().zip(eulers) {
+            result.set_rotation(point.frame, bone, euler);
         }
     }
 }
 
-/// Writes a bone's interpolated rotations as Euler triples, each the one
-/// nearest the previous frame's triple (the segment's first key for its
-/// first frame).
-fn write_rotations(
+/// A bone's interpolated rotations as Euler triples, in the order of
+/// [`Keyframes::interpolated_frames`]; each is the triple nearest the
+/// previous frame's (the segment's first key for its first frame).
+fn bone_eulers(
+    motion: &Motion,
     keys: &Keyframes,
-    result: &mut Motion,
     bone: usize,
     rotation_at: impl Fn(usize, f64) -> DQuat,
-) {
+) -> Vec<DVec3> {
+    let mut eulers = Vec::with_capacity(keys.interpolated_count());
     let mut previous = DVec3::ZERO;
     for point in keys.interpolated_frames() {
-        if point.frame == keys.frames()[point.segment] + 1 {
-            previous = result.pose(point.frame - 1).rotation(bone);
+        let segment_start = keys.frames()[point.segment];
+        if point.frame == segment_start + 1 {
+            previous = motion.pose(segment_start).rotation(bone);
         }
-        let euler = nearest_equivalent_euler(quat_to_euler(rotation_at(point.segment, point.t)), previous);
-        result.set_rotation(point.frame, bone, euler);
+        let euler =
+            nearest_equivalent_euler(quat_to_euler(rotation_at(point.segment, point.t)), previous);
+        eulers.push(euler);
         previous = euler;
     }
+    eulers
 }

@@ -21,7 +21,10 @@ pub struct SlerpCurve {
 impl SlerpCurve {
     pub fn new(keys: &[DQuat]) -> Self {
         SlerpCurve {
-            arcs: keys.windows(2).map(|pair| SlerpArc::new(pair[0], pair[1])).collect(),
+            arcs: keys
+                .windows(2)
+                .map(|pair| SlerpArc::new(pair[0], pair[1]))
+                .collect(),
         }
     }
 
@@ -43,7 +46,13 @@ impl BezierSlerpCurve {
         let controls = Self::control_points(keys);
         let arcs = controls
             .iter()
-            .map(|[q0, a, b, q1]| [SlerpArc::new(*q0, *a), SlerpArc::new(*a, *b), SlerpArc::new(*b, *q1)])
+            .map(|[q0, a, b, q1]| {
+                [
+                    SlerpArc::new(*q0, *a),
+                    SlerpArc::new(*a, *b),
+                    SlerpArc::new(*b, *q1),
+                ]
+            })
             .collect();
         BezierSlerpCurve { arcs }
     }

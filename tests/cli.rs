@@ -1,0 +1,259 @@
+//! The `mocap-interp` binary: the course driver's arguments, long forms,
+//! messages, exit codes, and that failures leave no output and inputs alone.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::*;
+use mocap_interp::formats::read_amc;
+use mocap_interp::{Keyframes, Scheme, interpolate};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+fn path_str(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+#[test]
+fn course_form_and_long_form_give_the_same_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let asf = data_file("09-run.asf");
+    let amc = data_file("09_06-run.amc");
+    let course = dir.path().join("course.amc");
+    let long = dir.path().join("long.amc");
+    let output = run(&[
+        "interpolate",
+        path_str(&asf),
+        path_str(&amc),
+        "b",
+        "q",
+        "20",
+        path_str(&course),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(text.contains("bezier-slerp with N = 20: 7 keyframes of 141 frames (120 interpolated); 14 frame(s) after the last keyframe copied"), "{text}");
+    assert!(text.contains("interpolation took"), "{text}");
+    let output = run(&[
+        "interpolate",
+        path_str(&asf),
+        path_str(&amc),
+        "--method",
+        "bezier-slerp",
+        "-n",
+        "20",
+        "-o",
+        path_str(&long),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(
+        std::fs::read(&course).unwrap(),
+        std::fs::read(&long).unwrap()
+    );
+
+    // The file holds what the library computes.
+    let (skeleton, motion) = read_cmu(3);
+    let expected = interpolate(
+        &motion,
+        &Keyframes::uniform(motion.frame_count(), 20).unwrap(),
+        Scheme::BezierSlerp,
+    );
+    assert_eq!(read_amc(&course, &skeleton).unwrap(), expected);
+}
+
+#[test]
+fn bad_arguments_are_explained() {
+    let asf = data_file("09-run.asf");
+    let amc = data_file("09_06-run.amc");
+    let (asf, amc) = (path_str(&asf), path_str(&amc));
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["b", "x", "20", "out.amc"],
+            "error: expected `l` or `b` (linear or Bezier) then `e` or `q` (Euler or quaternion), found `b x`",
+        ),
+        (
+            &["b", "q", "-3", "out.amc"],
+            "error: N must be a whole number ≥ 0 (frames dropped between keyframes), found '-3'",
+        ),
+        (
+            &["b", "q", "twenty", "out.amc"],
+            "error: N must be a whole number ≥ 0 (frames dropped between keyframes), found 'twenty'",
+        ),
+        (
+            &["out.amc", "-n", "3"],
+            "error: no scheme: give --method (linear-euler, bezier-euler, slerp, bezier-slerp) or the course form `<l|b> <e|q> <N> <out.amc>`",
+        ),
+        (
+            &["out.amc", "--method", "slerp"],
+            "error: no N: give -n <N> (frames dropped between keyframes)",
+        ),
+        (
+            &["b", "q", "20"],
+            "error: expected `<l|b> <e|q> <N> <out.amc>` after the two input files, found 3 argument(s): b q 20",
+        ),
+    ];
+    for (rest, expected) in cases {
+        let mut args = vec!["interpolate", asf, amc];
+        args.extend_from_slice(rest);
+        let output = run(&args);
+        assert_eq!(output.status.code(), Some(1), "{rest:?}");
+        assert_eq!(stderr(&output).trim_end(), expected, "{rest:?}");
+        assert!(!Path::new("out.amc").exists());
+    }
+    let output = run(&[
+        "interpolate",
+        asf,
+        amc,
+        "--method",
+        "bezier_slerp",
+        "-n",
+        "2",
+        "-o",
+        "x.amc",
+    ]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        stderr(&output).contains("unknown scheme 'bezier_slerp'"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn a_bad_input_fails_cleanly_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let skeleton_text = TINY_ASF;
+    let asf = dir.path().join("tiny.asf");
+    std::fs::write(&asf, skeleton_text).unwrap();
+    let good = tiny_amc(&[TinyFrame::default(); 5]);
+    // Truncate inside the last line: `hand 0` lacks its second value.
+    let truncated = &good[..good.trim_end().len() - 2];
+    let amc = dir.path().join("truncated.amc");
+    std::fs::write(&amc, truncated).unwrap();
+    let out = dir.path().join("out.amc");
+    let output = run(&[
+        "interpolate",
+        path_str(&asf),
+        path_str(&amc),
+        "l",
+        "e",
+        "1",
+        path_str(&out),
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    let message = stderr(&output);
+    assert!(
+        message.starts_with("error: ")
+            && message.contains("truncated.amc:23: bone 'hand' needs 2 values, found 1"),
+        "{message}"
+    );
+    assert!(!out.exists(), "a failed run leaves no output");
+    assert_eq!(
+        std::fs::read_to_string(&amc).unwrap(),
+        truncated,
+        "inputs are never modified"
+    );
+    assert!(!message.contains("panicked"));
+
+    // An existing output survives a failed run untouched.
+    std::fs::write(&out, "previous").unwrap();
+    let output = run(&[
+        "interpolate",
+        path_str(&asf),
+        path_str(&amc),
+        "l",
+        "e",
+        "1",
+        path_str(&out),
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "previous");
+}
+
+#[test]
+fn missing_files_and_output_over_input_are_refused() {
+    let output = run(&[
+        "interpolate",
+        "nowhere.asf",
+        "nowhere.amc",
+        "l",
+        "e",
+        "3",
+        "o.amc",
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).starts_with("error: nowhere.asf: No such file"),
+        "{}",
+        stderr(&output)
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let asf = dir.path().join("tiny.asf");
+    let amc = dir.path().join("tiny.amc");
+    std::fs::write(&asf, TINY_ASF).unwrap();
+    let original = tiny_amc(&[TinyFrame::default(); 5]);
+    std::fs::write(&amc, &original).unwrap();
+    let output = run(&[
+        "interpolate",
+        path_str(&asf),
+        path_str(&amc),
+        "l",
+        "e",
+        "1",
+        path_str(&amc),
+    ]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        stderr(&output).contains("inputs are never overwritten"),
+        "{}",
+        stderr(&output)
+    );
+    assert_eq!(std::fs::read_to_string(&amc).unwrap(), original);
+}
+
+#[test]
+fn info_describes_skeleton_and_motion() {
+    let output = run(&[
+        "info",
+        path_str(&data_file("131-dance.asf")),
+        path_str(&data_file("131_04-dance.amc")),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(
+        text.contains("31 bones (29 with dofs), 62 values per frame"),
+        "{text}"
+    );
+    assert!(text.contains("lfoot        ltibia       rx rz"), "{text}");
+    assert!(text.contains("1086 frames, 9.050 s at 120 fps"), "{text}");
+}
+
+#[test]
+fn every_command_has_help() {
+    for command in [
+        vec!["--help"],
+        vec!["interpolate", "--help"],
+        vec!["info", "--help"],
+        vec!["report", "--help"],
+    ] {
+        let output = run(&command);
+        assert!(output.status.success(), "{command:?}");
+        assert!(stdout(&output).contains("Usage:"), "{command:?}");
+    }
+}

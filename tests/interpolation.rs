@@ -1,0 +1,558 @@
+//! The four schemes: golden numbers on hand-checkable motions, and the
+//! properties MOCAP.md demands (keys exact, copies, C¹, constant speed, …).
+#![allow(clippy::needless_range_loop)] // curves are indexed by key number, as in the formulas
+
+mod common;
+
+use common::*;
+use glam::{DQuat, DVec3};
+use mocap_interp::interpolation::euler::BezierCurve;
+use mocap_interp::interpolation::quaternion::{BezierSlerpCurve, SlerpCurve};
+use mocap_interp::rotation::{euler_to_quat, rotation_angle_between, slerp};
+use mocap_interp::{Keyframes, Motion, Scheme, interpolate};
+
+/// Golden values are exact fractions; f64 arithmetic gets within this.
+const GOLDEN_TOLERANCE: f64 = 1e-12;
+/// Two rotations closer than this (degrees) are the same for these tests.
+const SAME_ROTATION_DEGREES: f64 = 1e-9;
+
+fn assert_close(actual: f64, expected: f64, what: &str) {
+    assert!(
+        (actual - expected).abs() <= GOLDEN_TOLERANCE * expected.abs().max(1.0),
+        "{what}: expected {expected}, got {actual}"
+    );
+}
+
+/// A motion whose root tx and arm rz take the given values at frames
+/// 0, 3, 6, 9 (N = 2) and are 0 in between (so interpolation must fill them).
+fn keyed_motion(key_values: &[f64], frame_count: usize) -> Motion {
+    let frames: Vec<TinyFrame> = (0..frame_count)
+        .map(|frame| {
+            let value = if frame % 3 == 0 && frame / 3 < key_values.len() {
+                key_values[frame / 3]
+            } else {
+                -1234.0 // a dropped frame: must never leak into the result
+            };
+            TinyFrame {
+                root: [value, 0.0, 0.0, 0.0, 0.0, 0.0],
+                arm: [0.0, 0.0, value],
+                hand: [0.0, 0.0],
+            }
+        })
+        .collect();
+    tiny_motion(&frames)
+}
+
+const KEYS: [f64; 4] = [0.0, 10.0, 40.0, 90.0];
+
+#[test]
+fn linear_euler_golden_numbers() {
+    let motion = keyed_motion(&KEYS, 10);
+    let keys = Keyframes::uniform(10, 2).unwrap();
+    let result = interpolate(&motion, &keys, Scheme::LinearEuler);
+    let expected = [
+        0.0,
+        10.0 / 3.0,
+        20.0 / 3.0,
+        10.0,
+        20.0,
+        30.0,
+        40.0,
+        170.0 / 3.0,
+        220.0 / 3.0,
+        90.0,
+    ];
+    for (frame, &value) in expected.iter().enumerate() {
+        assert_close(
+            result.pose(frame).root_translation().x,
+            value,
+            &format!("tx at frame {frame}"),
+        );
+        assert_close(
+            result.pose(frame).rotation(ARM).z,
+            value,
+            &format!("arm rz at frame {frame}"),
+        );
+    }
+}
+
+/// Control points by hand: a0 = −20/3, a1 = 50/3, b1 = 10/3, a2 = 160/3,
+/// b2 = 80/3, b3 = 250/3; Bernstein sums at t = 1/3, 2/3 give these.
+const BEZIER_EXPECTED: [f64; 10] = [
+    0.0,
+    -50.0 / 27.0,
+    80.0 / 27.0,
+    10.0,
+    160.0 / 9.0,
+    250.0 / 9.0,
+    40.0,
+    1550.0 / 27.0,
+    2080.0 / 27.0,
+    90.0,
+];
+
+#[test]
+fn bezier_euler_golden_numbers() {
+    let curve = BezierCurve::new(&KEYS);
+    let controls = [
+        [0.0, -20.0 / 3.0, 10.0 / 3.0, 10.0],
+        [10.0, 50.0 / 3.0, 80.0 / 3.0, 40.0],
+        [40.0, 160.0 / 3.0, 250.0 / 3.0, 90.0],
+    ];
+    for (segment, expected) in controls.iter().enumerate() {
+        for (index, &value) in expected.iter().enumerate() {
+            assert_close(
+                curve.segment(segment)[index],
+                value,
+                &format!("segment {segment} control {index}"),
+            );
+        }
+    }
+    let motion = keyed_motion(&KEYS, 10);
+    let result = interpolate(
+        &motion,
+        &Keyframes::uniform(10, 2).unwrap(),
+        Scheme::BezierEuler,
+    );
+    for (frame, &value) in BEZIER_EXPECTED.iter().enumerate() {
+        assert_close(
+            result.pose(frame).root_translation().x,
+            value,
+            &format!("tx at frame {frame}"),
+        );
+        assert_close(
+            result.pose(frame).rotation(ARM).z,
+            value,
+            &format!("arm rz at frame {frame}"),
+        );
+    }
+}
+
+#[test]
+fn bezier_slerp_about_one_axis_matches_bezier_euler() {
+    // About a single axis every Double, Bisect and slerp stays on one great
+    // circle and is linear in the angle, so Bezier SLERP of rz equals the
+    // Euler Bezier of rz: the same golden numbers.
+    let motion = keyed_motion(&KEYS, 10);
+    let result = interpolate(
+        &motion,
+        &Keyframes::uniform(10, 2).unwrap(),
+        Scheme::BezierSlerp,
+    );
+    for (frame, &value) in BEZIER_EXPECTED.iter().enumerate() {
+        let rotation = result.pose(frame).rotation(ARM);
+        assert_close(rotation.z, value, &format!("arm rz at frame {frame}"));
+        assert_close(rotation.x, 0.0, "arm rx");
+        assert_close(rotation.y, 0.0, "arm ry");
+        // Root translation is Bezier Euler under Bezier SLERP.
+        assert_close(
+            result.pose(frame).root_translation().x,
+            value,
+            &format!("tx at frame {frame}"),
+        );
+    }
+}
+
+#[test]
+fn slerp_from_0_to_90_degrees_about_y() {
+    let frames: Vec<TinyFrame> = [0.0, 999.0, 999.0, 90.0]
+        .iter()
+        .map(|&ry| TinyFrame {
+            root: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            arm: [0.0, ry, 0.0],
+            hand: [0.0, 0.0],
+        })
+        .collect();
+    let motion = tiny_motion(&frames);
+    let keys = Keyframes::uniform(4, 2).unwrap();
+    for scheme in [
+        Scheme::Slerp,
+        Scheme::BezierSlerp,
+        Scheme::LinearEuler,
+        Scheme::BezierEuler,
+    ] {
+        let result = interpolate(&motion, &keys, scheme);
+        for (frame, expected) in [(1, 30.0), (2, 60.0)] {
+            let rotation = result.pose(frame).rotation(ARM);
+            assert_close(
+                rotation.y,
+                expected,
+                &format!("{scheme} ry at frame {frame}"),
+            );
+            assert_close(rotation.x, 0.0, &format!("{scheme} rx at frame {frame}"));
+            assert_close(rotation.z, 0.0, &format!("{scheme} rz at frame {frame}"));
+        }
+    }
+}
+
+#[test]
+fn slerp_golden_numbers_on_two_axes() {
+    // From identity to 90° about X then... the midpoint of identity and a
+    // rotation R is the rotation about R's axis by half R's angle.
+    let target = DVec3::new(40.0, 30.0, 20.0);
+    let frames: Vec<TinyFrame> = [DVec3::ZERO, DVec3::splat(7.0), target]
+        .iter()
+        .map(|&arm| TinyFrame {
+            arm: arm.to_array(),
+            ..TinyFrame::default()
+        })
+        .collect();
+    let motion = tiny_motion(&frames);
+    let result = interpolate(&motion, &Keyframes::uniform(3, 1).unwrap(), Scheme::Slerp);
+    let (axis, angle) = euler_to_quat(target).to_axis_angle();
+    let expected = DQuat::from_axis_angle(axis, angle / 2.0);
+    let actual = euler_to_quat(result.pose(1).rotation(ARM));
+    assert!(rotation_angle_between(actual, expected) < SAME_ROTATION_DEGREES);
+}
+
+fn all_schemes_on(motion: &Motion, dropped: usize) -> Vec<(Scheme, Keyframes, Motion)> {
+    let keys = Keyframes::uniform(motion.frame_count(), dropped).unwrap();
+    Scheme::ALL
+        .iter()
+        .map(|&scheme| (scheme, keys.clone(), interpolate(motion, &keys, scheme)))
+        .collect()
+}
+
+#[test]
+fn keys_and_trailing_frames_are_copied_exactly_on_cmu_data() {
+    for (index, (_, amc, _)) in CMU_MOTIONS.iter().enumerate() {
+        let (_, motion) = read_cmu(index);
+        for dropped in [6, 20, 40] {
+            for (scheme, keys, result) in all_schemes_on(&motion, dropped) {
+                let last_key = *keys.frames().last().unwrap();
+                for frame in keys
+                    .frames()
+                    .iter()
+                    .copied()
+                    .chain(last_key + 1..motion.frame_count())
+                {
+                    assert_eq!(
+                        result.pose(frame).channels(),
+                        motion.pose(frame).channels(),
+                        "{amc} {scheme} N={dropped}: frame {frame} must be copied exactly"
+                    );
+                }
+                for pose in result.poses() {
+                    assert!(pose.channels().iter().all(|value| value.is_finite()));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn n_zero_reproduces_the_input() {
+    let (_, motion) = read_cmu(3);
+    for (scheme, _, result) in all_schemes_on(&motion, 0) {
+        assert_eq!(result, motion, "{scheme} with N = 0");
+    }
+}
+
+#[test]
+fn the_assignments_example_schedule() {
+    // 30 frames, N = 6: keyframes 0, 7, 14, 21, 28; frame 29 copied.
+    let keys = Keyframes::uniform(30, 6).unwrap();
+    assert_eq!(keys.frames(), &[0, 7, 14, 21, 28]);
+    assert_eq!(keys.interpolated_count(), 24);
+    let points: Vec<_> = keys.interpolated_frames().collect();
+    assert_eq!(points.first().unwrap().frame, 1);
+    assert_eq!(points.last().unwrap().frame, 27);
+    assert!(points.iter().all(|point| point.frame != 29));
+    assert_eq!(points[0].t, 1.0 / 7.0);
+    assert_eq!(points[5].t, 6.0 / 7.0);
+}
+
+#[test]
+fn frame_counts_with_and_without_a_final_keyframe() {
+    // L − 1 a multiple of N + 1 (the last frame is a key) and not.
+    for frame_count in [10, 11, 12] {
+        let motion = keyed_motion(&KEYS, frame_count);
+        let keys = Keyframes::uniform(frame_count, 2).unwrap();
+        assert_eq!(keys.frames(), &[0, 3, 6, 9]);
+        for scheme in Scheme::ALL {
+            let result = interpolate(&motion, &keys, scheme);
+            for frame in 10..frame_count {
+                assert_eq!(
+                    result.pose(frame).channels(),
+                    motion.pose(frame).channels(),
+                    "{scheme}: frame {frame} copied"
+                );
+            }
+            assert_close(
+                result.pose(8).root_translation().x,
+                if scheme.is_bezier() {
+                    2080.0 / 27.0
+                } else {
+                    220.0 / 3.0
+                },
+                "frame 8",
+            );
+        }
+    }
+}
+
+#[test]
+fn n_at_least_the_frame_count_copies_everything() {
+    let (_, motion) = read_cmu(3);
+    let frame_count = motion.frame_count();
+    for dropped in [frame_count - 1, frame_count, 10 * frame_count, usize::MAX] {
+        let keys = Keyframes::uniform(frame_count, dropped).unwrap();
+        assert_eq!(keys.frames(), &[0]);
+        for scheme in Scheme::ALL {
+            assert_eq!(interpolate(&motion, &keys, scheme), motion);
+        }
+    }
+    // N = L − 2: keys 0 and L − 1, one segment; the Beziers are straight lines.
+    let keys = Keyframes::uniform(frame_count, frame_count - 2).unwrap();
+    assert_eq!(keys.frames(), &[0, frame_count - 1]);
+    let linear = interpolate(&motion, &keys, Scheme::LinearEuler);
+    let bezier = interpolate(&motion, &keys, Scheme::BezierEuler);
+    let slerped = interpolate(&motion, &keys, Scheme::Slerp);
+    let bezier_slerped = interpolate(&motion, &keys, Scheme::BezierSlerp);
+    for frame in 0..frame_count {
+        for (a, b) in linear
+            .pose(frame)
+            .channels()
+            .iter()
+            .zip(bezier.pose(frame).channels())
+        {
+            assert!(
+                (a - b).abs() < 1e-9,
+                "two keys: Bezier Euler is the straight line"
+            );
+        }
+        for bone in 0..motion.bone_count() {
+            let angle = rotation_angle_between(
+                euler_to_quat(slerped.pose(frame).rotation(bone)),
+                euler_to_quat(bezier_slerped.pose(frame).rotation(bone)),
+            );
+            assert!(
+                angle < 1e-9,
+                "two keys: Bezier SLERP is the slerp (frame {frame}, bone {bone}: {angle}°)"
+            );
+        }
+    }
+}
+
+#[test]
+fn bezier_euler_is_c1_at_interior_keys() {
+    let keys = [3.0, -20.0, 45.0, 44.0, 120.0, -7.0];
+    let curve = BezierCurve::new(&keys);
+    let h = 1e-6;
+    for n in 1..keys.len() - 1 {
+        let left = (keys[n] - curve.evaluate(n - 1, 1.0 - h)) / h;
+        let right = (curve.evaluate(n, h) - keys[n]) / h;
+        assert!(
+            (left - right).abs() < 1e-3 * left.abs().max(1.0),
+            "key {n}: {left} vs {right}"
+        );
+        // And exactly: p_n − b_n = a_n − p_n.
+        let incoming = keys[n] - curve.segment(n - 1)[2];
+        let outgoing = curve.segment(n)[1] - keys[n];
+        assert!((incoming - outgoing).abs() < 1e-12);
+    }
+}
+
+fn random_rotations(count: usize, seed: u64) -> Vec<DQuat> {
+    // A small deterministic generator: the tests need spread, not quality.
+    let mut state = seed;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64) * 360.0 - 180.0
+    };
+    (0..count)
+        .map(|_| euler_to_quat(DVec3::new(next(), next() / 2.0, next())))
+        .collect()
+}
+
+#[test]
+fn slerp_is_unit_constant_speed_and_takes_the_shorter_arc() {
+    let rotations = random_rotations(40, 7);
+    for pair in rotations.windows(2) {
+        let (from, to) = (pair[0], -pair[1]); // the far sign: must still go short
+        let total = rotation_angle_between(from, to);
+        assert!(total <= 180.0);
+        let steps = 10;
+        let points: Vec<DQuat> = (0..=steps)
+            .map(|i| slerp(from, to, i as f64 / steps as f64))
+            .collect();
+        for (i, point) in points.iter().enumerate() {
+            assert!((point.length() - 1.0).abs() < 1e-14, "unit length");
+            let travelled = rotation_angle_between(from, *point);
+            assert!(
+                (travelled - total * i as f64 / steps as f64).abs() < 1e-9,
+                "constant speed along the shorter arc: {travelled} of {total}"
+            );
+        }
+        for step in points.windows(2) {
+            let angle = rotation_angle_between(step[0], step[1]);
+            assert!((angle - total / steps as f64).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn bezier_slerp_passes_through_its_keys() {
+    let keys = random_rotations(12, 99);
+    let curve = BezierSlerpCurve::new(&keys);
+    for n in 0..keys.len() - 1 {
+        assert!(rotation_angle_between(curve.evaluate(n, 0.0), keys[n]) < SAME_ROTATION_DEGREES);
+        assert!(
+            rotation_angle_between(curve.evaluate(n, 1.0), keys[n + 1]) < SAME_ROTATION_DEGREES
+        );
+        for i in 0..=20 {
+            assert!((curve.evaluate(n, i as f64 / 20.0).length() - 1.0).abs() < 1e-14);
+        }
+    }
+}
+
+#[test]
+fn bezier_slerp_is_c1_at_interior_keys() {
+    let keys = random_rotations(8, 5);
+    let curve = BezierSlerpCurve::new(&keys);
+    let h = 1e-5;
+    for n in 1..keys.len() - 1 {
+        let incoming = rotation_angle_between(curve.evaluate(n - 1, 1.0 - h), keys[n]);
+        let outgoing = rotation_angle_between(keys[n], curve.evaluate(n, h));
+        assert!(
+            (incoming - outgoing).abs() < 1e-3 * incoming.max(1e-6),
+            "speed at key {n}: {incoming} vs {outgoing}"
+        );
+    }
+}
+
+#[test]
+fn degenerate_rotations_never_give_nan() {
+    let base = euler_to_quat(DVec3::new(10.0, 20.0, 30.0));
+    let half_turn = base * DQuat::from_rotation_y(std::f64::consts::PI);
+    let gimbal = euler_to_quat(DVec3::new(30.0, 90.0, -40.0));
+    let cases: Vec<Vec<DQuat>> = vec![
+        vec![base, base, base, base],           // identical keys
+        vec![base, -base, base, -base],         // opposite hemispheres, same rotation
+        vec![base, half_turn, base, half_turn], // 180° apart
+        vec![
+            gimbal,
+            gimbal * DQuat::from_rotation_x(1e-12),
+            gimbal,
+            -gimbal,
+        ],
+        vec![DQuat::IDENTITY, half_turn],
+        vec![base, base * DQuat::from_rotation_z(1e-15), half_turn],
+    ];
+    for keys in cases {
+        let slerp_curve = SlerpCurve::new(&keys);
+        let bezier_curve = BezierSlerpCurve::new(&keys);
+        for n in 0..keys.len() - 1 {
+            for i in 0..=12 {
+                let t = i as f64 / 12.0;
+                for q in [slerp_curve.evaluate(n, t), bezier_curve.evaluate(n, t)] {
+                    assert!(q.is_finite() && (q.length() - 1.0).abs() < 1e-12, "{q:?}");
+                    let euler = mocap_interp::rotation::quat_to_euler(q);
+                    assert!(euler.is_finite());
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn degenerate_motions_never_give_nan() {
+    let frames: Vec<TinyFrame> = (0..13)
+        .map(|frame| {
+            let flip = if frame % 2 == 0 { 0.0 } else { 180.0 };
+            TinyFrame {
+                root: [0.0, 0.0, 0.0, 0.0, 90.0, 0.0], // gimbal lock throughout
+                arm: [flip, 0.0, 0.0],                 // 180° between keys
+                hand: [1251.0, -987.0],                // far outside (−180°, 180°]
+            }
+        })
+        .collect();
+    let motion = tiny_motion(&frames);
+    for dropped in [0, 1, 2, 3, 11] {
+        for (scheme, _, result) in all_schemes_on(&motion, dropped) {
+            for pose in result.poses() {
+                assert!(
+                    pose.channels().iter().all(|value| value.is_finite()),
+                    "{scheme} N={dropped}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn explicit_keyframes_use_the_same_schemes() {
+    let motion = keyed_motion(&KEYS, 10);
+    // Keys 0, 3, 6, 9 given explicitly reproduce the uniform schedule.
+    let explicit = Keyframes::explicit(10, vec![0, 3, 6, 9]).unwrap();
+    let uniform = Keyframes::uniform(10, 2).unwrap();
+    assert_eq!(explicit, uniform);
+    // Frames before the first explicit key are copied.
+    let late = Keyframes::explicit(10, vec![3, 9]).unwrap();
+    let result = interpolate(&motion, &late, Scheme::LinearEuler);
+    for frame in 0..=3 {
+        assert_eq!(result.pose(frame).channels(), motion.pose(frame).channels());
+    }
+    assert_close(
+        result.pose(6).root_translation().x,
+        50.0,
+        "halfway from 10 to 90",
+    );
+    assert!(Keyframes::explicit(10, vec![0, 0]).is_err());
+    assert!(Keyframes::explicit(10, vec![0, 10]).is_err());
+    assert!(Keyframes::explicit(10, vec![]).is_err());
+}
+
+#[test]
+fn scheme_names_and_course_flags() {
+    for scheme in Scheme::ALL {
+        assert_eq!(scheme.name().parse::<Scheme>().unwrap(), scheme);
+        let (kind, representation) = scheme.course_flags();
+        assert_eq!(
+            Scheme::from_course_flags(kind, representation),
+            Some(scheme)
+        );
+    }
+    assert_eq!(
+        Scheme::from_course_flags("b", "q"),
+        Some(Scheme::BezierSlerp)
+    );
+    let error = "bezier_slerp".parse::<Scheme>().unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "unknown scheme 'bezier_slerp' (expected linear-euler, bezier-euler, slerp or bezier-slerp)"
+    );
+}
+
+#[test]
+fn quaternion_outputs_stay_continuous_with_the_input_angles() {
+    // The hand's rx runs far outside (−180°, 180°]; the quaternion schemes'
+    // output picks the triple nearest the previous frame, so no 360° jumps.
+    let frames: Vec<TinyFrame> = (0..21)
+        .map(|frame| TinyFrame {
+            hand: [1000.0 + 10.0 * frame as f64, 0.0],
+            ..TinyFrame::default()
+        })
+        .collect();
+    let motion = tiny_motion(&frames);
+    let keys = Keyframes::uniform(21, 4).unwrap();
+    // About one axis each quaternion scheme equals its Euler counterpart.
+    for (quaternion, euler) in [
+        (Scheme::Slerp, Scheme::LinearEuler),
+        (Scheme::BezierSlerp, Scheme::BezierEuler),
+    ] {
+        let result = interpolate(&motion, &keys, quaternion);
+        let reference = interpolate(&motion, &keys, euler);
+        for frame in 0..21 {
+            let rx = result.pose(frame).rotation(HAND).x;
+            let expected = reference.pose(frame).rotation(HAND).x;
+            assert!(expected > 990.0);
+            assert!(
+                (rx - expected).abs() < 1e-9,
+                "{quaternion} frame {frame}: {rx} vs {expected}"
+            );
+        }
+    }
+}

@@ -1,0 +1,108 @@
+//! Cross-check against an independent implementation: the pure-Python
+//! reference in `tests/reference/` (written from MOCAP.md alone, without
+//! reading this crate) interpolates each CMU motion with each scheme; our
+//! result must match it rotation by rotation.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::*;
+use mocap_interp::formats::{read_amc, read_asf};
+use mocap_interp::rotation::euler_angle_between;
+use mocap_interp::{Keyframes, Scheme, interpolate};
+
+/// The issue asks for 1e-3° of rotation; the two agree far closer than
+/// that (about 1e-12°), so this catches any real divergence.
+const REFERENCE_ROTATION_DEGREES: f64 = 1e-9;
+/// Root translations (ASF units) agree to this.
+const REFERENCE_TRANSLATION: f64 = 1e-9;
+
+fn check(asf: &str, amc: &str, scheme: Scheme, dropped: usize) -> Result<(), String> {
+    let dir = tempfile::tempdir().unwrap();
+    let reference_output = dir.path().join("reference.amc");
+    let (kind, representation) = scheme.course_flags();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/reference_interp.py");
+    let status = Command::new("python3")
+        .arg(&script)
+        .args([data_file(asf), data_file(amc)])
+        .args([kind, representation, &dropped.to_string()])
+        .arg(&reference_output)
+        .status()
+        .map_err(|error| format!("python3 is needed for the reference check: {error}"))?;
+    if !status.success() {
+        return Err(format!(
+            "the reference implementation failed on {amc} {scheme}"
+        ));
+    }
+    let skeleton = read_asf(data_file(asf)).unwrap();
+    let motion = read_amc(data_file(amc), &skeleton).unwrap();
+    let reference = read_amc(&reference_output, &skeleton).unwrap();
+    let ours = interpolate(
+        &motion,
+        &Keyframes::uniform(motion.frame_count(), dropped).unwrap(),
+        scheme,
+    );
+    assert_eq!(reference.frame_count(), ours.frame_count());
+    let (mut worst, mut worst_at) = (0.0f64, (0, 0));
+    for frame in 0..ours.frame_count() {
+        let (a, b) = (ours.pose(frame), reference.pose(frame));
+        let translation = (a.root_translation() - b.root_translation())
+            .abs()
+            .max_element();
+        if translation > REFERENCE_TRANSLATION {
+            return Err(format!(
+                "{amc} {scheme} N={dropped}: frame {frame} root translation differs by {translation}"
+            ));
+        }
+        for bone in 0..ours.bone_count() {
+            let angle = euler_angle_between(a.rotation(bone), b.rotation(bone));
+            if angle > worst {
+                (worst, worst_at) = (angle, (frame, bone));
+            }
+        }
+    }
+    if worst > REFERENCE_ROTATION_DEGREES {
+        return Err(format!(
+            "{amc} {scheme} N={dropped}: frame {} bone {} differs by {worst}°",
+            worst_at.0,
+            skeleton.bone(worst_at.1).name
+        ));
+    }
+    Ok(())
+}
+
+#[test]
+fn every_motion_and_scheme_matches_the_independent_reference() {
+    let mut cases = Vec::new();
+    for (asf, amc, _) in CMU_MOTIONS {
+        for scheme in Scheme::ALL {
+            cases.push((asf, amc, scheme, 40));
+        }
+    }
+    // The graphs' setting too: dance at N = 20.
+    for scheme in Scheme::ALL {
+        cases.push((CMU_MOTIONS[0].0, CMU_MOTIONS[0].1, scheme, 20));
+    }
+    let failures: Vec<String> = std::thread::scope(|scope| {
+        let workers: Vec<_> = cases
+            .chunks(cases.len().div_ceil(2))
+            .map(|chunk| {
+                scope.spawn(move || {
+                    chunk
+                        .iter()
+                        .filter_map(|&(asf, amc, scheme, dropped)| {
+                            check(asf, amc, scheme, dropped).err()
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|worker| worker.join().unwrap())
+            .collect()
+    });
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

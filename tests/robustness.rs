@@ -1,0 +1,159 @@
+//! No input panics: random byte mutations and truncations of real ASF and
+//! AMC files either parse or give an error that names the file.
+
+mod common;
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use common::*;
+use mocap_interp::formats::amc::parse_amc_in_pieces;
+use mocap_interp::formats::{parse_amc, parse_asf, text_from_bytes};
+use mocap_interp::{Keyframes, Scheme, interpolate};
+use proptest::prelude::*;
+
+struct Originals {
+    asf: Vec<u8>,
+    /// The first frames of a real motion (the whole file makes each case slow).
+    amc: Vec<u8>,
+    skeleton: mocap_interp::Skeleton,
+}
+
+fn originals() -> &'static Originals {
+    static ORIGINALS: OnceLock<Originals> = OnceLock::new();
+    ORIGINALS.get_or_init(|| {
+        let asf = std::fs::read(data_file("09-run.asf")).unwrap();
+        let amc_text = std::fs::read_to_string(data_file("09_06-run.amc")).unwrap();
+        let amc: String = amc_text
+            .lines()
+            .take(3 + 30 * 6)
+            .map(|line| format!("{line}\n"))
+            .collect();
+        let skeleton =
+            parse_asf(Path::new("09-run.asf"), std::str::from_utf8(&asf).unwrap()).unwrap();
+        Originals {
+            asf,
+            amc: amc.into_bytes(),
+            skeleton,
+        }
+    })
+}
+
+#[derive(Debug, Clone)]
+enum Mutation {
+    Flip { at: usize, byte: u8 },
+    Delete { at: usize, len: usize },
+    Insert { at: usize, bytes: Vec<u8> },
+    Truncate { at: usize },
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    let interesting = prop::sample::select(b" \n\t-+.e:#()0123456789xyzXYZ\xff".to_vec());
+    prop_oneof![
+        (
+            any::<usize>(),
+            prop_oneof![any::<u8>(), interesting.clone()]
+        )
+            .prop_map(|(at, byte)| Mutation::Flip { at, byte }),
+        (any::<usize>(), 1usize..40).prop_map(|(at, len)| Mutation::Delete { at, len }),
+        (any::<usize>(), prop::collection::vec(interesting, 1..8))
+            .prop_map(|(at, bytes)| Mutation::Insert { at, bytes }),
+        any::<usize>().prop_map(|at| Mutation::Truncate { at }),
+    ]
+}
+
+fn apply(original: &[u8], mutations: &[Mutation]) -> Vec<u8> {
+    let mut bytes = original.to_vec();
+    for mutation in mutations {
+        let len = bytes.len().max(1);
+        match mutation {
+            Mutation::Flip { at, byte } => {
+                if !bytes.is_empty() {
+                    let at = at % bytes.len();
+                    bytes[at] = *byte;
+                }
+            }
+            Mutation::Delete { at, len: count } => {
+                let start = at % len;
+                let end = (start + count).min(bytes.len());
+                if start < end {
+                    bytes.drain(start..end);
+                }
+            }
+            Mutation::Insert {
+                at,
+                bytes: inserted,
+            } => {
+                let at = at % (bytes.len() + 1);
+                bytes.splice(at..at, inserted.iter().copied());
+            }
+            Mutation::Truncate { at } => bytes.truncate(at % len),
+        }
+    }
+    bytes
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_skeletons_never_panic(mutations in prop::collection::vec(mutation(), 1..4)) {
+        let bytes = apply(&originals().asf, &mutations);
+        let path = Path::new("mutated.asf");
+        match text_from_bytes(path, bytes) {
+            Ok(text) => match parse_asf(path, &text) {
+                Ok(skeleton) => prop_assert!(skeleton.bone_count() >= 1),
+                Err(error) => prop_assert!(error.to_string().starts_with("mutated.asf")),
+            },
+            Err(error) => prop_assert!(error.to_string().starts_with("mutated.asf:")),
+        }
+    }
+
+    #[test]
+    fn mutated_motions_never_panic(mutations in prop::collection::vec(mutation(), 1..4)) {
+        let originals = originals();
+        let bytes = apply(&originals.amc, &mutations);
+        let path = Path::new("mutated.amc");
+        let parsed = text_from_bytes(path, bytes).and_then(|text| parse_amc(path, &text, &originals.skeleton));
+        match parsed {
+            Ok(motion) => {
+                // Whatever parses also interpolates to finite values.
+                let keys = Keyframes::uniform(motion.frame_count(), 4).unwrap();
+                for scheme in Scheme::ALL {
+                    let result = interpolate(&motion, &keys, scheme);
+                    for pose in result.poses() {
+                        prop_assert!(pose.channels().iter().all(|value| value.is_finite()));
+                    }
+                }
+            }
+            Err(error) => prop_assert!(error.to_string().starts_with("mutated.amc"), "{error}"),
+        }
+    }
+
+    #[test]
+    fn parallel_pieces_parse_exactly_like_one_pass(
+        mutations in prop::collection::vec(mutation(), 0..4),
+        pieces in 2usize..7,
+    ) {
+        let originals = originals();
+        let bytes = apply(&originals.amc, &mutations);
+        let text = String::from_utf8_lossy(&bytes).into_owned();
+        let path = Path::new("pieces.amc");
+        let whole = parse_amc_in_pieces(path, &text, &originals.skeleton, 1).map_err(|error| error.to_string());
+        let split = parse_amc_in_pieces(path, &text, &originals.skeleton, pieces).map_err(|error| error.to_string());
+        prop_assert_eq!(whole, split);
+    }
+
+    #[test]
+    fn truncated_motions_are_errors_or_whole_frames(at in 0usize..100_000) {
+        let originals = originals();
+        let at = at % originals.amc.len();
+        let path = Path::new("truncated.amc");
+        let text = String::from_utf8_lossy(&originals.amc[..at]).into_owned();
+        if let Ok(motion) = parse_amc(path, &text, &originals.skeleton) {
+            // Only a cut exactly at a frame boundary (or inside a number, which
+            // still parses) can succeed; the frames it has are complete.
+            prop_assert!(motion.frame_count() >= 1);
+        }
+    }
+}
