@@ -6,12 +6,16 @@
 //! the f64 rotation math every stage shares.
 
 pub mod formats;
+pub mod graphs;
 pub mod interpolation;
 pub mod kinematics;
 pub mod motion;
 pub mod output;
+pub mod pipeline;
+pub mod plot;
 pub mod rotation;
 pub mod skeleton;
+pub mod spec;
 
 pub use formats::FormatError;
 pub use interpolation::{Keyframes, Scheme, interpolate};

@@ -29,6 +29,8 @@ enum Command {
     Info(cli::info::Args),
     /// Produce everything a spec (report.toml) declares.
     Report(cli::report::Args),
+    /// Draw one joint-angle graph (input and schemes) without a spec.
+    Plot(cli::plot::Args),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         Some(Command::Interpolate(args)) => cli::interpolate::run(args),
         Some(Command::Info(args)) => cli::info::run(args),
         Some(Command::Report(args)) => cli::report::run(args),
+        Some(Command::Plot(args)) => cli::plot::run(args),
         None => cli::report::run(cli::report::Args::default()),
     };
     match result {

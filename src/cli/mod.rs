@@ -2,6 +2,7 @@
 
 pub mod info;
 pub mod interpolate;
+pub mod plot;
 pub mod report;
 
 use std::io::Write;

@@ -1,0 +1,133 @@
+//! `mocap-interp plot`: one joint-angle graph, ad hoc, without a spec.
+
+use std::ops::RangeInclusive;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use mocap_interp::formats::{read_amc, read_asf};
+use mocap_interp::graphs::graph_series;
+use mocap_interp::pipeline::write_graph;
+use mocap_interp::plot::GraphLabels;
+use mocap_interp::rotation::Axis;
+use mocap_interp::skeleton::{Dof, ROOT};
+use mocap_interp::{Keyframes, Scheme, interpolate};
+
+use super::say;
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum AxisArg {
+    X,
+    Y,
+    Z,
+}
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  mocap-interp plot data/131-dance.asf data/131_04-dance.amc --joint lfemur --axis x \\\n    --frames 600..800 -n 20 --methods linear-euler,bezier-euler"
+)]
+pub struct Args {
+    /// Skeleton file (.asf).
+    pub skeleton: PathBuf,
+    /// Motion file (.amc).
+    pub motion: PathBuf,
+    /// The joint (bone) to plot.
+    #[arg(long)]
+    pub joint: String,
+    /// The rotation axis.
+    #[arg(long, value_enum)]
+    pub axis: AxisArg,
+    /// Inclusive 0-based frame range, FIRST..LAST.
+    #[arg(long, value_parser = parse_range)]
+    pub frames: RangeInclusive<usize>,
+    /// N: frames dropped between keyframes.
+    #[arg(short = 'n', long = "dropped", value_name = "N")]
+    pub dropped: usize,
+    /// Schemes to compare with the input (comma-separated).
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub methods: Vec<Scheme>,
+    /// Output folder.
+    #[arg(long, default_value = "out/graphs")]
+    pub out: PathBuf,
+    /// Output file stem (default: <motion>-<joint>-<axis>-N<n>).
+    #[arg(long)]
+    pub name: Option<String>,
+}
+
+fn parse_range(text: &str) -> Result<RangeInclusive<usize>, String> {
+    let (first, last) = text
+        .split_once("..")
+        .ok_or_else(|| format!("expected FIRST..LAST (e.g. 600..800), found '{text}'"))?;
+    let number = |part: &str| {
+        part.trim_start_matches('=')
+            .parse::<usize>()
+            .map_err(|_| format!("expected FIRST..LAST with whole numbers, found '{text}'"))
+    };
+    let (first, last) = (number(first)?, number(last)?);
+    if first > last {
+        return Err(format!("the range {first}..{last} runs backwards"));
+    }
+    Ok(first..=last)
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let skeleton = read_asf(&args.skeleton)?;
+    let motion = read_amc(&args.motion, &skeleton)?;
+    let joint = skeleton.bone_index(&args.joint).with_context(|| {
+        format!(
+            "unknown joint '{}' (joints: {})",
+            args.joint,
+            skeleton.bone_names().collect::<Vec<_>>().join(", ")
+        )
+    })?;
+    let (axis, dof, axis_name) = match args.axis {
+        AxisArg::X => (Axis::X, Dof::Rx, "x"),
+        AxisArg::Y => (Axis::Y, Dof::Ry, "y"),
+        AxisArg::Z => (Axis::Z, Dof::Rz, "z"),
+    };
+    if joint != ROOT && !skeleton.bone(joint).dofs.contains(&dof) {
+        bail!("joint '{}' has no {} dof", args.joint, dof.name());
+    }
+    if *args.frames.end() >= motion.frame_count() {
+        bail!(
+            "frames {}..{} are outside the motion (frames 0 to {})",
+            args.frames.start(),
+            args.frames.end(),
+            motion.frame_count() - 1
+        );
+    }
+    let keys = Keyframes::uniform(motion.frame_count(), args.dropped)?;
+    let results: Vec<(Scheme, mocap_interp::Motion)> = args
+        .methods
+        .iter()
+        .map(|&scheme| (scheme, interpolate(&motion, &keys, scheme)))
+        .collect();
+    let borrowed: Vec<(Scheme, &mocap_interp::Motion)> = results
+        .iter()
+        .map(|(scheme, result)| (*scheme, result))
+        .collect();
+    let series = graph_series(&motion, joint, axis, args.frames.clone(), &keys, &borrowed);
+    let stem = args
+        .motion
+        .file_stem()
+        .map(|stem| stem.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "motion".to_string());
+    let name = args
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("{stem}-{}-{axis_name}-N{}", args.joint, args.dropped));
+    let labels = GraphLabels {
+        motion: &stem,
+        joint: &args.joint,
+        axis: axis_name,
+        dropped: args.dropped,
+        title: None,
+    };
+    let output = write_graph(&args.out, &name, series, &labels)?;
+    say!(
+        "wrote {}, {}, {}",
+        output.png.display(),
+        output.svg.display(),
+        output.csv.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,114 @@
+//! The data behind a joint-angle graph: one rotation channel of the input
+//! over a frame range and the same channel of each scheme's result, plus the
+//! keyframes in the range. Computing only; [`crate::plot`] draws it.
+
+use std::fmt::Write as _;
+use std::ops::RangeInclusive;
+
+use crate::interpolation::{Keyframes, Scheme};
+use crate::motion::Motion;
+use crate::rotation::{Axis, nearest_equivalent_euler};
+
+/// One curve's values, one per frame of the range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SchemeSeries {
+    pub scheme: Scheme,
+    pub values: Vec<f64>,
+}
+
+/// Everything a joint-angle graph shows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraphSeries {
+    /// The frames of the range, 0-based.
+    pub frames: Vec<usize>,
+    /// The input's angle (degrees) at each frame, exactly as the AMC gives it.
+    pub input: Vec<f64>,
+    /// Each scheme's angle at each frame. Quaternion results are shown as the
+    /// Euler triple equivalent to the scheme's rotation that is nearest the
+    /// input's triple at that frame, so curves overlay instead of jumping by
+    /// 360° (or to the flipped triple). Euler results are their channel values.
+    pub schemes: Vec<SchemeSeries>,
+    /// The keyframes within the range.
+    pub keyframes: Vec<usize>,
+}
+
+/// Extracts one rotation channel (`bone`, `axis`) of the input and of each
+/// interpolated motion over `frames`.
+///
+/// # Panics
+/// If a motion is shorter than the range or has fewer bones.
+pub fn graph_series(
+    input: &Motion,
+    bone: usize,
+    axis: Axis,
+    frames: RangeInclusive<usize>,
+    keys: &Keyframes,
+    results: &[(Scheme, &Motion)],
+) -> GraphSeries {
+    let frame_list: Vec<usize> = frames.clone().collect();
+    let input_values = frame_list
+        .iter()
+        .map(|&frame| input.pose(frame).rotation(bone)[axis.index()])
+        .collect();
+    let schemes = results
+        .iter()
+        .map(|&(scheme, result)| SchemeSeries {
+            scheme,
+            values: frame_list
+                .iter()
+                .map(|&frame| {
+                    let euler = result.pose(frame).rotation(bone);
+                    let shown = if scheme.uses_quaternions() {
+                        nearest_equivalent_euler(euler, input.pose(frame).rotation(bone))
+                    } else {
+                        euler
+                    };
+                    shown[axis.index()]
+                })
+                .collect(),
+        })
+        .collect();
+    let keyframes = keys
+        .frames()
+        .iter()
+        .copied()
+        .filter(|frame| frames.contains(frame))
+        .collect();
+    GraphSeries {
+        frames: frame_list,
+        input: input_values,
+        schemes,
+        keyframes,
+    }
+}
+
+impl GraphSeries {
+    /// The plotted series as CSV: `frame,input,<scheme>,<scheme>…`, one row a
+    /// frame, numbers in shortest round-trip form.
+    pub fn to_csv(&self) -> String {
+        let mut text = String::from("frame,input");
+        for series in &self.schemes {
+            text.push(',');
+            text.push_str(series.scheme.name());
+        }
+        text.push('\n');
+        for (row, frame) in self.frames.iter().enumerate() {
+            write!(
+                text,
+                "{frame},{}",
+                crate::formats::format_number(self.input[row])
+            )
+            .expect("String");
+            for series in &self.schemes {
+                write!(
+                    text,
+                    ",{}",
+                    crate::formats::format_number(series.values[row])
+                )
+                .expect("String");
+            }
+            text.push('\n');
+        }
+        text
+    }
+}

@@ -1,0 +1,327 @@
+//! Drawing charts with plotters: PNG (encoded with the `image` crate) and
+//! SVG, with an embedded DejaVu font so no system font library is needed.
+//! Plot functions take where/how ([`FigureLayout`]) and what ([`LineChart`]);
+//! colours and sizes live here, in one place.
+
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::graphs::GraphSeries;
+use crate::interpolation::Scheme;
+
+/// PNG size of a graph: reads well in a report and on a slide.
+pub const GRAPH_SIZE: (u32, u32) = (1600, 900);
+
+/// The input's curve: a neutral dark grey.
+pub const INPUT_COLOUR: RGBColor = RGBColor(0x33, 0x33, 0x33);
+
+/// Each scheme's colour, from the Okabe–Ito colour-blind-safe palette; the
+/// assignment's pairs (graphs 1–4) always get two clearly different hues.
+pub fn scheme_colour(scheme: Scheme) -> RGBColor {
+    match scheme {
+        Scheme::LinearEuler => RGBColor(0xE6, 0x9F, 0x00), // orange
+        Scheme::BezierEuler => RGBColor(0x00, 0x72, 0xB2), // blue
+        Scheme::Slerp => RGBColor(0x00, 0x9E, 0x73),       // bluish green
+        Scheme::BezierSlerp => RGBColor(0xCC, 0x79, 0xA7), // reddish purple
+    }
+}
+
+const FONT: &str = "sans-serif";
+const TITLE_FONT_SIZE: u32 = 34;
+const LABEL_FONT_SIZE: u32 = 24;
+const TICK_FONT_SIZE: u32 = 20;
+const CAPTION_FONT_SIZE: u32 = 20;
+const CAPTION_HEIGHT: u32 = 44;
+
+/// A charting failure (plotters' backend errors, as text).
+#[derive(Debug, thiserror::Error)]
+#[error("drawing a chart failed: {0}")]
+pub struct PlotError(String);
+
+fn plot_error(error: impl std::fmt::Display) -> PlotError {
+    PlotError(error.to_string())
+}
+
+/// Where and how a figure is drawn.
+#[derive(Clone, Debug)]
+pub struct FigureLayout {
+    pub title: String,
+    /// A line under the chart (what the marks mean, how values are shown).
+    pub caption: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub size: (u32, u32),
+}
+
+/// One line of a chart.
+#[derive(Clone, Debug)]
+pub struct Curve {
+    pub label: String,
+    pub colour: RGBColor,
+    pub stroke_width: u32,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Point marks drawn over the curves (e.g. keyframes).
+#[derive(Clone, Debug)]
+pub struct Marks {
+    pub label: String,
+    pub colour: RGBColor,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// What a line chart shows.
+#[derive(Clone, Debug)]
+pub struct LineChart {
+    pub curves: Vec<Curve>,
+    pub marks: Option<Marks>,
+}
+
+fn register_fonts() {
+    static REGISTER: Once = Once::new();
+    REGISTER.call_once(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())
+            .unwrap_or_else(|_| panic!("the embedded DejaVu Sans font is valid"));
+        plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold())
+            .unwrap_or_else(|_| panic!("the embedded DejaVu Sans Bold font is valid"));
+    });
+}
+
+/// The value range all curves and marks span, padded by 5% (1 unit if flat).
+fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (low, high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), value| {
+        (low.min(value), high.max(value))
+    });
+    if !low.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((high - low) * 0.05).max(1.0);
+    (low - pad, high + pad)
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    layout: &FigureLayout,
+    chart: &LineChart,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(plot_error)?;
+    let height = layout.size.1;
+    let (plot_area, caption_area) = root.split_vertically(height - CAPTION_HEIGHT);
+    let all_points = || {
+        chart
+            .curves
+            .iter()
+            .flat_map(|curve| curve.points.iter())
+            .chain(chart.marks.iter().flat_map(|marks| marks.points.iter()))
+    };
+    let (x_low, x_high) = all_points()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), point| {
+            (low.min(point.0), high.max(point.0))
+        });
+    let (x_low, x_high) = if x_low < x_high {
+        (x_low, x_high)
+    } else {
+        (x_low - 1.0, x_low + 1.0)
+    };
+    let (y_low, y_high) = padded_range(all_points().map(|point| point.1));
+
+    let mut builder = ChartBuilder::on(&plot_area);
+    builder
+        .caption(
+            &layout.title,
+            (FONT, TITLE_FONT_SIZE).into_font().style(FontStyle::Bold),
+        )
+        .margin(24)
+        .x_label_area_size(70)
+        .y_label_area_size(100);
+    let mut context = builder
+        .build_cartesian_2d(x_low..x_high, y_low..y_high)
+        .map_err(plot_error)?;
+    context
+        .configure_mesh()
+        .x_desc(&layout.x_label)
+        .y_desc(&layout.y_label)
+        .axis_desc_style((FONT, LABEL_FONT_SIZE))
+        .label_style((FONT, TICK_FONT_SIZE))
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .light_line_style(RGBColor(0xEE, 0xEE, 0xEE))
+        .bold_line_style(RGBColor(0xD8, 0xD8, 0xD8))
+        .draw()
+        .map_err(plot_error)?;
+
+    for curve in &chart.curves {
+        let style = ShapeStyle {
+            color: curve.colour.to_rgba(),
+            filled: false,
+            stroke_width: curve.stroke_width,
+        };
+        context
+            .draw_series(LineSeries::new(curve.points.iter().copied(), style))
+            .map_err(plot_error)?
+            .label(&curve.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 36, y)], style));
+    }
+    if let Some(marks) = &chart.marks {
+        let colour = marks.colour;
+        context
+            .draw_series(marks.points.iter().map(|&point| {
+                EmptyElement::at(point)
+                    + Circle::new((0, 0), 7, WHITE.filled())
+                    + Circle::new((0, 0), 5, colour.filled())
+            }))
+            .map_err(plot_error)?
+            .label(&marks.label)
+            .legend(move |(x, y)| Circle::new((x + 18, y), 5, colour.filled()));
+    }
+    context
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .margin(16)
+        .legend_area_size(44)
+        .label_font((FONT, LABEL_FONT_SIZE))
+        .background_style(WHITE.mix(0.9))
+        .border_style(RGBColor(0xBB, 0xBB, 0xBB))
+        .draw()
+        .map_err(plot_error)?;
+
+    let caption_style =
+        TextStyle::from((FONT, CAPTION_FONT_SIZE).into_font()).color(&RGBColor(0x55, 0x55, 0x55));
+    caption_area
+        .draw_text(&layout.caption, &caption_style, (24, 6))
+        .map_err(plot_error)?;
+    root.present().map_err(plot_error)
+}
+
+/// Draws the chart and encodes it as PNG.
+pub fn line_chart_png(layout: &FigureLayout, chart: &LineChart) -> Result<Vec<u8>, PlotError> {
+    register_fonts();
+    let (width, height) = layout.size;
+    let mut pixels = vec![0u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
+        draw(root, layout, chart)?;
+    }
+    encode_png(&pixels, width, height)
+}
+
+/// Draws the chart as SVG text.
+pub fn line_chart_svg(layout: &FigureLayout, chart: &LineChart) -> Result<String, PlotError> {
+    register_fonts();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, layout.size).into_drawing_area();
+        draw(root, layout, chart)?;
+    }
+    Ok(svg)
+}
+
+/// Encodes RGB8 pixels as PNG.
+pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, PlotError> {
+    use image::ImageEncoder;
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
+        .map_err(plot_error)?;
+    Ok(png)
+}
+
+/// Labels of a joint-angle graph.
+#[derive(Clone, Debug)]
+pub struct GraphLabels<'a> {
+    pub motion: &'a str,
+    pub joint: &'a str,
+    pub axis: &'a str,
+    pub dropped: usize,
+    pub title: Option<&'a str>,
+}
+
+/// The figure for a joint-angle graph: input and schemes, keyframes marked.
+pub fn joint_angle_figure(
+    series: &GraphSeries,
+    labels: &GraphLabels<'_>,
+) -> (FigureLayout, LineChart) {
+    let first = series.frames.first().copied().unwrap_or(0);
+    let last = series.frames.last().copied().unwrap_or(0);
+    let schemes: Vec<&str> = series
+        .schemes
+        .iter()
+        .map(|series| series.scheme.title())
+        .collect();
+    let title = labels.title.map(str::to_string).unwrap_or_else(|| {
+        format!(
+            "{} rotation about {}: {} vs input (N = {}, {}, frames {first}–{last})",
+            labels.joint,
+            labels.axis.to_uppercase(),
+            schemes.join(" vs "),
+            labels.dropped,
+            labels.motion
+        )
+    });
+    let quaternion_note = if series
+        .schemes
+        .iter()
+        .any(|series| series.scheme.uses_quaternions())
+    {
+        "; quaternion results shown as the equivalent angle nearest the input"
+    } else {
+        ""
+    };
+    let caption = format!(
+        "Dots: keyframes, one every {} frames from frame 0 (frames are 0-based){quaternion_note}.",
+        labels.dropped + 1
+    );
+    let points = |values: &[f64]| -> Vec<(f64, f64)> {
+        series
+            .frames
+            .iter()
+            .zip(values)
+            .map(|(&frame, &value)| (frame as f64, value))
+            .collect()
+    };
+    let mut curves = vec![Curve {
+        label: "input".to_string(),
+        colour: INPUT_COLOUR,
+        stroke_width: 4,
+        points: points(&series.input),
+    }];
+    for scheme_series in &series.schemes {
+        curves.push(Curve {
+            label: scheme_series.scheme.title().to_string(),
+            colour: scheme_colour(scheme_series.scheme),
+            stroke_width: 3,
+            points: points(&scheme_series.values),
+        });
+    }
+    let marks = Marks {
+        label: "keyframe".to_string(),
+        colour: INPUT_COLOUR,
+        points: series
+            .keyframes
+            .iter()
+            .map(|&frame| {
+                let row = frame - first;
+                (frame as f64, series.input[row])
+            })
+            .collect(),
+    };
+    let layout = FigureLayout {
+        title,
+        caption,
+        x_label: "frame".to_string(),
+        y_label: "angle (degrees)".to_string(),
+        size: GRAPH_SIZE,
+    };
+    (
+        layout,
+        LineChart {
+            curves,
+            marks: Some(marks),
+        },
+    )
+}

@@ -1,0 +1,432 @@
+//! The report spec (`report.toml`): a typed, self-documenting description of
+//! the motions and the graphs to make. Reading it checks everything against
+//! the data (joints exist, axes are dofs of the joint, frame ranges fit the
+//! motion, N makes sense), with errors that give the spec's line and column.
+//!
+//! ```toml
+//! data = "data"                     # data folder, relative to this file
+//!
+//! [[motion]]
+//! name = "dance"
+//! skeleton = "131-dance.asf"
+//! motion = "131_04-dance.amc"
+//!
+//! [[graph]]
+//! name = "graph1"                   # out/graphs/graph1.{png,svg,csv}
+//! motion = "dance"
+//! joint = "lfemur"
+//! axis = "x"
+//! frames = [600, 800]               # inclusive, 0-based
+//! n = 20                            # frames dropped between keyframes
+//! schemes = ["linear-euler", "bezier-euler"]
+//! ```
+
+use std::fmt;
+use std::ops::RangeInclusive;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::formats::{FormatError, read_amc, read_asf};
+use crate::interpolation::Scheme;
+use crate::motion::Motion;
+use crate::rotation::Axis;
+use crate::skeleton::{Dof, ROOT, Skeleton};
+
+/// The file as written, before it is checked against the data.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct SpecFile {
+    /// The data folder, relative to the spec file's folder (default `data`);
+    /// `--data` overrides it.
+    #[serde(default = "default_data")]
+    data: String,
+    /// The motions graphs refer to, by name.
+    #[serde(default, rename = "motion")]
+    motions: Vec<Spanned<MotionEntry>>,
+    /// The graphs to draw, in order.
+    #[serde(default, rename = "graph")]
+    graphs: Vec<Spanned<GraphEntry>>,
+}
+
+fn default_data() -> String {
+    "data".to_string()
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct MotionEntry {
+    /// How graphs (and later videos) refer to this motion.
+    name: Spanned<String>,
+    /// The ASF file, relative to the data folder.
+    skeleton: Spanned<String>,
+    /// The AMC file, relative to the data folder.
+    motion: Spanned<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct GraphEntry {
+    /// Output file stem: `out/graphs/<name>.{png,svg,csv}`.
+    name: Spanned<String>,
+    /// A `[[motion]]` name.
+    motion: Spanned<String>,
+    /// A bone of the motion's skeleton (`root` included).
+    joint: Spanned<String>,
+    /// `x`, `y` or `z`: the rotation axis, which must be a dof of the joint.
+    axis: Spanned<AxisName>,
+    /// Inclusive 0-based frame range `[first, last]`.
+    frames: Spanned<[usize; 2]>,
+    /// N, the frames dropped between keyframes.
+    n: Spanned<usize>,
+    /// The schemes to compare with the input (the input is always drawn).
+    schemes: Spanned<Vec<Spanned<SchemeName>>>,
+    /// A title to use instead of the generated one.
+    #[serde(default)]
+    title: Option<String>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum AxisName {
+    X,
+    Y,
+    Z,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct SchemeName(Scheme);
+
+impl<'de> Deserialize<'de> for SchemeName {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        name.parse()
+            .map(SchemeName)
+            .map_err(serde::de::Error::custom)
+    }
+}
+
+/// A motion of the spec, read and checked.
+#[derive(Debug)]
+pub struct SpecMotion {
+    pub name: String,
+    pub skeleton_path: PathBuf,
+    pub motion_path: PathBuf,
+    pub skeleton: Skeleton,
+    pub motion: Motion,
+}
+
+/// A graph of the spec, checked against its motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraphSpec {
+    pub name: String,
+    /// Index into [`Spec::motions`].
+    pub motion: usize,
+    /// Bone index in the motion's skeleton.
+    pub joint: usize,
+    pub axis: Axis,
+    pub frames: RangeInclusive<usize>,
+    pub dropped: usize,
+    pub schemes: Vec<Scheme>,
+    pub title: Option<String>,
+}
+
+/// A checked spec with its motions loaded.
+#[derive(Debug)]
+pub struct Spec {
+    pub path: PathBuf,
+    pub data_dir: PathBuf,
+    pub motions: Vec<SpecMotion>,
+    pub graphs: Vec<GraphSpec>,
+}
+
+/// A spec that cannot be used, with where in it (or in its data) the problem is.
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A problem at a place in the spec.
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    At {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// A data file the spec names is wrong.
+    #[error("{}:{line}:{column}: in the file this names: {source}", path.display())]
+    Data {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        #[source]
+        source: FormatError,
+    },
+}
+
+/// Line and column (1-based) of a byte offset in a text.
+fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before
+        .rsplit('\n')
+        .next()
+        .map_or(0, |last| last.chars().count())
+        + 1;
+    (line, column)
+}
+
+struct Locator<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Locator<'_> {
+    fn at<T>(&self, spanned: &Spanned<T>, message: impl fmt::Display) -> SpecError {
+        self.at_offset(spanned.span().start, message)
+    }
+
+    fn at_offset(&self, offset: usize, message: impl fmt::Display) -> SpecError {
+        let (line, column) = line_and_column(self.text, offset);
+        SpecError::At {
+            path: self.path.to_path_buf(),
+            line,
+            column,
+            message: message.to_string(),
+        }
+    }
+}
+
+/// Names become file names: keep them to letters, digits, `-`, `_` and `.`.
+fn check_name(locator: &Locator<'_>, name: &Spanned<String>, what: &str) -> Result<(), SpecError> {
+    let text = name.get_ref();
+    let fine = !text.is_empty()
+        && !text.starts_with('.')
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    if fine {
+        Ok(())
+    } else {
+        Err(locator.at(
+            name,
+            format_args!(
+                "{what} name '{text}' must be letters, digits, '-', '_' or '.' (it names files)"
+            ),
+        ))
+    }
+}
+
+fn names_of<T>(items: &[T], name: impl Fn(&T) -> &str) -> String {
+    items.iter().map(name).collect::<Vec<_>>().join(", ")
+}
+
+impl Spec {
+    /// Reads and checks a spec; `data_override` replaces its `data` folder.
+    pub fn load(path: &Path, data_override: Option<&Path>) -> Result<Spec, SpecError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SpecError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Spec::parse(path, &text, data_override)
+    }
+
+    /// Checks spec text; `path` locates the data folder and names errors.
+    pub fn parse(path: &Path, text: &str, data_override: Option<&Path>) -> Result<Spec, SpecError> {
+        let locator = Locator { path, text };
+        let file: SpecFile = toml::from_str(text).map_err(|error| {
+            let offset = error.span().map_or(0, |span| span.start);
+            locator.at_offset(offset, error.message().trim_end())
+        })?;
+        let spec_dir = path.parent().unwrap_or(Path::new(""));
+        let data_dir = match data_override {
+            Some(dir) => dir.to_path_buf(),
+            None => spec_dir.join(&file.data),
+        };
+
+        let mut motions: Vec<SpecMotion> = Vec::new();
+        for entry in &file.motions {
+            let entry = entry.get_ref();
+            check_name(&locator, &entry.name, "motion")?;
+            if motions
+                .iter()
+                .any(|motion| motion.name == *entry.name.get_ref())
+            {
+                return Err(locator.at(
+                    &entry.name,
+                    format_args!("motion '{}' is declared twice", entry.name.get_ref()),
+                ));
+            }
+            let data_error = |spanned: &Spanned<String>, source: FormatError| {
+                let (line, column) = line_and_column(text, spanned.span().start);
+                match source {
+                    FormatError::Io { source, path }
+                        if source.kind() == std::io::ErrorKind::NotFound =>
+                    {
+                        locator.at(
+                            spanned,
+                            format_args!(
+                                "no such file: {} (data folder {})",
+                                path.display(),
+                                data_dir.display()
+                            ),
+                        )
+                    }
+                    source => SpecError::Data {
+                        path: locator.path.to_path_buf(),
+                        line,
+                        column,
+                        source,
+                    },
+                }
+            };
+            let skeleton_path = data_dir.join(entry.skeleton.get_ref());
+            let motion_path = data_dir.join(entry.motion.get_ref());
+            let skeleton =
+                read_asf(&skeleton_path).map_err(|error| data_error(&entry.skeleton, error))?;
+            let motion = read_amc(&motion_path, &skeleton)
+                .map_err(|error| data_error(&entry.motion, error))?;
+            motions.push(SpecMotion {
+                name: entry.name.get_ref().clone(),
+                skeleton_path,
+                motion_path,
+                skeleton,
+                motion,
+            });
+        }
+
+        let mut graphs: Vec<GraphSpec> = Vec::new();
+        for entry in &file.graphs {
+            let entry = entry.get_ref();
+            check_name(&locator, &entry.name, "graph")?;
+            let name = entry.name.get_ref();
+            if graphs.iter().any(|graph| graph.name == *name) {
+                return Err(locator.at(
+                    &entry.name,
+                    format_args!("graph '{name}' is declared twice"),
+                ));
+            }
+            let motion_index = motions
+                .iter()
+                .position(|motion| motion.name == *entry.motion.get_ref())
+                .ok_or_else(|| {
+                    let known = if motions.is_empty() {
+                        "none is declared: add a [[motion]] table".to_string()
+                    } else {
+                        format!("declared: {}", names_of(&motions, |motion| &motion.name))
+                    };
+                    locator.at(
+                        &entry.motion,
+                        format_args!("unknown motion '{}' ({known})", entry.motion.get_ref()),
+                    )
+                })?;
+            let motion = &motions[motion_index];
+            let skeleton = &motion.skeleton;
+            let joint_name = entry.joint.get_ref();
+            let joint = skeleton.bone_index(joint_name).ok_or_else(|| {
+                let joints: Vec<&str> = skeleton.bone_names().collect();
+                locator.at(
+                    &entry.joint,
+                    format_args!(
+                        "unknown joint '{joint_name}' in {} (joints: {})",
+                        motion.skeleton_path.display(),
+                        joints.join(", ")
+                    ),
+                )
+            })?;
+            let axis = match entry.axis.get_ref() {
+                AxisName::X => Axis::X,
+                AxisName::Y => Axis::Y,
+                AxisName::Z => Axis::Z,
+            };
+            let bone = skeleton.bone(joint);
+            let dof = [Dof::Rx, Dof::Ry, Dof::Rz][axis.index()];
+            if joint != ROOT && !bone.dofs.contains(&dof) {
+                let dofs = if bone.dofs.is_empty() {
+                    "it has none".to_string()
+                } else {
+                    bone.dofs
+                        .iter()
+                        .map(|dof| dof.name())
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                };
+                return Err(locator.at(
+                    &entry.axis,
+                    format_args!(
+                        "joint '{joint_name}' has no {} dof in {} (its dofs: {dofs})",
+                        dof.name(),
+                        motion.skeleton_path.display()
+                    ),
+                ));
+            }
+            let [first, last] = *entry.frames.get_ref();
+            let frame_count = motion.motion.frame_count();
+            if first > last {
+                return Err(locator.at(
+                    &entry.frames,
+                    format_args!("frame range [{first}, {last}] runs backwards"),
+                ));
+            }
+            if last >= frame_count {
+                return Err(locator.at(
+                    &entry.frames,
+                    format_args!(
+                        "frame range [{first}, {last}] is outside motion '{}' (frames 0 to {}, 0-based)",
+                        motion.name,
+                        frame_count - 1
+                    ),
+                ));
+            }
+            let dropped = *entry.n.get_ref();
+            if dropped >= frame_count.saturating_sub(1) {
+                return Err(locator.at(
+                    &entry.n,
+                    format_args!(
+                        "n = {dropped} leaves only keyframe 0 in {frame_count} frames, so nothing is interpolated (n must be below {})",
+                        frame_count.saturating_sub(1)
+                    ),
+                ));
+            }
+            if entry.schemes.get_ref().is_empty() {
+                return Err(locator.at(
+                    &entry.schemes,
+                    "schemes lists no scheme (linear-euler, bezier-euler, slerp, bezier-slerp)",
+                ));
+            }
+            let mut schemes = Vec::new();
+            for scheme in entry.schemes.get_ref() {
+                let SchemeName(scheme_value) = *scheme.get_ref();
+                if schemes.contains(&scheme_value) {
+                    return Err(locator.at(
+                        scheme,
+                        format_args!("scheme '{scheme_value}' is listed twice"),
+                    ));
+                }
+                schemes.push(scheme_value);
+            }
+            graphs.push(GraphSpec {
+                name: name.clone(),
+                motion: motion_index,
+                joint,
+                axis,
+                frames: first..=last,
+                dropped,
+                schemes,
+                title: entry.title.clone(),
+            });
+        }
+
+        Ok(Spec {
+            path: path.to_path_buf(),
+            data_dir,
+            motions,
+            graphs,
+        })
+    }
+}
