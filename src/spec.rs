@@ -81,7 +81,7 @@ struct GraphEntry {
     /// N, the frames dropped between keyframes.
     n: Spanned<usize>,
     /// The schemes to compare with the input (the input is always drawn).
-    schemes: Spanned<Vec<Spanned<SchemeName>>>,
+    schemes: Spanned<Vec<Spanned<String>>>,
     /// A title to use instead of the generated one.
     #[serde(default)]
     title: Option<String>,
@@ -93,18 +93,6 @@ enum AxisName {
     X,
     Y,
     Z,
-}
-
-#[derive(Debug, Clone, Copy)]
-struct SchemeName(Scheme);
-
-impl<'de> Deserialize<'de> for SchemeName {
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let name = String::deserialize(deserializer)?;
-        name.parse()
-            .map(SchemeName)
-            .map_err(serde::de::Error::custom)
-    }
 }
 
 /// A motion of the spec, read and checked.
@@ -401,7 +389,10 @@ impl Spec {
             }
             let mut schemes = Vec::new();
             for scheme in entry.schemes.get_ref() {
-                let SchemeName(scheme_value) = *scheme.get_ref();
+                let scheme_value: Scheme = scheme
+                    .get_ref()
+                    .parse()
+                    .map_err(|error| locator.at(scheme, error))?;
                 if schemes.contains(&scheme_value) {
                     return Err(locator.at(
                         scheme,

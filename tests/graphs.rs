@@ -1,0 +1,468 @@
+//! Graphs: the spec and its error messages, the CSV series against the
+//! schemes, the PNG and SVG figures, and an end-to-end `report` run.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::*;
+use mocap_interp::pipeline::{Interpolations, make_graphs};
+use mocap_interp::plot::{GRAPH_SIZE, INPUT_COLOUR, scheme_colour};
+use mocap_interp::rotation::{euler_angle_between, nearest_equivalent_euler};
+use mocap_interp::spec::Spec;
+use mocap_interp::{Keyframes, Scheme, interpolate};
+
+const DANCE: &str =
+    "[[motion]]\nname = \"dance\"\nskeleton = \"131-dance.asf\"\nmotion = \"131_04-dance.amc\"\n";
+
+fn graph(fields: &str) -> String {
+    format!("{DANCE}\n[[graph]]\n{fields}\n")
+}
+
+const GRAPH1: &str = "name = \"g\"\nmotion = \"dance\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [600, 800]\nn = 20\nschemes = [\"linear-euler\", \"bezier-euler\"]";
+
+fn spec_error(text: &str) -> String {
+    Spec::parse(Path::new("spec.toml"), text, Some(&data_dir()))
+        .map(|_| String::from("(no error)"))
+        .unwrap_or_else(|error| error.to_string())
+}
+
+#[test]
+fn the_shipped_spec_holds_the_assignments_four_graphs() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
+    let spec = Spec::load(&path, Some(&data_dir())).unwrap();
+    let names: Vec<&str> = spec
+        .graphs
+        .iter()
+        .map(|graph| graph.name.as_str())
+        .collect();
+    assert_eq!(names, ["graph1", "graph2", "graph3", "graph4"]);
+    let expected = [
+        (
+            "lfemur",
+            0,
+            600..=800,
+            [Scheme::LinearEuler, Scheme::BezierEuler],
+        ),
+        ("lfemur", 0, 600..=800, [Scheme::Slerp, Scheme::BezierSlerp]),
+        ("root", 2, 200..=500, [Scheme::LinearEuler, Scheme::Slerp]),
+        (
+            "root",
+            2,
+            200..=500,
+            [Scheme::BezierEuler, Scheme::BezierSlerp],
+        ),
+    ];
+    for (graph, (joint, axis, frames, schemes)) in spec.graphs.iter().zip(expected) {
+        let motion = &spec.motions[graph.motion];
+        assert!(motion.motion_path.ends_with("131_04-dance.amc"));
+        assert_eq!(motion.skeleton.bone(graph.joint).name, joint);
+        assert_eq!(graph.axis.index(), axis);
+        assert_eq!(graph.frames, frames);
+        assert_eq!(graph.dropped, 20);
+        assert_eq!(graph.schemes, schemes);
+    }
+}
+
+#[test]
+fn spec_errors_give_line_column_and_what_was_expected() {
+    let cases: Vec<(String, &str)> = vec![
+        (
+            graph(&GRAPH1.replace("joint =", "joints =")),
+            "spec.toml:9:1: unknown field `joints`, expected one of `name`, `motion`, `joint`, `axis`, `frames`, `n`, `schemes`, `title`",
+        ),
+        (
+            format!("dta = \"data\"\n{DANCE}"),
+            "spec.toml:1:1: unknown field `dta`, expected one of `data`, `motion`, `graph`",
+        ),
+        (
+            graph(&GRAPH1.replace("\"lfemur\"", "\"lfemurr\"")),
+            "spec.toml:9:9: unknown joint 'lfemurr' in DATA/131-dance.asf (joints: root, lhipjoint, lfemur, ltibia, lfoot, ltoes, rhipjoint, rfemur, rtibia, rfoot, rtoes, lowerback, upperback, thorax, lowerneck, upperneck, head, lclavicle, lhumerus, lradius, lwrist, lhand, lfingers, lthumb, rclavicle, rhumerus, rradius, rwrist, rhand, rfingers, rthumb)",
+        ),
+        (
+            graph(
+                &GRAPH1
+                    .replace("\"lfemur\"", "\"ltibia\"")
+                    .replace("\"x\"", "\"y\""),
+            ),
+            "spec.toml:10:8: joint 'ltibia' has no ry dof in DATA/131-dance.asf (its dofs: rx)",
+        ),
+        (
+            graph(&GRAPH1.replace("\"lfemur\"", "\"lhipjoint\"")),
+            "spec.toml:10:8: joint 'lhipjoint' has no rx dof in DATA/131-dance.asf (its dofs: it has none)",
+        ),
+        (
+            graph(&GRAPH1.replace("\"x\"", "\"w\"")),
+            "spec.toml:10:8: unknown variant `w`, expected one of `x`, `y`, `z`",
+        ),
+        (
+            graph(&GRAPH1.replace("[600, 800]", "[600, 1086]")),
+            "spec.toml:11:10: frame range [600, 1086] is outside motion 'dance' (frames 0 to 1085, 0-based)",
+        ),
+        (
+            graph(&GRAPH1.replace("[600, 800]", "[800, 600]")),
+            "spec.toml:11:10: frame range [800, 600] runs backwards",
+        ),
+        (
+            graph(&GRAPH1.replace("[600, 800]", "[600]")),
+            "spec.toml:11:10: invalid length 1, expected an array of length 2",
+        ),
+        (
+            graph(&GRAPH1.replace("n = 20", "n = -1")),
+            "spec.toml:12:5: invalid value: integer `-1`, expected usize",
+        ),
+        (
+            graph(&GRAPH1.replace("n = 20", "n = 1085")),
+            "spec.toml:12:5: n = 1085 leaves only keyframe 0 in 1086 frames, so nothing is interpolated (n must be below 1085)",
+        ),
+        (
+            graph(&GRAPH1.replace("\"bezier-euler\"", "\"bezier_euler\"")),
+            "spec.toml:13:28: unknown scheme 'bezier_euler' (expected linear-euler, bezier-euler, slerp or bezier-slerp)",
+        ),
+        (
+            graph(&GRAPH1.replace("\"bezier-euler\"", "\"linear-euler\"")),
+            "spec.toml:13:28: scheme 'linear-euler' is listed twice",
+        ),
+        (
+            graph(&GRAPH1.replace("[\"linear-euler\", \"bezier-euler\"]", "[]")),
+            "spec.toml:13:11: schemes lists no scheme (linear-euler, bezier-euler, slerp, bezier-slerp)",
+        ),
+        (
+            graph(&GRAPH1.replace("motion = \"dance\"", "motion = \"dancing\"")),
+            "spec.toml:8:10: unknown motion 'dancing' (declared: dance)",
+        ),
+        (
+            graph(&GRAPH1.replace("name = \"g\"", "name = \"../g\"")),
+            "spec.toml:7:8: graph name '../g' must be letters, digits, '-', '_' or '.' (it names files)",
+        ),
+        (
+            format!("{}\n[[graph]]\n{GRAPH1}\n", graph(GRAPH1)),
+            "spec.toml:16:8: graph 'g' is declared twice",
+        ),
+        (
+            graph(&GRAPH1.replace("n = 20\n", "")),
+            "spec.toml:6:1: missing field `n`",
+        ),
+        (
+            DANCE.replace("131_04-dance.amc", "131_05-dance.amc"),
+            "spec.toml:4:10: no such file: DATA/131_05-dance.amc (data folder DATA)",
+        ),
+        (
+            "[[graph]\n".to_string(),
+            "spec.toml:1:9: unclosed array table, expected `]`",
+        ),
+    ];
+    let data = data_dir().display().to_string();
+    let mismatches: Vec<String> = cases
+        .iter()
+        .filter_map(|(text, expected)| {
+            let actual = spec_error(text).replace(&data, "DATA");
+            (actual != *expected)
+                .then(|| format!("for spec:\n{text}\nexpected: {expected}\n  actual: {actual}"))
+        })
+        .collect();
+    assert!(mismatches.is_empty(), "{}", mismatches.join("\n\n"));
+}
+
+#[test]
+fn a_malformed_data_file_is_reported_through_the_spec() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("tiny.asf"), TINY_ASF).unwrap();
+    std::fs::write(
+        dir.path().join("tiny.amc"),
+        ":DEGREES\n1\nroot 0 0 0 0 0 0\narm 1 2\n",
+    )
+    .unwrap();
+    let text = "[[motion]]\nname = \"tiny\"\nskeleton = \"tiny.asf\"\nmotion = \"tiny.amc\"\n";
+    let error = Spec::parse(Path::new("spec.toml"), text, Some(dir.path()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.starts_with("spec.toml:4:10: in the file this names: "),
+        "{error}"
+    );
+    assert!(
+        error.ends_with("tiny.amc:4: bone 'arm' needs 3 values, found 2"),
+        "{error}"
+    );
+}
+
+fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|line| {
+            line.split(',')
+                .map(|field| field.parse::<f64>().unwrap())
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn render_shipped_graphs(out: &Path) -> Spec {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
+    let spec = Spec::load(&path, Some(&data_dir())).unwrap();
+    let interpolations = Interpolations::for_graphs(&spec);
+    make_graphs(&spec, &interpolations, out).unwrap();
+    spec
+}
+
+#[test]
+fn csv_series_equal_the_schemes_values_at_every_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = render_shipped_graphs(dir.path());
+    for graph in &spec.graphs {
+        let input = &spec.motions[graph.motion].motion;
+        let keys = Keyframes::uniform(input.frame_count(), graph.dropped).unwrap();
+        let text =
+            std::fs::read_to_string(dir.path().join(format!("graphs/{}.csv", graph.name))).unwrap();
+        let (header, rows) = parse_csv(&text);
+        let mut expected_header = vec!["frame".to_string(), "input".to_string()];
+        expected_header.extend(graph.schemes.iter().map(|scheme| scheme.name().to_string()));
+        assert_eq!(header, expected_header);
+        assert_eq!(rows.len(), graph.frames.clone().count());
+        let results: Vec<_> = graph
+            .schemes
+            .iter()
+            .map(|&scheme| interpolate(input, &keys, scheme))
+            .collect();
+        let axis = graph.axis.index();
+        for (row, frame) in rows.iter().zip(graph.frames.clone()) {
+            assert_eq!(row[0], frame as f64);
+            let input_triple = input.pose(frame).rotation(graph.joint);
+            assert_eq!(
+                row[1], input_triple[axis],
+                "{} frame {frame}: the input column is the parsed AMC",
+                graph.name
+            );
+            for (column, (scheme, result)) in graph.schemes.iter().zip(&results).enumerate() {
+                let triple = result.pose(frame).rotation(graph.joint);
+                let expected = if scheme.uses_quaternions() {
+                    nearest_equivalent_euler(triple, input_triple)[axis]
+                } else {
+                    triple[axis]
+                };
+                assert_eq!(
+                    row[2 + column],
+                    expected,
+                    "{} {scheme} frame {frame}",
+                    graph.name
+                );
+                // Whatever the plotted triple, it is the scheme's rotation.
+                let shown = nearest_equivalent_euler(triple, input_triple);
+                assert!(euler_angle_between(shown, triple) < 1e-9);
+            }
+        }
+    }
+    // The hand-checked values of the independent reference at dance frame 700.
+    let (_, rows) =
+        parse_csv(&std::fs::read_to_string(dir.path().join("graphs/graph2.csv")).unwrap());
+    let row = rows.iter().find(|row| row[0] == 700.0).unwrap();
+    assert!(
+        (row[2] - -44.46864353749197).abs() < 1e-9 && (row[3] - -47.41515299653116).abs() < 1e-9
+    );
+}
+
+fn has_colour(image: &image::RgbImage, colour: plotters::style::RGBColor) -> usize {
+    image
+        .pixels()
+        .filter(|pixel| pixel.0 == [colour.0, colour.1, colour.2])
+        .count()
+}
+
+#[test]
+fn pngs_decode_at_size_with_every_curve_and_text() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = render_shipped_graphs(dir.path());
+    for graph in &spec.graphs {
+        let png = image::open(dir.path().join(format!("graphs/{}.png", graph.name)))
+            .unwrap()
+            .to_rgb8();
+        assert_eq!(png.dimensions(), GRAPH_SIZE);
+        assert!(
+            has_colour(&png, INPUT_COLOUR) > 1000,
+            "{}: input curve",
+            graph.name
+        );
+        for &scheme in &graph.schemes {
+            assert!(
+                has_colour(&png, scheme_colour(scheme)) > 500,
+                "{} {scheme} curve",
+                graph.name
+            );
+        }
+        // The title is drawn: dark text pixels in the top band.
+        let title_pixels = (0..GRAPH_SIZE.0)
+            .flat_map(|x| (0..50).map(move |y| (x, y)))
+            .filter(|&(x, y)| png.get_pixel(x, y).0.iter().all(|&channel| channel < 100))
+            .count();
+        assert!(
+            title_pixels > 2000,
+            "{}: title text rendered ({title_pixels} pixels)",
+            graph.name
+        );
+    }
+}
+
+#[test]
+fn svgs_parse_and_hold_three_series_and_the_title() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = render_shipped_graphs(dir.path());
+    for graph in &spec.graphs {
+        let text =
+            std::fs::read_to_string(dir.path().join(format!("graphs/{}.svg", graph.name))).unwrap();
+        let document = roxmltree::Document::parse(&text).unwrap();
+        let colours: Vec<String> = std::iter::once(INPUT_COLOUR)
+            .chain(graph.schemes.iter().map(|&scheme| scheme_colour(scheme)))
+            .map(|colour| format!("#{:02X}{:02X}{:02X}", colour.0, colour.1, colour.2))
+            .collect();
+        let frame_count = graph.frames.clone().count();
+        for colour in &colours {
+            let series = document
+                .descendants()
+                .filter(|node| {
+                    node.has_tag_name("polyline")
+                        && node.attribute("stroke") == Some(colour.as_str())
+                })
+                .filter(|node| {
+                    node.attribute("points")
+                        .unwrap_or("")
+                        .split_whitespace()
+                        .count()
+                        == frame_count
+                })
+                .count();
+            assert_eq!(
+                series, 1,
+                "{}: one {colour} series of {frame_count} points",
+                graph.name
+            );
+        }
+        let texts: String = document
+            .descendants()
+            .filter(|node| node.has_tag_name("text"))
+            .filter_map(|node| node.text())
+            .collect();
+        assert!(texts.contains("rotation about"), "{}", graph.name);
+        assert!(texts.contains("input") && texts.contains("keyframe"));
+    }
+}
+
+#[test]
+fn report_command_writes_a_small_spec_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("small.toml");
+    let spec = format!(
+        "data = {:?}\n\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf\"\nmotion = \"09_06-run.amc\"\n\n\
+         [[graph]]\nname = \"run-rfemur\"\nmotion = \"run\"\njoint = \"rfemur\"\naxis = \"z\"\nframes = [10, 60]\nn = 7\n\
+         schemes = [\"slerp\", \"bezier-euler\", \"bezier-slerp\"]\ntitle = \"Running: right femur\"\n",
+        data_dir().display().to_string()
+    );
+    std::fs::write(&spec_path, spec).unwrap();
+    let out: PathBuf = dir.path().join("out");
+    let output = Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args([
+            "report",
+            spec_path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--only",
+            "graphs",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for extension in ["png", "svg", "csv"] {
+        let path = out.join(format!("graphs/run-rfemur.{extension}"));
+        assert!(
+            std::fs::metadata(&path).unwrap().len() > 100,
+            "{}",
+            path.display()
+        );
+    }
+    let (header, rows) =
+        parse_csv(&std::fs::read_to_string(out.join("graphs/run-rfemur.csv")).unwrap());
+    assert_eq!(
+        header,
+        ["frame", "input", "slerp", "bezier-euler", "bezier-slerp"]
+    );
+    assert_eq!(rows.len(), 51);
+    // Keys (multiples of 8) equal the input in every column.
+    for row in rows.iter().filter(|row| row[0] as usize % 8 == 0) {
+        assert!(
+            row[2..].iter().all(|value| (value - row[1]).abs() < 1e-9),
+            "{row:?}"
+        );
+    }
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("run-rfemur.png"), "{stdout}");
+
+    // A spec error exits 1 with the message and writes nothing new.
+    std::fs::write(&spec_path, "[[graph]]\nnme = \"x\"\n").unwrap();
+    let failed_out = dir.path().join("failed");
+    let output = Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args([
+            "report",
+            spec_path.to_str().unwrap(),
+            "--out",
+            failed_out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("small.toml:2:1: unknown field `nme`"),
+        "{stderr}"
+    );
+    assert!(!failed_out.exists());
+}
+
+#[test]
+fn plot_command_draws_one_graph() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args([
+            "plot",
+            data_file("131-dance.asf").to_str().unwrap(),
+            data_file("131_04-dance.amc").to_str().unwrap(),
+        ])
+        .args([
+            "--joint",
+            "lfemur",
+            "--axis",
+            "x",
+            "--frames",
+            "600..800",
+            "-n",
+            "20",
+            "--methods",
+            "linear-euler,bezier-euler",
+        ])
+        .args(["--out", dir.path().to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("131_04-dance-lfemur-x-N20.csv")).unwrap();
+    let shipped = tempfile::tempdir().unwrap();
+    render_shipped_graphs(shipped.path());
+    assert_eq!(
+        csv,
+        std::fs::read_to_string(shipped.path().join("graphs/graph1.csv")).unwrap()
+    );
+}
