@@ -5,6 +5,7 @@
 //! interpolated motions → [`kinematics`] for positions. [`rotation`] holds
 //! the f64 rotation math every stage shares.
 
+pub mod camera;
 pub mod formats;
 pub mod graphs;
 pub mod interpolation;
@@ -13,9 +14,11 @@ pub mod motion;
 pub mod output;
 pub mod pipeline;
 pub mod plot;
+pub mod render;
 pub mod rotation;
 pub mod skeleton;
 pub mod spec;
+pub mod video;
 
 pub use formats::FormatError;
 pub use interpolation::{Keyframes, Scheme, interpolate};

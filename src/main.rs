@@ -31,6 +31,8 @@ enum Command {
     Report(cli::report::Args),
     /// Draw one joint-angle graph (input and schemes) without a spec.
     Plot(cli::plot::Args),
+    /// Render a motion, or two overlaid (red and green), to PNGs and an MP4.
+    Render(cli::render::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +42,7 @@ fn main() -> ExitCode {
         Some(Command::Info(args)) => cli::info::run(args),
         Some(Command::Report(args)) => cli::report::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),
+        Some(Command::Render(args)) => cli::render::run(args),
         None => cli::report::run(cli::report::Args::default()),
     };
     match result {

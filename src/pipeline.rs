@@ -1,6 +1,7 @@
-//! The `report` pipeline: an ordered list of named stages run on a checked
-//! [`Spec`], each writing its outputs under the output folder. For now the
-//! stage is the graphs: `out/graphs/<name>.{png,svg,csv}`.
+//! The `report` pipeline: named stages run on a checked [`Spec`], each
+//! writing its outputs under the output folder: the graphs
+//! (`out/graphs/<name>.{png,svg,csv}`) and the videos
+//! (`out/videos/<name>/frame-00000.png` …, `out/videos/<name>.mp4`).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -14,7 +15,9 @@ use crate::interpolation::{Keyframes, Scheme, interpolate};
 use crate::motion::Motion;
 use crate::output::write_bytes_atomically;
 use crate::plot::{GraphLabels, joint_angle_figure, line_chart_png, line_chart_svg};
+use crate::render::Renderer;
 use crate::spec::{GraphSpec, Spec};
+use crate::video::{Overlay, VideoOutput, VideoRequest, make_video};
 
 /// Interpolated motions, computed once per (motion, scheme, N) and shared by
 /// every graph (and later video and figure) that uses them.
@@ -24,18 +27,21 @@ pub struct Interpolations {
 }
 
 impl Interpolations {
-    /// Computes (in parallel) every interpolation the graphs need.
-    pub fn for_graphs(spec: &Spec) -> Interpolations {
-        let mut wanted: Vec<(usize, Scheme, usize)> = spec
-            .graphs
-            .iter()
-            .flat_map(|graph| {
-                graph
-                    .schemes
-                    .iter()
-                    .map(move |&scheme| (graph.motion, scheme, graph.dropped))
-            })
-            .collect();
+    /// Computes (in parallel) every interpolation the spec's graphs and
+    /// videos need.
+    pub fn for_spec(spec: &Spec) -> Interpolations {
+        let graphs = spec.graphs.iter().flat_map(|graph| {
+            graph
+                .schemes
+                .iter()
+                .map(move |&scheme| (graph.motion, scheme, graph.dropped))
+        });
+        let videos = spec.videos.iter().filter_map(|video| {
+            video
+                .scheme
+                .map(|(scheme, dropped)| (video.motion, scheme, dropped))
+        });
+        let mut wanted: Vec<(usize, Scheme, usize)> = graphs.chain(videos).collect();
         wanted.sort();
         wanted.dedup();
         let results = wanted
@@ -150,6 +156,82 @@ pub fn make_graphs(
                 .with_context(|| format!("graph '{}'", graph.name))
         })
         .collect()
+}
+
+/// Renders every video of the spec into `<out>/videos/`, one progress bar
+/// each; `extra_stride` multiplies each video's stride (a quick preview).
+pub fn make_videos(
+    spec: &Spec,
+    interpolations: &Interpolations,
+    out: &Path,
+    extra_stride: usize,
+    progress: &indicatif::MultiProgress,
+) -> Result<Vec<VideoOutput>> {
+    if spec.videos.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut renderer = Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?;
+    let mut outputs = Vec::new();
+    for video in &spec.videos {
+        let motion = &spec.motions[video.motion];
+        let keys;
+        let overlay = match video.scheme {
+            Some((scheme, dropped)) => {
+                keys = Keyframes::uniform(motion.motion.frame_count(), dropped)
+                    .expect("the spec checked N");
+                Some(Overlay::Interpolated {
+                    motion: interpolations.get(video.motion, scheme, dropped),
+                    scheme,
+                    dropped,
+                    keys: &keys,
+                })
+            }
+            None => None,
+        };
+        let frames: Vec<usize> = video
+            .frames
+            .clone()
+            .step_by(video.stride * extra_stride.max(1))
+            .collect();
+        let bar = progress.add(video_progress_bar(&video.name, frames.len()));
+        let input_label = motion
+            .motion_path
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_else(|| motion.name.clone());
+        let request = VideoRequest {
+            folder: out.join("videos").join(&video.name),
+            skeleton: &motion.skeleton,
+            input: &motion.motion,
+            input_label: &input_label,
+            overlay,
+            frames,
+            motion_fps: crate::FRAMES_PER_SECOND,
+            write_mp4: video.mp4,
+        };
+        let output = make_video(&mut renderer, &request, &bar)
+            .with_context(|| format!("video '{}'", video.name))?;
+        bar.finish_with_message(format!("{:.0} frames/s", output.frames_per_second()));
+        outputs.push(output);
+    }
+    Ok(outputs)
+}
+
+/// Size of rendered video frames: the course player's window.
+pub const VIDEO_SIZE: (u32, u32) = (640, 480);
+
+/// A progress bar for rendering a video's frames.
+pub fn video_progress_bar(name: &str, frames: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(frames as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{prefix:>24} [{bar:40}] {pos}/{len} frames {per_sec} {eta} {msg}",
+        )
+        .expect("the template is valid")
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(name.to_string());
+    bar
 }
 
 /// How long a stage took.

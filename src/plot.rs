@@ -40,7 +40,7 @@ const CAPTION_HEIGHT: u32 = 44;
 #[error("drawing a chart failed: {0}")]
 pub struct PlotError(String);
 
-fn plot_error(error: impl std::fmt::Display) -> PlotError {
+pub(crate) fn plot_error(error: impl std::fmt::Display) -> PlotError {
     PlotError(error.to_string())
 }
 
@@ -79,7 +79,7 @@ pub struct LineChart {
     pub marks: Option<Marks>,
 }
 
-fn register_fonts() {
+pub(crate) fn register_fonts() {
     static REGISTER: Once = Once::new();
     REGISTER.call_once(|| {
         plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())

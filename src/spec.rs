@@ -48,6 +48,9 @@ struct SpecFile {
     /// The graphs to draw, in order.
     #[serde(default, rename = "graph")]
     graphs: Vec<Spanned<GraphEntry>>,
+    /// The overlay videos to render, in order.
+    #[serde(default, rename = "video")]
+    videos: Vec<Spanned<VideoEntry>>,
 }
 
 fn default_data() -> String {
@@ -87,6 +90,31 @@ struct GraphEntry {
     title: Option<String>,
 }
 
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct VideoEntry {
+    /// Output names: `out/videos/<name>/frame-00000.png` … and `out/videos/<name>.mp4`.
+    name: Spanned<String>,
+    /// A `[[motion]]` name: the input, drawn red.
+    motion: Spanned<String>,
+    /// The scheme whose result is drawn green over the input; without it
+    /// the input is rendered alone.
+    #[serde(default)]
+    scheme: Option<Spanned<String>>,
+    /// N for the scheme (required with `scheme`).
+    #[serde(default)]
+    n: Option<Spanned<usize>>,
+    /// Inclusive 0-based frame range (default: the whole motion).
+    #[serde(default)]
+    frames: Option<Spanned<[usize; 2]>>,
+    /// Render every `stride`-th frame of the range (default 1: all).
+    #[serde(default)]
+    stride: Option<Spanned<usize>>,
+    /// Whether to write `out/videos/<name>.mp4` (default true).
+    #[serde(default)]
+    mp4: Option<bool>,
+}
+
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(rename_all = "lowercase")]
 enum AxisName {
@@ -120,6 +148,26 @@ pub struct GraphSpec {
     pub title: Option<String>,
 }
 
+/// A video of the spec, checked against its motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VideoSpec {
+    pub name: String,
+    /// Index into [`Spec::motions`].
+    pub motion: usize,
+    /// The scheme drawn green, and its N.
+    pub scheme: Option<(Scheme, usize)>,
+    pub frames: RangeInclusive<usize>,
+    pub stride: usize,
+    pub mp4: bool,
+}
+
+impl VideoSpec {
+    /// The motion frames the video shows.
+    pub fn frame_list(&self) -> Vec<usize> {
+        self.frames.clone().step_by(self.stride).collect()
+    }
+}
+
 /// A checked spec with its motions loaded.
 #[derive(Debug)]
 pub struct Spec {
@@ -127,6 +175,7 @@ pub struct Spec {
     pub data_dir: PathBuf,
     pub motions: Vec<SpecMotion>,
     pub graphs: Vec<GraphSpec>,
+    pub videos: Vec<VideoSpec>,
 }
 
 /// A spec that cannot be used, with where in it (or in its data) the problem is.
@@ -214,6 +263,71 @@ fn names_of<T>(items: &[T], name: impl Fn(&T) -> &str) -> String {
     items.iter().map(name).collect::<Vec<_>>().join(", ")
 }
 
+fn find_motion(
+    locator: &Locator<'_>,
+    motions: &[SpecMotion],
+    name: &Spanned<String>,
+) -> Result<usize, SpecError> {
+    motions
+        .iter()
+        .position(|motion| motion.name == *name.get_ref())
+        .ok_or_else(|| {
+            let known = if motions.is_empty() {
+                "none is declared: add a [[motion]] table".to_string()
+            } else {
+                format!("declared: {}", names_of(motions, |motion| &motion.name))
+            };
+            locator.at(
+                name,
+                format_args!("unknown motion '{}' ({known})", name.get_ref()),
+            )
+        })
+}
+
+fn check_frames(
+    locator: &Locator<'_>,
+    frames: &Spanned<[usize; 2]>,
+    motion: &SpecMotion,
+) -> Result<RangeInclusive<usize>, SpecError> {
+    let [first, last] = *frames.get_ref();
+    let frame_count = motion.motion.frame_count();
+    if first > last {
+        return Err(locator.at(
+            frames,
+            format_args!("frame range [{first}, {last}] runs backwards"),
+        ));
+    }
+    if last >= frame_count {
+        return Err(locator.at(
+            frames,
+            format_args!(
+                "frame range [{first}, {last}] is outside motion '{}' (frames 0 to {}, 0-based)",
+                motion.name,
+                frame_count - 1
+            ),
+        ));
+    }
+    Ok(first..=last)
+}
+
+fn check_dropped(
+    locator: &Locator<'_>,
+    n: &Spanned<usize>,
+    frame_count: usize,
+) -> Result<usize, SpecError> {
+    let dropped = *n.get_ref();
+    if dropped >= frame_count.saturating_sub(1) {
+        return Err(locator.at(
+            n,
+            format_args!(
+                "n = {dropped} leaves only keyframe 0 in {frame_count} frames, so nothing is interpolated (n must be below {})",
+                frame_count.saturating_sub(1)
+            ),
+        ));
+    }
+    Ok(dropped)
+}
+
 impl Spec {
     /// Reads and checks a spec; `data_override` replaces its `data` folder.
     pub fn load(path: &Path, data_override: Option<&Path>) -> Result<Spec, SpecError> {
@@ -299,20 +413,7 @@ impl Spec {
                     format_args!("graph '{name}' is declared twice"),
                 ));
             }
-            let motion_index = motions
-                .iter()
-                .position(|motion| motion.name == *entry.motion.get_ref())
-                .ok_or_else(|| {
-                    let known = if motions.is_empty() {
-                        "none is declared: add a [[motion]] table".to_string()
-                    } else {
-                        format!("declared: {}", names_of(&motions, |motion| &motion.name))
-                    };
-                    locator.at(
-                        &entry.motion,
-                        format_args!("unknown motion '{}' ({known})", entry.motion.get_ref()),
-                    )
-                })?;
+            let motion_index = find_motion(&locator, &motions, &entry.motion)?;
             let motion = &motions[motion_index];
             let skeleton = &motion.skeleton;
             let joint_name = entry.joint.get_ref();
@@ -353,34 +454,8 @@ impl Spec {
                     ),
                 ));
             }
-            let [first, last] = *entry.frames.get_ref();
-            let frame_count = motion.motion.frame_count();
-            if first > last {
-                return Err(locator.at(
-                    &entry.frames,
-                    format_args!("frame range [{first}, {last}] runs backwards"),
-                ));
-            }
-            if last >= frame_count {
-                return Err(locator.at(
-                    &entry.frames,
-                    format_args!(
-                        "frame range [{first}, {last}] is outside motion '{}' (frames 0 to {}, 0-based)",
-                        motion.name,
-                        frame_count - 1
-                    ),
-                ));
-            }
-            let dropped = *entry.n.get_ref();
-            if dropped >= frame_count.saturating_sub(1) {
-                return Err(locator.at(
-                    &entry.n,
-                    format_args!(
-                        "n = {dropped} leaves only keyframe 0 in {frame_count} frames, so nothing is interpolated (n must be below {})",
-                        frame_count.saturating_sub(1)
-                    ),
-                ));
-            }
+            let frames = check_frames(&locator, &entry.frames, motion)?;
+            let dropped = check_dropped(&locator, &entry.n, motion.motion.frame_count())?;
             if entry.schemes.get_ref().is_empty() {
                 return Err(locator.at(
                     &entry.schemes,
@@ -406,10 +481,69 @@ impl Spec {
                 motion: motion_index,
                 joint,
                 axis,
-                frames: first..=last,
+                frames,
                 dropped,
                 schemes,
                 title: entry.title.clone(),
+            });
+        }
+
+        let mut videos: Vec<VideoSpec> = Vec::new();
+        for entry in &file.videos {
+            let entry = entry.get_ref();
+            check_name(&locator, &entry.name, "video")?;
+            let name = entry.name.get_ref();
+            if videos.iter().any(|video| video.name == *name) {
+                return Err(locator.at(
+                    &entry.name,
+                    format_args!("video '{name}' is declared twice"),
+                ));
+            }
+            let motion_index = find_motion(&locator, &motions, &entry.motion)?;
+            let motion = &motions[motion_index];
+            let frame_count = motion.motion.frame_count();
+            let frames = match &entry.frames {
+                Some(frames) => check_frames(&locator, frames, motion)?,
+                None => 0..=frame_count - 1,
+            };
+            let scheme = match (&entry.scheme, &entry.n) {
+                (Some(scheme), Some(n)) => {
+                    let scheme_value: Scheme = scheme
+                        .get_ref()
+                        .parse()
+                        .map_err(|error| locator.at(scheme, error))?;
+                    Some((scheme_value, check_dropped(&locator, n, frame_count)?))
+                }
+                (Some(scheme), None) => {
+                    return Err(locator.at(
+                        scheme,
+                        "a video with a scheme needs n (frames dropped between keyframes)",
+                    ));
+                }
+                (None, Some(n)) => {
+                    return Err(locator.at(
+                        n,
+                        "n is only used with a scheme: add scheme = \"...\" or remove n",
+                    ));
+                }
+                (None, None) => None,
+            };
+            let stride = match &entry.stride {
+                Some(stride) if *stride.get_ref() == 0 => {
+                    return Err(
+                        locator.at(stride, "stride must be at least 1 (1 renders every frame)")
+                    );
+                }
+                Some(stride) => *stride.get_ref(),
+                None => 1,
+            };
+            videos.push(VideoSpec {
+                name: name.clone(),
+                motion: motion_index,
+                scheme,
+                frames,
+                stride,
+                mp4: entry.mp4.unwrap_or(true),
             });
         }
 
@@ -418,6 +552,7 @@ impl Spec {
             data_dir,
             motions,
             graphs,
+            videos,
         })
     }
 }

@@ -74,7 +74,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
         ),
         (
             format!("dta = \"data\"\n{DANCE}"),
-            "spec.toml:1:1: unknown field `dta`, expected one of `data`, `motion`, `graph`",
+            "spec.toml:1:1: unknown field `dta`, expected one of `data`, `motion`, `graph`, `video`",
         ),
         (
             graph(&GRAPH1.replace("\"lfemur\"", "\"lfemurr\"")),
@@ -209,7 +209,7 @@ fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
 fn render_shipped_graphs(out: &Path) -> Spec {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
     let spec = Spec::load(&path, Some(&data_dir())).unwrap();
-    let interpolations = Interpolations::for_graphs(&spec);
+    let interpolations = Interpolations::for_spec(&spec);
     make_graphs(&spec, &interpolations, out).unwrap();
     spec
 }

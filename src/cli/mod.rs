@@ -3,6 +3,7 @@
 pub mod info;
 pub mod interpolate;
 pub mod plot;
+pub mod render;
 pub mod report;
 
 use std::io::Write;

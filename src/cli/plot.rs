@@ -53,7 +53,7 @@ pub struct Args {
     pub name: Option<String>,
 }
 
-fn parse_range(text: &str) -> Result<RangeInclusive<usize>, String> {
+pub fn parse_range(text: &str) -> Result<RangeInclusive<usize>, String> {
     let (first, last) = text
         .split_once("..")
         .ok_or_else(|| format!("expected FIRST..LAST (e.g. 600..800), found '{text}'"))?;

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
-use mocap_interp::pipeline::{Interpolations, StageTime, make_graphs, timed};
+use mocap_interp::pipeline::{Interpolations, StageTime, make_graphs, make_videos, timed};
 use mocap_interp::spec::Spec;
 
 use super::{millis, say};
@@ -14,6 +14,8 @@ use super::{millis, say};
 pub enum Stage {
     /// The spec's joint-angle graphs: out/graphs/<name>.{png,svg,csv}.
     Graphs,
+    /// The spec's overlay videos: out/videos/<name>/frame-00000.png …, out/videos/<name>.mp4.
+    Videos,
 }
 
 #[derive(clap::Args)]
@@ -30,6 +32,10 @@ pub struct Args {
     /// Run only these stages (comma-separated).
     #[arg(long, value_delimiter = ',', value_name = "STAGES")]
     pub only: Vec<Stage>,
+    /// Quick preview: render only every K-th frame of each video (on top of
+    /// the spec's own stride).
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub preview_stride: u64,
 }
 
 impl Default for Args {
@@ -39,6 +45,7 @@ impl Default for Args {
             data: None,
             out: PathBuf::from("out"),
             only: Vec::new(),
+            preview_stride: 1,
         }
     }
 }
@@ -51,21 +58,47 @@ pub fn run(args: Args) -> Result<()> {
         Ok(Spec::load(&args.spec, args.data.as_deref())?)
     })?;
     say!(
-        "read {}: {} motion(s), {} graph(s); data from {}",
+        "read {}: {} motion(s), {} graph(s), {} video(s); data from {}",
         args.spec.display(),
         spec.motions.len(),
         spec.graphs.len(),
+        spec.videos.len(),
         spec.data_dir.display()
     );
+    let interpolations = timed("interpolate", &mut times, || {
+        Ok(Interpolations::for_spec(&spec))
+    })?;
     if wants(Stage::Graphs) {
-        let interpolations = timed("interpolate", &mut times, || {
-            Ok(Interpolations::for_graphs(&spec))
-        })?;
         let graphs = timed("graphs", &mut times, || {
             make_graphs(&spec, &interpolations, &args.out)
         })?;
         for graph in &graphs {
             say!("  wrote {} (and .svg, .csv)", graph.png.display());
+        }
+    }
+    if wants(Stage::Videos) && !spec.videos.is_empty() {
+        let progress = indicatif::MultiProgress::new();
+        let stride = args.preview_stride as usize;
+        let videos = timed("videos", &mut times, || {
+            make_videos(&spec, &interpolations, &args.out, stride, &progress)
+        })?;
+        for video in &videos {
+            say!(
+                "  wrote {}/ ({} frames, {:.1} KB per PNG{}) at {:.0} frames/s",
+                video.folder.display(),
+                video.frames,
+                video.png_bytes as f64 / video.frames as f64 / 1024.0,
+                video
+                    .mp4
+                    .as_ref()
+                    .map(|path| format!(
+                        ", {} {:.2} MB",
+                        path.display(),
+                        video.mp4_bytes as f64 / 1e6
+                    ))
+                    .unwrap_or_default(),
+                video.frames_per_second()
+            );
         }
     }
     let summary: Vec<String> = times

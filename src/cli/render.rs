@@ -1,0 +1,108 @@
+//! `mocap-interp render`: one motion, or an overlay of two, rendered ad hoc
+//! (what the course player shows when two motions are loaded).
+
+use std::ops::RangeInclusive;
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+use mocap_interp::formats::{read_amc, read_asf};
+use mocap_interp::pipeline::{VIDEO_SIZE, video_progress_bar};
+use mocap_interp::render::Renderer;
+use mocap_interp::video::{Overlay, VideoRequest, make_video};
+
+use super::say;
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Example:\n  mocap-interp render data/135-martialArts.asf data/135_06-martialArts.amc \\\n    --overlay out/martial-bs-N40.amc --out out/videos/my-overlay\n\nWrites <out>/frame-00000.png … and <out>.mp4; the first motion is red, the overlay green."
+)]
+pub struct Args {
+    /// Skeleton file (.asf).
+    pub skeleton: PathBuf,
+    /// Motion file (.amc), drawn red.
+    pub motion: PathBuf,
+    /// A second motion for the same skeleton, drawn green over the first.
+    #[arg(long)]
+    pub overlay: Option<PathBuf>,
+    /// Output folder for the PNG sequence (the MP4 goes beside it).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Inclusive 0-based frame range, FIRST..LAST (default: all frames).
+    #[arg(long, value_parser = super::plot::parse_range)]
+    pub frames: Option<RangeInclusive<usize>>,
+    /// Render every K-th frame.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub stride: u64,
+    /// Do not write the MP4.
+    #[arg(long)]
+    pub no_mp4: bool,
+}
+
+fn label(path: &std::path::Path) -> String {
+    path.file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .unwrap_or_else(|| path.display().to_string())
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let skeleton = read_asf(&args.skeleton)?;
+    let motion = read_amc(&args.motion, &skeleton)?;
+    let overlay = args
+        .overlay
+        .as_ref()
+        .map(|path| read_amc(path, &skeleton))
+        .transpose()?;
+    let frame_count = match &overlay {
+        Some(other) => motion.frame_count().min(other.frame_count()),
+        None => motion.frame_count(),
+    };
+    if let Some(other) = &overlay
+        && other.frame_count() != motion.frame_count()
+    {
+        say!(
+            "note: the motions have {} and {} frames; rendering the first {frame_count}",
+            motion.frame_count(),
+            other.frame_count()
+        );
+    }
+    let frames = args.frames.clone().unwrap_or(0..=frame_count - 1);
+    if *frames.end() >= frame_count {
+        bail!(
+            "frames {}..{} are outside the motion (frames 0 to {})",
+            frames.start(),
+            frames.end(),
+            frame_count - 1
+        );
+    }
+    let overlay_label = args.overlay.as_deref().map(label).unwrap_or_default();
+    let request = VideoRequest {
+        folder: args.out.clone(),
+        skeleton: &skeleton,
+        input: &motion,
+        input_label: &label(&args.motion),
+        overlay: overlay.as_ref().map(|other| Overlay::Motion {
+            motion: other,
+            label: &overlay_label,
+        }),
+        frames: frames.step_by(args.stride as usize).collect(),
+        motion_fps: mocap_interp::FRAMES_PER_SECOND,
+        write_mp4: !args.no_mp4,
+    };
+    let mut renderer = Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?;
+    let bar = video_progress_bar(&label(&args.out), request.frames.len());
+    let output = make_video(&mut renderer, &request, &bar)?;
+    bar.finish();
+    say!(
+        "wrote {} frames to {}/{} on {} at {:.0} frames/s",
+        output.frames,
+        output.folder.display(),
+        output
+            .mp4
+            .as_ref()
+            .map(|path| format!(" and {}", path.display()))
+            .unwrap_or_default(),
+        renderer.adapter(),
+        output.frames_per_second()
+    );
+    Ok(())
+}

@@ -1,0 +1,313 @@
+//! Overlay videos: for each frame, the input skeleton (red) and an
+//! interpolated one (green) rendered with the default camera, a caption
+//! drawn in, then written as `<dir>/frame-00000.png` … (0-based motion frame
+//! numbers) and, optionally, an H.264 MP4 beside the folder.
+//!
+//! Rendering, PNG encoding and H.264 encoding run as a pipeline: the GPU
+//! (lavapipe's threads on a CPU) renders on the calling thread while one
+//! thread composes and writes PNGs and another encodes the MP4.
+
+pub mod caption;
+pub mod mp4;
+pub mod palette;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, anyhow};
+
+use crate::interpolation::{Keyframes, Scheme};
+use crate::kinematics::Kinematics;
+use crate::motion::Motion;
+use crate::output::write_bytes_atomically;
+use crate::render::{INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, RenderError, Renderer};
+use crate::skeleton::Skeleton;
+use caption::{Span, TEXT, draw_caption, input_colour, interpolated_colour};
+use palette::ScenePalette;
+
+/// Frames waiting between pipeline stages (bounds memory).
+const QUEUE_DEPTH: usize = 6;
+
+/// What the green skeleton is.
+#[derive(Clone, Copy, Debug)]
+pub enum Overlay<'a> {
+    /// A scheme's result, with its keyframes (for the caption).
+    Interpolated {
+        motion: &'a Motion,
+        scheme: Scheme,
+        dropped: usize,
+        keys: &'a Keyframes,
+    },
+    /// Another motion file (the `render --overlay` command).
+    Motion { motion: &'a Motion, label: &'a str },
+}
+
+/// One video to make.
+#[derive(Clone, Debug)]
+pub struct VideoRequest<'a> {
+    /// Folder for the PNG sequence; the MP4 is `<folder>.mp4`.
+    pub folder: PathBuf,
+    pub skeleton: &'a Skeleton,
+    /// The red skeleton.
+    pub input: &'a Motion,
+    pub input_label: &'a str,
+    /// The green skeleton, if any.
+    pub overlay: Option<Overlay<'a>>,
+    /// Motion frames to render, in order (0-based).
+    pub frames: Vec<usize>,
+    /// Motion frames per second (CMU: 120); the MP4 plays in real time.
+    pub motion_fps: f64,
+    pub write_mp4: bool,
+}
+
+/// What a video run wrote, and how long it took.
+#[derive(Clone, Debug)]
+pub struct VideoOutput {
+    pub folder: PathBuf,
+    pub mp4: Option<PathBuf>,
+    pub frames: usize,
+    pub png_bytes: u64,
+    pub mp4_bytes: u64,
+    pub took: Duration,
+}
+
+impl VideoOutput {
+    pub fn frames_per_second(&self) -> f64 {
+        self.frames as f64 / self.took.as_secs_f64().max(1e-9)
+    }
+}
+
+/// The MP4 path that goes with a frame folder: `out/videos/x` → `out/videos/x.mp4`.
+pub fn mp4_path(folder: &Path) -> PathBuf {
+    let mut name = folder
+        .file_name()
+        .map(|name| name.to_os_string())
+        .unwrap_or_default();
+    name.push(".mp4");
+    folder.with_file_name(name)
+}
+
+/// The file name of a frame's PNG.
+pub fn frame_file_name(frame: usize) -> String {
+    format!("frame-{frame:05}.png")
+}
+
+/// A rendered frame on its way through the pipeline.
+struct Composed {
+    frame: usize,
+    rgb: Arc<Vec<u8>>,
+}
+
+fn caption_lines(request: &VideoRequest<'_>, frame: usize) -> Vec<Vec<Span>> {
+    let plain = |text: String| Span { text, colour: TEXT };
+    let mut first = vec![plain(format!("frame {frame}"))];
+    let mut second = vec![Span {
+        text: format!("red: {}", request.input_label),
+        colour: input_colour(),
+    }];
+    match request.overlay {
+        Some(Overlay::Interpolated {
+            scheme,
+            dropped,
+            keys,
+            ..
+        }) => {
+            let kind = if keys.is_key(frame) {
+                "keyframe"
+            } else {
+                "interpolated"
+            };
+            first.push(plain(format!(
+                "  ·  {}, N = {dropped}  ·  {kind}",
+                scheme.title()
+            )));
+            second.push(plain("   ".to_string()));
+            second.push(Span {
+                text: format!("green: {}", scheme.title()),
+                colour: interpolated_colour(),
+            });
+        }
+        Some(Overlay::Motion { label, .. }) => {
+            second.push(plain("   ".to_string()));
+            second.push(Span {
+                text: format!("green: {label}"),
+                colour: interpolated_colour(),
+            });
+        }
+        None => {}
+    }
+    vec![first, second]
+}
+
+fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
+    let mut rgb = Vec::with_capacity(rgba.len() / 4 * 3);
+    for pixel in rgba.chunks_exact(4) {
+        rgb.extend_from_slice(&pixel[..3]);
+    }
+    rgb
+}
+
+/// Composes (caption) and writes PNGs as frames arrive; forwards each
+/// composed frame to the MP4 encoder if there is one.
+fn png_stage(
+    request: &VideoRequest<'_>,
+    size: (u32, u32),
+    folder: &Path,
+    frames: Receiver<(usize, Vec<u8>)>,
+    to_mp4: Option<SyncSender<Composed>>,
+    progress: &indicatif::ProgressBar,
+) -> Result<u64> {
+    let mut palette = ScenePalette::new();
+    let mut bytes = 0u64;
+    for (index, rgba) in frames {
+        let frame = request.frames[index];
+        let mut rgb = rgba_to_rgb(&rgba);
+        draw_caption(&mut rgb, size, &caption_lines(request, frame))?;
+        let png = palette
+            .encode_png(&rgb, size.0, size.1)
+            .context("encoding a frame PNG")?;
+        let path = folder.join(frame_file_name(frame));
+        write_bytes_atomically(&path, &png)
+            .with_context(|| format!("writing {}", path.display()))?;
+        bytes += png.len() as u64;
+        if let Some(to_mp4) = &to_mp4 {
+            to_mp4
+                .send(Composed {
+                    frame,
+                    rgb: Arc::new(rgb),
+                })
+                .map_err(|_| anyhow!("the MP4 encoder stopped"))?;
+        }
+        progress.inc(1);
+    }
+    Ok(bytes)
+}
+
+fn mp4_stage(size: (u32, u32), fps: u32, frames: Receiver<Composed>) -> Result<Vec<u8>> {
+    let mut encoder = mp4::Mp4Encoder::new(size.0, size.1, fps)?;
+    let mut last = None;
+    for composed in frames {
+        debug_assert!(last.is_none_or(|last| composed.frame > last));
+        last = Some(composed.frame);
+        encoder.push_rgb(&composed.rgb)?;
+    }
+    Ok(encoder.finish()?)
+}
+
+/// Renders a video: PNG sequence into `request.folder` (replaced only once
+/// complete) and, if asked, `<folder>.mp4`.
+pub fn make_video(
+    renderer: &mut Renderer,
+    request: &VideoRequest<'_>,
+    progress: &indicatif::ProgressBar,
+) -> Result<VideoOutput> {
+    let started = Instant::now();
+    anyhow::ensure!(!request.frames.is_empty(), "no frames to render");
+    let size = renderer.size();
+    let kinematics = Kinematics::new(request.skeleton);
+    let head = request.skeleton.bone_index("head");
+    let parent = request.folder.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+    let folder_name = request
+        .folder
+        .file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "video".to_string());
+    let partial = tempfile::Builder::new()
+        .prefix(&format!(".{folder_name}.partial-"))
+        .tempdir_in(parent)
+        .with_context(|| format!("creating a folder in {}", parent.display()))?;
+    let mp4_fps = (request.motion_fps / step_of(&request.frames) as f64)
+        .round()
+        .max(1.0) as u32;
+
+    let (png_result, mp4_result, render_result) = std::thread::scope(|scope| {
+        let (to_png, png_frames) = sync_channel::<(usize, Vec<u8>)>(QUEUE_DEPTH);
+        let (to_mp4, mp4_frames) = if request.write_mp4 {
+            let (sender, receiver) = sync_channel::<Composed>(QUEUE_DEPTH);
+            (Some(sender), Some(receiver))
+        } else {
+            (None, None)
+        };
+        let partial_path = partial.path();
+        let png_worker = scope
+            .spawn(move || png_stage(request, size, partial_path, png_frames, to_mp4, progress));
+        let mp4_worker =
+            mp4_frames.map(|frames| scope.spawn(move || mp4_stage(size, mp4_fps, frames)));
+
+        let overlay_motion = request.overlay.map(|overlay| match overlay {
+            Overlay::Interpolated { motion, .. } | Overlay::Motion { motion, .. } => motion,
+        });
+        let towards_light = renderer.towards_light();
+        let frames = request.frames.iter().map(|&frame| {
+            let input = kinematics.solve(request.input.pose(frame));
+            let mut skeletons = vec![PosedSkeleton {
+                placements: &input,
+                head,
+                style: INPUT_STYLE,
+            }];
+            let overlay = overlay_motion.map(|motion| kinematics.solve(motion.pose(frame)));
+            if let Some(overlay) = &overlay {
+                skeletons.push(PosedSkeleton {
+                    placements: overlay,
+                    head,
+                    style: INTERPOLATED_STYLE,
+                });
+            }
+            crate::render::FrameInstances::build(&skeletons, towards_light)
+        });
+        let render_result = renderer.render_all(frames, |index, rgba| {
+            to_png
+                .send((index, rgba))
+                .map_err(|_| RenderError::Readback("the PNG writer stopped".to_string()))
+        });
+        drop(to_png);
+        let png_result = png_worker.join().expect("the PNG stage does not panic");
+        let mp4_result =
+            mp4_worker.map(|worker| worker.join().expect("the MP4 stage does not panic"));
+        (png_result, mp4_result, render_result)
+    });
+    // Report the first failure in pipeline order; a stage that stopped
+    // because a later one failed reports that one.
+    let png_bytes = png_result?;
+    let mp4_bytes = mp4_result.transpose()?;
+    render_result?;
+
+    // Replace the old outputs only now that the new ones are complete.
+    let partial_path = partial.keep();
+    if request.folder.exists() {
+        std::fs::remove_dir_all(&request.folder)
+            .with_context(|| format!("removing the old {}", request.folder.display()))?;
+    }
+    std::fs::rename(&partial_path, &request.folder)
+        .with_context(|| format!("moving the frames into {}", request.folder.display()))?;
+    let mp4 = match mp4_bytes {
+        Some(bytes) => {
+            let path = mp4_path(&request.folder);
+            write_bytes_atomically(&path, &bytes)
+                .with_context(|| format!("writing {}", path.display()))?;
+            Some((path, bytes.len() as u64))
+        }
+        None => None,
+    };
+    Ok(VideoOutput {
+        folder: request.folder.clone(),
+        frames: request.frames.len(),
+        png_bytes,
+        mp4_bytes: mp4.as_ref().map_or(0, |(_, bytes)| *bytes),
+        mp4: mp4.map(|(path, _)| path),
+        took: started.elapsed(),
+    })
+}
+
+/// The step between consecutive frames (1 for a single frame).
+fn step_of(frames: &[usize]) -> usize {
+    frames
+        .windows(2)
+        .map(|pair| pair[1] - pair[0])
+        .min()
+        .unwrap_or(1)
+        .max(1)
+}
