@@ -1,0 +1,435 @@
+//! The renderer on whatever adapter there is (lavapipe in CI): golden
+//! images, joints where the camera projects them, the overlay rule, and the
+//! video outputs (PNG sequence and MP4).
+//!
+//! With `CI=true` a missing adapter fails these tests; elsewhere they say
+//! so and pass, so a machine without Vulkan can still run the rest.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::*;
+use mocap_interp::kinematics::BonePlacement;
+use mocap_interp::render::{
+    INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer, SkeletonStyle,
+};
+use mocap_interp::video::mp4::read_mp4_info;
+use mocap_interp::video::{Overlay, VideoRequest, frame_file_name, make_video, mp4_path};
+use mocap_interp::{Keyframes, Kinematics, Motion, Scheme, Skeleton, interpolate};
+
+const WIDTH: u32 = 640;
+const HEIGHT: u32 = 480;
+/// The caption's box at the bottom of video frames stays within this.
+const CAPTION_HEIGHT: u32 = 64;
+
+/// Golden images: a pixel differs when any channel differs by more than
+/// this (out of 255)…
+const GOLDEN_CHANNEL_TOLERANCE: u8 = 24;
+/// …and at most this many pixels may differ. Both are bounded by lavapipe:
+/// the references were rendered with it, and runs on it agree to the pixel;
+/// the slack absorbs other LLVM versions' rounding along edges.
+const GOLDEN_PIXEL_BUDGET: usize = 640 * 480 / 200;
+
+fn renderer() -> Option<Renderer> {
+    match Renderer::new(WIDTH, HEIGHT) {
+        Ok(renderer) => Some(renderer),
+        Err(error) if std::env::var("CI").as_deref() == Ok("true") => {
+            panic!("CI=true and no renderer: {error}")
+        }
+        Err(error) => {
+            eprintln!("skipping renderer test: {error}");
+            None
+        }
+    }
+}
+
+struct Scene {
+    skeleton: Skeleton,
+    input: Motion,
+    interpolated: Motion,
+    kinematics: Kinematics,
+}
+
+/// The dance at N = 20 with Bezier Euler (the assignment's graph setting).
+fn dance_scene() -> Scene {
+    let (skeleton, input) = read_cmu(0);
+    let keys = Keyframes::uniform(input.frame_count(), 20).unwrap();
+    let interpolated = interpolate(&input, &keys, Scheme::BezierEuler);
+    let kinematics = Kinematics::new(&skeleton);
+    Scene {
+        skeleton,
+        input,
+        interpolated,
+        kinematics,
+    }
+}
+
+fn draw(
+    renderer: &mut Renderer,
+    skeleton: &Skeleton,
+    poses: &[(&[BonePlacement], SkeletonStyle)],
+) -> Vec<u8> {
+    let head = skeleton.bone_index("head");
+    let skeletons: Vec<PosedSkeleton<'_>> = poses
+        .iter()
+        .map(|&(placements, style)| PosedSkeleton {
+            placements,
+            head,
+            style,
+        })
+        .collect();
+    let instances = renderer.instances(&skeletons);
+    renderer.render(&instances).unwrap()
+}
+
+fn is_red(pixel: &[u8]) -> bool {
+    let (r, g, b) = (pixel[0] as i32, pixel[1] as i32, pixel[2] as i32);
+    r > g + 60 && r > b + 60
+}
+
+fn is_green(pixel: &[u8]) -> bool {
+    let (r, g, b) = (pixel[0] as i32, pixel[1] as i32, pixel[2] as i32);
+    g > r + 50 && g > b + 40
+}
+
+fn count(rgba: &[u8], test: fn(&[u8]) -> bool) -> usize {
+    rgba.chunks_exact(4).filter(|pixel| test(pixel)).count()
+}
+
+fn failures_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/golden-failures");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Compares with `tests/golden/<name>.png`; `MOCAP_UPDATE_GOLDEN=1` rewrites it.
+fn assert_golden(name: &str, adapter: &str, rgba: &[u8]) {
+    let reference_path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}.png"));
+    if std::env::var("MOCAP_UPDATE_GOLDEN").as_deref() == Ok("1") {
+        image::save_buffer(
+            &reference_path,
+            rgba,
+            WIDTH,
+            HEIGHT,
+            image::ExtendedColorType::Rgba8,
+        )
+        .unwrap();
+        eprintln!("wrote {} ({adapter})", reference_path.display());
+        return;
+    }
+    let reference = image::open(&reference_path)
+        .unwrap_or_else(|error| {
+            panic!(
+                "missing golden image {} ({error}); render it with MOCAP_UPDATE_GOLDEN=1 and commit it",
+                reference_path.display()
+            )
+        })
+        .to_rgba8();
+    assert_eq!(reference.dimensions(), (WIDTH, HEIGHT));
+    let mut diff = vec![255u8; rgba.len()];
+    let mut differing = 0;
+    for (index, (actual, expected)) in rgba
+        .chunks_exact(4)
+        .zip(reference.as_raw().chunks_exact(4))
+        .enumerate()
+    {
+        let worst = (0..3)
+            .map(|channel| actual[channel].abs_diff(expected[channel]))
+            .max()
+            .unwrap();
+        if worst > GOLDEN_CHANNEL_TOLERANCE {
+            differing += 1;
+            diff[index * 4..index * 4 + 3].copy_from_slice(&[255, 0, 255]);
+        }
+    }
+    if differing > GOLDEN_PIXEL_BUDGET {
+        let adapter_tag: String = adapter
+            .chars()
+            .filter(|c| c.is_ascii_alphanumeric())
+            .take(24)
+            .collect();
+        let dir = failures_dir();
+        let actual_path = dir.join(format!("{name}-{adapter_tag}-actual.png"));
+        let diff_path = dir.join(format!("{name}-{adapter_tag}-diff.png"));
+        image::save_buffer(
+            &actual_path,
+            rgba,
+            WIDTH,
+            HEIGHT,
+            image::ExtendedColorType::Rgba8,
+        )
+        .unwrap();
+        image::save_buffer(
+            &diff_path,
+            &diff,
+            WIDTH,
+            HEIGHT,
+            image::ExtendedColorType::Rgba8,
+        )
+        .unwrap();
+        panic!(
+            "{name}: {differing} pixels differ by more than {GOLDEN_CHANNEL_TOLERANCE} (budget {GOLDEN_PIXEL_BUDGET}) on {adapter}; \
+             wrote {} and {}",
+            actual_path.display(),
+            diff_path.display()
+        );
+    }
+}
+
+#[test]
+fn golden_images() {
+    let Some(mut renderer) = renderer() else {
+        return;
+    };
+    let scene = dance_scene();
+    let adapter = renderer.adapter().to_string();
+    // Frame 700: between keys 693 and 714, Bezier Euler visibly off.
+    // Frame 693: a keyframe, where the two coincide (all green).
+    for (name, frame) in [
+        ("dance-700-bezier-euler-overlay", 700),
+        ("dance-693-keyframe-overlay", 693),
+    ] {
+        let input = scene.kinematics.solve(scene.input.pose(frame));
+        let interpolated = scene.kinematics.solve(scene.interpolated.pose(frame));
+        let rgba = draw(
+            &mut renderer,
+            &scene.skeleton,
+            &[(&input, INPUT_STYLE), (&interpolated, INTERPOLATED_STYLE)],
+        );
+        assert_golden(name, &adapter, &rgba);
+    }
+}
+
+#[test]
+fn joints_appear_where_the_camera_projects_them() {
+    let Some(mut renderer) = renderer() else {
+        return;
+    };
+    let scene = dance_scene();
+    let camera = *renderer.camera();
+    for frame in [0, 350, 700, 1085] {
+        for (motion, style, test) in [
+            (&scene.input, INPUT_STYLE, is_red as fn(&[u8]) -> bool),
+            (
+                &scene.interpolated,
+                INTERPOLATED_STYLE,
+                is_green as fn(&[u8]) -> bool,
+            ),
+        ] {
+            let placements = scene.kinematics.solve(motion.pose(frame));
+            let rgba = draw(&mut renderer, &scene.skeleton, &[(&placements, style)]);
+            let mut found = 0;
+            for placement in &placements {
+                let world = mocap_interp::camera::player_position(placement.end);
+                let (x, y) = camera
+                    .project(world)
+                    .expect("joints are in front of the camera");
+                let hit = (-2..=2).any(|dy: i32| {
+                    (-2..=2).any(|dx: i32| {
+                        let (px, py) = (x.round() as i32 + dx, y.round() as i32 + dy);
+                        (0..WIDTH as i32).contains(&px)
+                            && (0..HEIGHT as i32).contains(&py)
+                            && test(&rgba[(py as usize * WIDTH as usize + px as usize) * 4..][..4])
+                    })
+                });
+                found += usize::from(hit);
+            }
+            // Every joint, bar one hidden behind another part of the body.
+            assert!(
+                found + 1 >= placements.len(),
+                "frame {frame}: {found} of {} joints found",
+                placements.len()
+            );
+        }
+    }
+}
+
+#[test]
+fn overlay_shows_red_where_the_interpolation_departs_and_only_there() {
+    let Some(mut renderer) = renderer() else {
+        return;
+    };
+    let scene = dance_scene();
+    // A motion over itself: green covers red completely (the stated rule).
+    for frame in [0, 500, 1000] {
+        let placements = scene.kinematics.solve(scene.input.pose(frame));
+        let rgba = draw(
+            &mut renderer,
+            &scene.skeleton,
+            &[
+                (&placements, INPUT_STYLE),
+                (&placements, INTERPOLATED_STYLE),
+            ],
+        );
+        assert_eq!(
+            count(&rgba, is_red),
+            0,
+            "frame {frame}: no red when the two coincide"
+        );
+        assert!(count(&rgba, is_green) > 500);
+    }
+    // At a keyframe the interpolated pose is the input: no red either.
+    let key = 693;
+    let input = scene.kinematics.solve(scene.input.pose(key));
+    let interpolated = scene.kinematics.solve(scene.interpolated.pose(key));
+    let rgba = draw(
+        &mut renderer,
+        &scene.skeleton,
+        &[(&input, INPUT_STYLE), (&interpolated, INTERPOLATED_STYLE)],
+    );
+    assert_eq!(count(&rgba, is_red), 0);
+    // Between keys the departure shows as red.
+    let frame = 700;
+    let input = scene.kinematics.solve(scene.input.pose(frame));
+    let interpolated = scene.kinematics.solve(scene.interpolated.pose(frame));
+    let rgba = draw(
+        &mut renderer,
+        &scene.skeleton,
+        &[(&input, INPUT_STYLE), (&interpolated, INTERPOLATED_STYLE)],
+    );
+    assert!(
+        count(&rgba, is_red) > 30,
+        "frame {frame}: {} red pixels",
+        count(&rgba, is_red)
+    );
+    assert!(count(&rgba, is_green) > 300);
+}
+
+#[test]
+fn a_video_writes_named_pngs_and_a_playable_mp4() {
+    let Some(mut renderer) = renderer() else {
+        return;
+    };
+    let (skeleton, input) = read_cmu(3);
+    let keys = Keyframes::uniform(input.frame_count(), 40).unwrap();
+    let interpolated = interpolate(&input, &keys, Scheme::Slerp);
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("videos/run-slerp");
+    // An old output is replaced only once the new one is complete.
+    std::fs::create_dir_all(&folder).unwrap();
+    std::fs::write(folder.join("frame-99999.png"), b"old").unwrap();
+    let frames: Vec<usize> = (11..=71).step_by(2).collect();
+    let request = VideoRequest {
+        folder: folder.clone(),
+        skeleton: &skeleton,
+        input: &input,
+        input_label: "09_06-run.amc",
+        overlay: Some(Overlay::Interpolated {
+            motion: &interpolated,
+            scheme: Scheme::Slerp,
+            dropped: 40,
+            keys: &keys,
+        }),
+        frames: frames.clone(),
+        motion_fps: 120.0,
+        write_mp4: true,
+    };
+    let output = make_video(&mut renderer, &request, &indicatif::ProgressBar::hidden()).unwrap();
+    assert_eq!(output.frames, frames.len());
+    let mut names: Vec<String> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let expected: Vec<String> = frames.iter().map(|&frame| frame_file_name(frame)).collect();
+    assert_eq!(
+        names, expected,
+        "one PNG per rendered motion frame, 0-based, nothing else"
+    );
+    assert_eq!(names[0], "frame-00011.png");
+    for name in &names {
+        let png = image::open(folder.join(name)).unwrap();
+        assert_eq!((png.width(), png.height()), (WIDTH, HEIGHT));
+    }
+    // Frame 41 is a keyframe (N = 40): all green, no red, above the caption (whose
+    // legend names the red input in red).
+    let key_frame = image::open(folder.join("frame-00041.png"))
+        .unwrap()
+        .to_rgba8();
+    let above_caption = &key_frame.as_raw()[..(WIDTH * (HEIGHT - CAPTION_HEIGHT) * 4) as usize];
+    assert_eq!(count(above_caption, is_red), 0);
+    assert!(count(above_caption, is_green) > 200);
+    assert!(
+        count(key_frame.as_raw(), is_red) > 50,
+        "the caption's legend is drawn"
+    );
+    let average = output.png_bytes as f64 / frames.len() as f64;
+    assert!(average < 20.0 * 1024.0, "PNGs average {average} bytes");
+
+    let mp4 = std::fs::read(mp4_path(&folder)).unwrap();
+    assert_eq!(mp4_path(&folder), dir.path().join("videos/run-slerp.mp4"));
+    let info = read_mp4_info(&mp4).unwrap();
+    assert_eq!(info.video_frames as usize, frames.len());
+    assert_eq!((info.width, info.height), (WIDTH, HEIGHT));
+    assert_eq!(info.codec, "avc1");
+    // Every second frame of 120 fps: 60 fps, real time.
+    let seconds = info.duration as f64 / info.timescale as f64;
+    assert!(
+        (seconds - frames.len() as f64 / 60.0).abs() < 1e-6,
+        "{seconds} s"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path().join("videos"))
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name.starts_with('.'))
+        .collect();
+    assert!(
+        leftovers.is_empty(),
+        "no partial folders left: {leftovers:?}"
+    );
+}
+
+#[test]
+fn report_renders_a_small_video_spec_end_to_end() {
+    if renderer().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("video.toml");
+    std::fs::write(
+        &spec_path,
+        format!(
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf\"\nmotion = \"09_06-run.amc\"\n\n\
+             [[video]]\nname = \"run-bezier-slerp\"\nmotion = \"run\"\nscheme = \"bezier-slerp\"\nn = 10\nframes = [0, 40]\nstride = 4\n\n\
+             [[video]]\nname = \"run-input\"\nmotion = \"run\"\nframes = [5, 9]\nmp4 = false\n",
+            data_dir().display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args([
+            "report",
+            spec_path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--only",
+            "videos",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let frames = std::fs::read_dir(out.join("videos/run-bezier-slerp"))
+        .unwrap()
+        .count();
+    assert_eq!(frames, 11);
+    assert!(out.join("videos/run-bezier-slerp/frame-00040.png").exists());
+    assert!(out.join("videos/run-bezier-slerp.mp4").exists());
+    assert_eq!(
+        std::fs::read_dir(out.join("videos/run-input"))
+            .unwrap()
+            .count(),
+        5
+    );
+    assert!(!out.join("videos/run-input.mp4").exists());
+    assert!(
+        !out.join("graphs").exists(),
+        "--only videos draws no graphs"
+    );
+}
