@@ -1,6 +1,8 @@
-// The skeleton scene: lit instanced meshes (bones as cylinders, joints as
-// spheres), a checkered ground plane at y = 0 that fades into the white
-// background, and soft shadows under each bone.
+// The skeleton scene: a checkered ground plane at y = 0 with soft shadows
+// under each bone (drawn at one sample per pixel: the checker is filtered
+// analytically and the shadows are soft, so neither aliases), then lit
+// instanced meshes (bones as cylinders, joints as spheres) drawn with 4× MSAA
+// into a tile around the skeletons and composited over the ground.
 
 struct Scene {
     view_proj: mat4x4<f32>,
@@ -19,10 +21,8 @@ const CHECKER_CELL: f32 = 0.5;
 // Ground shades of the two checker squares, and where it fades to white.
 const GROUND_LIGHT: f32 = 0.965;
 const GROUND_DARK: f32 = 0.915;
-const FADE_START: f32 = 900.0;
-const FADE_END: f32 = 2400.0;
-// Shadow quads sit this far above the ground so they pass the depth test.
-const SHADOW_LIFT: f32 = 0.0005;
+const FADE_START: f32 = 16.0;
+const FADE_END: f32 = 40.0;
 
 // A box-filtered checker: 0 or 1 inside squares, blended across edges by the
 // pixel footprint so distant squares do not shimmer.
@@ -153,7 +153,7 @@ fn vs_shadow(@builtin(vertex_index) index: u32, s: ShadowIn) -> ShadowOut {
     // x: -1 at a (pushed back by the radius), +1 at b (pushed on); y: across.
     let base = select(a - along * radius, b + along * radius, c.x > 0.0);
     let p = base + across * (c.y * radius);
-    let world = vec3<f32>(p.x, SHADOW_LIFT, p.y);
+    let world = vec3<f32>(p.x, 0.0, p.y);
     var out: ShadowOut;
     out.clip = scene.view_proj * vec4<f32>(world, 1.0);
     out.world = world;
@@ -174,4 +174,36 @@ fn fs_shadow(in: ShadowOut) -> @location(0) vec4<f32> {
     let occlusion = in.shape.y * (1.0 - smoothstep(0.15 * radius, radius, d));
     let shade = ground_shade(in.world) * (1.0 - occlusion);
     return vec4<f32>(vec3<f32>(shade), 1.0);
+}
+
+// ---- composite ---------------------------------------------------------------
+// The resolved skeleton tile (premultiplied by coverage) over the frame.
+
+struct Tile {
+    // Top-left pixel of the tile in the frame, and its size in pixels.
+    origin: vec2<f32>,
+    size: vec2<f32>,
+    // The frame's size in pixels.
+    frame: vec2<f32>,
+    unused: vec2<f32>,
+};
+
+@group(0) @binding(0) var tile_pixels: texture_2d<f32>;
+@group(0) @binding(1) var<uniform> tile: Tile;
+
+@vertex
+fn vs_composite(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0),
+    );
+    let pixel = tile.origin + corners[index] * tile.size;
+    let ndc = vec2<f32>(pixel.x / tile.frame.x * 2.0 - 1.0, 1.0 - pixel.y / tile.frame.y * 2.0);
+    return vec4<f32>(ndc, 0.0, 1.0);
+}
+
+@fragment
+fn fs_composite(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let texel = vec2<i32>(floor(position.xy - tile.origin));
+    return textureLoad(tile_pixels, texel, 0);
 }

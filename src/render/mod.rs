@@ -1,7 +1,16 @@
 //! Offscreen rendering with wgpu (any adapter; Mesa lavapipe in CI): the
-//! course player's default camera, MSAA, a checkered ground with soft
-//! shadows, skeletons as lit cylinders and spheres. No window or surface:
+//! course player's default camera, a checkered ground with soft shadows,
+//! skeletons as lit cylinders and spheres with 4× MSAA. No window or surface:
 //! frames are rendered to a texture and read back as RGBA8 pixels.
+//!
+//! Each frame is three passes. The ground and shadows are drawn at one
+//! sample per pixel (they cannot alias: the checker is filtered in the
+//! shader, the shadows are soft). The skeletons are drawn with MSAA into a
+//! tile just large enough for them, with the projection cropped to it, and
+//! the resolved tile (premultiplied by coverage) is composited over the
+//! ground. On lavapipe this halves the cost of a frame against MSAA over the
+//! whole image, with the same picture: nothing on the ground occludes a
+//! skeleton.
 //!
 //! "GPU fills a buffer" lives here; encoding PNG or video is elsewhere.
 
@@ -108,19 +117,103 @@ pub struct Renderer {
     camera: Camera,
     towards_light: Vec3,
     layout: RowLayout,
-    bind_group: wgpu::BindGroup,
+    /// The full-frame scene uniform (ground and shadows).
+    frame_scene: wgpu::BindGroup,
+    /// The scene uniform with the projection cropped to this frame's tile.
+    tile_uniform: wgpu::Buffer,
+    tile_scene: wgpu::BindGroup,
+    /// Where the tile sits in the frame (for the composite pass).
+    composite_uniform: wgpu::Buffer,
+    composite_layout: wgpu::BindGroupLayout,
     mesh_pipeline: wgpu::RenderPipeline,
     ground_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
+    composite_pipeline: wgpu::RenderPipeline,
     cylinder: MeshBuffers,
     sphere: MeshBuffers,
     bone_instances: InstanceBuffer,
     joint_instances: InstanceBuffer,
     shadow_instances: InstanceBuffer,
-    colour_view: wgpu::TextureView,
-    depth_view: wgpu::TextureView,
-    resolved: wgpu::Texture,
+    /// The frame (single-sample), copied to the readback buffers.
+    frame_texture: wgpu::Texture,
+    frame_view: wgpu::TextureView,
+    tile: Option<TileTargets>,
     readback: Vec<wgpu::Buffer>,
+}
+
+/// The MSAA targets of a skeleton tile, and the tile's resolved pixels.
+struct TileTargets {
+    size: (u32, u32),
+    colour: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    resolved: wgpu::TextureView,
+    composite: wgpu::BindGroup,
+}
+
+/// Tile sides are rounded up to this many pixels, so that the tile's
+/// textures are reused from frame to frame as the skeleton moves.
+const TILE_STEP: u32 = 64;
+/// Extra pixels around the skeletons' projected extent.
+const TILE_MARGIN: f64 = 4.0;
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct CompositeUniform {
+    origin: [f32; 2],
+    size: [f32; 2],
+    frame: [f32; 2],
+    unused: [f32; 2],
+}
+
+/// A pixel rectangle of the frame: x, y of the top-left corner, width, height.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelRect {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// The projection that maps `rect` of a `frame`-sized image onto a whole
+/// target: clip x' = x · W/w + w_c · (W − 2x0)/w − w_c, likewise for y.
+fn crop(projection: glam::DMat4, frame: (u32, u32), rect: PixelRect) -> glam::DMat4 {
+    let (width, height) = (frame.0 as f64, frame.1 as f64);
+    let (w, h) = (rect.width as f64, rect.height as f64);
+    let scale_x = width / w;
+    let scale_y = height / h;
+    let offset_x = (width - 2.0 * rect.x as f64) / w - 1.0;
+    let offset_y = 1.0 - (height - 2.0 * rect.y as f64) / h;
+    let crop = glam::DMat4::from_cols(
+        glam::DVec4::new(scale_x, 0.0, 0.0, 0.0),
+        glam::DVec4::new(0.0, scale_y, 0.0, 0.0),
+        glam::DVec4::new(0.0, 0.0, 1.0, 0.0),
+        glam::DVec4::new(offset_x, offset_y, 0.0, 1.0),
+    );
+    crop * projection
+}
+
+/// A single-sample pass over the frame texture.
+fn frame_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> wgpu::RenderPass<'e> {
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("frame"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load,
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }
 
 fn mesh_buffers(device: &wgpu::Device, mesh: &mesh::Mesh, label: &str) -> MeshBuffers {
@@ -171,83 +264,100 @@ impl Renderer {
             .transform_vector3(glam::DVec3::X)
             .as_vec3();
         let towards_light = (eye.normalize() + Vec3::Y * 1.6 + right * 0.6).normalize();
-        let uniform = SceneUniform {
-            view_proj: camera.view_projection().as_mat4().to_cols_array_2d(),
+        let scene_uniform = |view_proj: glam::DMat4| SceneUniform {
+            view_proj: view_proj.as_mat4().to_cols_array_2d(),
             eye: eye.extend(1.0).to_array(),
             light: towards_light.extend(0.0).to_array(),
         };
-        let uniform_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("scene"),
-            contents: bytemuck::bytes_of(&uniform),
+        let frame_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("frame scene"),
+            contents: bytemuck::bytes_of(&scene_uniform(camera.view_projection())),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        let tile_uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("tile scene"),
+            contents: bytemuck::bytes_of(&scene_uniform(camera.view_projection())),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let composite_uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("composite"),
+            size: std::mem::size_of::<CompositeUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let uniform_entry = |binding: u32| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let scene_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
+            entries: &[uniform_entry(0)],
+        });
+        let composite_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("composite"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
                 },
-                count: None,
-            }],
+                uniform_entry(1),
+            ],
         });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("scene"),
-            layout: &bind_group_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniform_buffer.as_entire_binding(),
-            }],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("scene"),
-            bind_group_layouts: &[Some(&bind_group_layout)],
-            immediate_size: 0,
-        });
+        let scene_group = |buffer: &wgpu::Buffer| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("scene"),
+                layout: &scene_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: buffer.as_entire_binding(),
+                }],
+            })
+        };
+        let frame_scene = scene_group(&frame_uniform);
+        let tile_scene = scene_group(&tile_uniform);
+        let layout_of = |groups: &[Option<&wgpu::BindGroupLayout>]| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("scene"),
+                bind_group_layouts: groups,
+                immediate_size: 0,
+            })
+        };
+        let scene_pipeline_layout = layout_of(&[Some(&scene_layout)]);
+        let composite_pipeline_layout = layout_of(&[Some(&composite_layout)]);
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/scene.wgsl").into()),
         });
 
-        let depth = |write: bool, compare: wgpu::CompareFunction| wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(write),
-            depth_compare: Some(compare),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState::default(),
+        let target = |blend: Option<wgpu::BlendState>| {
+            [Some(wgpu::ColorTargetState {
+                format: COLOUR_FORMAT,
+                blend,
+                write_mask: wgpu::ColorWrites::ALL,
+            })]
         };
-        let multisample = wgpu::MultisampleState {
-            count: SAMPLES,
-            mask: !0,
-            alpha_to_coverage_enabled: false,
-        };
-        let primitive = wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
-            front_face: wgpu::FrontFace::Ccw,
-            ..wgpu::PrimitiveState::default()
-        };
-        let opaque_target = [Some(wgpu::ColorTargetState {
-            format: COLOUR_FORMAT,
-            blend: None,
-            write_mask: wgpu::ColorWrites::ALL,
-        })];
         let min_blend = wgpu::BlendComponent {
             src_factor: wgpu::BlendFactor::One,
             dst_factor: wgpu::BlendFactor::One,
             operation: wgpu::BlendOperation::Min,
         };
-        let shadow_target = [Some(wgpu::ColorTargetState {
-            format: COLOUR_FORMAT,
-            blend: Some(wgpu::BlendState {
-                color: min_blend,
-                alpha: min_blend,
-            }),
-            write_mask: wgpu::ColorWrites::ALL,
-        })];
-
+        let over_blend = wgpu::BlendComponent {
+            src_factor: wgpu::BlendFactor::One,
+            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+            operation: wgpu::BlendOperation::Add,
+        };
         let mesh_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let instance_attributes = wgpu::vertex_attr_array![
             2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
@@ -270,101 +380,110 @@ impl Renderer {
             step_mode: wgpu::VertexStepMode::Instance,
             attributes: &shadow_attributes,
         }];
-        let pipeline = |label: &str,
-                        cull_mode: Option<wgpu::Face>,
-                        vertex: &str,
-                        fragment: &str,
-                        buffers: &[wgpu::VertexBufferLayout<'_>],
-                        targets: &[Option<wgpu::ColorTargetState>],
-                        depth_stencil: wgpu::DepthStencilState| {
+        struct PipelineSpec<'a> {
+            label: &'a str,
+            layout: &'a wgpu::PipelineLayout,
+            vertex: &'a str,
+            fragment: &'a str,
+            buffers: &'a [wgpu::VertexBufferLayout<'a>],
+            targets: &'a [Option<wgpu::ColorTargetState>],
+            msaa_with_depth: bool,
+        }
+        let pipeline = |spec: PipelineSpec<'_>| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
+                label: Some(spec.label),
+                layout: Some(spec.layout),
                 vertex: wgpu::VertexState {
                     module: &shader,
-                    entry_point: Some(vertex),
+                    entry_point: Some(spec.vertex),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers,
+                    buffers: spec.buffers,
                 },
                 primitive: wgpu::PrimitiveState {
-                    cull_mode,
-                    ..primitive
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: spec.msaa_with_depth.then_some(wgpu::Face::Back),
+                    ..wgpu::PrimitiveState::default()
                 },
-                depth_stencil: Some(depth_stencil),
-                multisample,
+                depth_stencil: spec.msaa_with_depth.then(|| wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: if spec.msaa_with_depth { SAMPLES } else { 1 },
+                    mask: !0,
+                    alpha_to_coverage_enabled: false,
+                },
                 fragment: Some(wgpu::FragmentState {
                     module: &shader,
-                    entry_point: Some(fragment),
+                    entry_point: Some(spec.fragment),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets,
+                    targets: spec.targets,
                 }),
                 multiview_mask: None,
                 cache: None,
             })
         };
-        let mesh_pipeline = pipeline(
-            "meshes",
-            Some(wgpu::Face::Back),
-            "vs_mesh",
-            "fs_mesh",
-            &mesh_buffers_layout,
-            &opaque_target,
-            depth(true, wgpu::CompareFunction::Less),
-        );
-        let ground_pipeline = pipeline(
-            "ground",
-            None,
-            "vs_ground",
-            "fs_ground",
-            &[],
-            &opaque_target,
-            depth(true, wgpu::CompareFunction::Less),
-        );
-        let shadow_pipeline = pipeline(
-            "shadows",
-            None,
-            "vs_shadow",
-            "fs_shadow",
-            &shadow_buffers_layout,
-            &shadow_target,
-            depth(false, wgpu::CompareFunction::LessEqual),
-        );
+        let mesh_pipeline = pipeline(PipelineSpec {
+            label: "meshes",
+            layout: &scene_pipeline_layout,
+            vertex: "vs_mesh",
+            fragment: "fs_mesh",
+            buffers: &mesh_buffers_layout,
+            targets: &target(None),
+            msaa_with_depth: true,
+        });
+        let ground_pipeline = pipeline(PipelineSpec {
+            label: "ground",
+            layout: &scene_pipeline_layout,
+            vertex: "vs_ground",
+            fragment: "fs_ground",
+            buffers: &[],
+            targets: &target(None),
+            msaa_with_depth: false,
+        });
+        let shadow_pipeline = pipeline(PipelineSpec {
+            label: "shadows",
+            layout: &scene_pipeline_layout,
+            vertex: "vs_shadow",
+            fragment: "fs_shadow",
+            buffers: &shadow_buffers_layout,
+            targets: &target(Some(wgpu::BlendState {
+                color: min_blend,
+                alpha: min_blend,
+            })),
+            msaa_with_depth: false,
+        });
+        let composite_pipeline = pipeline(PipelineSpec {
+            label: "composite",
+            layout: &composite_pipeline_layout,
+            vertex: "vs_composite",
+            fragment: "fs_composite",
+            buffers: &[],
+            targets: &target(Some(wgpu::BlendState {
+                color: over_blend,
+                alpha: over_blend,
+            })),
+            msaa_with_depth: false,
+        });
 
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
-        let target = |label: &str, format, samples, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let colour = target(
-            "colour",
-            COLOUR_FORMAT,
-            SAMPLES,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
-        let depth_texture = target(
-            "depth",
-            DEPTH_FORMAT,
-            SAMPLES,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
-        let resolved = target(
-            "resolved",
-            COLOUR_FORMAT,
-            1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        );
+        let frame_texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("frame"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOUR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
         let layout = RowLayout::new(width, height, 4);
         let readback = (0..FRAMES_IN_FLIGHT)
             .map(|_| {
@@ -395,9 +514,9 @@ impl Renderer {
             ),
             cylinder: mesh_buffers(&device, &mesh::cylinder(), "cylinder"),
             sphere: mesh_buffers(&device, &mesh::sphere(), "sphere"),
-            colour_view: colour.create_view(&wgpu::TextureViewDescriptor::default()),
-            depth_view: depth_texture.create_view(&wgpu::TextureViewDescriptor::default()),
-            resolved,
+            frame_view: frame_texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            frame_texture,
+            tile: None,
             readback,
             device,
             queue,
@@ -405,11 +524,135 @@ impl Renderer {
             camera,
             towards_light,
             layout,
-            bind_group,
+            frame_scene,
+            tile_uniform,
+            tile_scene,
+            composite_uniform,
+            composite_layout,
             mesh_pipeline,
             ground_pipeline,
             shadow_pipeline,
+            composite_pipeline,
         })
+    }
+
+    /// The pixel rectangle that holds every joint sphere (and so every bone)
+    /// of the frame, grown to whole tile steps; `None` if nothing is in view.
+    pub fn skeleton_rect(&self, frame: &FrameInstances) -> Option<PixelRect> {
+        let (width, height) = (self.layout.width as f64, self.layout.height as f64);
+        let view_projection = self.camera.view_projection();
+        let focal = self.camera.projection().y_axis.y * height / 2.0;
+        let (mut low, mut high) = (
+            glam::DVec2::splat(f64::INFINITY),
+            glam::DVec2::splat(f64::NEG_INFINITY),
+        );
+        for joint in &frame.joints {
+            let centre = glam::DVec3::new(
+                joint.model[3][0] as f64,
+                joint.model[3][1] as f64,
+                joint.model[3][2] as f64,
+            );
+            let radius = joint.model[0][0] as f64;
+            let clip = view_projection * centre.extend(1.0);
+            if clip.w <= self.camera.near {
+                // Behind the camera: fall back to the whole frame.
+                low = glam::DVec2::ZERO;
+                high = glam::DVec2::new(width, height);
+                break;
+            }
+            let pixel = glam::DVec2::new(
+                (clip.x / clip.w + 1.0) * 0.5 * width,
+                (1.0 - clip.y / clip.w) * 0.5 * height,
+            );
+            let reach = radius * focal / clip.w + TILE_MARGIN;
+            low = low.min(pixel - reach);
+            high = high.max(pixel + reach);
+        }
+        let fit = |low: f64, high: f64, limit: u32| -> Option<(u32, u32)> {
+            let low = low.max(0.0).floor() as u32;
+            let high = (high.min(limit as f64).ceil() as u32).min(limit);
+            if high <= low {
+                return None;
+            }
+            let size = (high - low)
+                .div_ceil(TILE_STEP)
+                .saturating_mul(TILE_STEP)
+                .min(limit);
+            let start = low
+                .saturating_sub((size - (high - low)) / 2)
+                .min(limit - size);
+            Some((start, size))
+        };
+        let (x, rect_width) = fit(low.x, high.x, self.layout.width)?;
+        let (y, rect_height) = fit(low.y, high.y, self.layout.height)?;
+        Some(PixelRect {
+            x,
+            y,
+            width: rect_width,
+            height: rect_height,
+        })
+    }
+
+    fn tile_targets(&mut self, size: (u32, u32)) -> &TileTargets {
+        if self.tile.as_ref().is_none_or(|tile| tile.size != size) {
+            let extent = wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            };
+            let texture = |label: &str, format, samples, usage| {
+                self.device
+                    .create_texture(&wgpu::TextureDescriptor {
+                        label: Some(label),
+                        size: extent,
+                        mip_level_count: 1,
+                        sample_count: samples,
+                        dimension: wgpu::TextureDimension::D2,
+                        format,
+                        usage,
+                        view_formats: &[],
+                    })
+                    .create_view(&wgpu::TextureViewDescriptor::default())
+            };
+            let resolved = texture(
+                "tile",
+                COLOUR_FORMAT,
+                1,
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            );
+            let composite = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("composite"),
+                layout: &self.composite_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&resolved),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: self.composite_uniform.as_entire_binding(),
+                    },
+                ],
+            });
+            self.tile = Some(TileTargets {
+                size,
+                colour: texture(
+                    "tile colour",
+                    COLOUR_FORMAT,
+                    SAMPLES,
+                    wgpu::TextureUsages::RENDER_ATTACHMENT,
+                ),
+                depth: texture(
+                    "tile depth",
+                    DEPTH_FORMAT,
+                    SAMPLES,
+                    wgpu::TextureUsages::RENDER_ATTACHMENT,
+                ),
+                resolved,
+                composite,
+            });
+        }
+        self.tile.as_ref().expect("the tile was just made")
     }
 
     /// The adapter in use, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)".
@@ -492,47 +735,19 @@ impl Renderer {
             &self.queue,
             bytemuck::cast_slice(&frame.shadows),
         );
-        let resolved_view = self
-            .resolved
-            .create_view(&wgpu::TextureViewDescriptor::default());
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
+        // 1. Ground and shadows, one sample per pixel.
         {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: if SAMPLES > 1 {
-                        &self.colour_view
-                    } else {
-                        &resolved_view
-                    },
-                    depth_slice: None,
-                    resolve_target: (SAMPLES > 1).then_some(&resolved_view),
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                        store: if SAMPLES > 1 {
-                            wgpu::StoreOp::Discard
-                        } else {
-                            wgpu::StoreOp::Store
-                        },
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.bind_group, &[]);
+            let mut pass = frame_pass(
+                &mut encoder,
+                &self.frame_view,
+                wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+            );
+            pass.set_bind_group(0, &self.frame_scene, &[]);
             pass.set_pipeline(&self.ground_pipeline);
             pass.draw(0..6, 0..1);
             if !frame.shadows.is_empty() {
@@ -540,23 +755,78 @@ impl Renderer {
                 pass.set_vertex_buffer(0, self.shadow_instances.buffer.slice(..));
                 pass.draw(0..6, 0..frame.shadows.len() as u32);
             }
-            pass.set_pipeline(&self.mesh_pipeline);
-            for (mesh, instances, count) in [
-                (&self.cylinder, &self.bone_instances, frame.bones.len()),
-                (&self.sphere, &self.joint_instances, frame.joints.len()),
-            ] {
-                if count == 0 {
-                    continue;
+        }
+        // 2. Skeletons with MSAA into their tile, 3. composited over the ground.
+        if let Some(rect) = self.skeleton_rect(frame) {
+            let frame_size = (self.layout.width, self.layout.height);
+            let cropped = crop(self.camera.projection(), frame_size, rect) * self.camera.view;
+            let mut uniform = SceneUniform {
+                view_proj: cropped.as_mat4().to_cols_array_2d(),
+                eye: [0.0; 4],
+                light: [0.0; 4],
+            };
+            let eye = self.camera.eye().as_vec3();
+            uniform.eye = eye.extend(1.0).to_array();
+            uniform.light = self.towards_light.extend(0.0).to_array();
+            self.queue
+                .write_buffer(&self.tile_uniform, 0, bytemuck::bytes_of(&uniform));
+            let composite = CompositeUniform {
+                origin: [rect.x as f32, rect.y as f32],
+                size: [rect.width as f32, rect.height as f32],
+                frame: [frame_size.0 as f32, frame_size.1 as f32],
+                unused: [0.0; 2],
+            };
+            self.queue
+                .write_buffer(&self.composite_uniform, 0, bytemuck::bytes_of(&composite));
+            self.tile_targets((rect.width, rect.height));
+            let tile = self.tile.as_ref().expect("tile targets exist");
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("skeletons"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &tile.colour,
+                        depth_slice: None,
+                        resolve_target: Some(&tile.resolved),
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                            store: wgpu::StoreOp::Discard,
+                        },
+                    })],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &tile.depth,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_bind_group(0, &self.tile_scene, &[]);
+                pass.set_pipeline(&self.mesh_pipeline);
+                for (mesh, instances, count) in [
+                    (&self.cylinder, &self.bone_instances, frame.bones.len()),
+                    (&self.sphere, &self.joint_instances, frame.joints.len()),
+                ] {
+                    if count == 0 {
+                        continue;
+                    }
+                    pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                    pass.set_vertex_buffer(1, instances.buffer.slice(..));
+                    pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint16);
+                    pass.draw_indexed(0..mesh.index_count, 0, 0..count as u32);
                 }
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_vertex_buffer(1, instances.buffer.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint16);
-                pass.draw_indexed(0..mesh.index_count, 0, 0..count as u32);
             }
+            let mut pass = frame_pass(&mut encoder, &self.frame_view, wgpu::LoadOp::Load);
+            pass.set_bind_group(0, &tile.composite, &[]);
+            pass.set_pipeline(&self.composite_pipeline);
+            pass.draw(0..6, 0..1);
         }
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
-                texture: &self.resolved,
+                texture: &self.frame_texture,
                 mip_level: 0,
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
