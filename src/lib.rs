@@ -5,6 +5,7 @@
 //! interpolated motions → [`kinematics`] for positions. [`rotation`] holds
 //! the f64 rotation math every stage shares.
 
+pub mod analysis;
 pub mod camera;
 pub mod formats;
 pub mod graphs;
@@ -15,9 +16,11 @@ pub mod output;
 pub mod pipeline;
 pub mod plot;
 pub mod render;
+pub mod report;
 pub mod rotation;
 pub mod skeleton;
 pub mod spec;
+pub mod timing;
 pub mod video;
 
 pub use formats::FormatError;

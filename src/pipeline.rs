@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 
+use crate::analysis::{ErrorFigures, error_figures};
 use crate::graphs::{GraphSeries, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
 use crate::motion::Motion;
@@ -17,6 +18,7 @@ use crate::output::write_bytes_atomically;
 use crate::plot::{GraphLabels, joint_angle_figure, line_chart_png, line_chart_svg};
 use crate::render::Renderer;
 use crate::spec::{GraphSpec, Spec};
+use crate::timing::{SchemeTiming, time_scheme};
 use crate::video::{Overlay, VideoOutput, VideoRequest, make_video};
 
 /// Interpolated motions, computed once per (motion, scheme, N) and shared by
@@ -27,21 +29,14 @@ pub struct Interpolations {
 }
 
 impl Interpolations {
-    /// Computes (in parallel) every interpolation the spec's graphs and
-    /// videos need.
+    /// Computes (in parallel) every interpolation the spec's graphs, videos
+    /// and analyses need.
     pub fn for_spec(spec: &Spec) -> Interpolations {
-        let graphs = spec.graphs.iter().flat_map(|graph| {
-            graph
-                .schemes
-                .iter()
-                .map(move |&scheme| (graph.motion, scheme, graph.dropped))
-        });
-        let videos = spec.videos.iter().filter_map(|video| {
-            video
-                .scheme
-                .map(|(scheme, dropped)| (video.motion, scheme, dropped))
-        });
-        let mut wanted: Vec<(usize, Scheme, usize)> = graphs.chain(videos).collect();
+        let mut wanted: Vec<(usize, Scheme, usize)> = spec
+            .analysis_cases()
+            .into_iter()
+            .map(|case| (case.motion, case.scheme, case.dropped))
+            .collect();
         wanted.sort();
         wanted.dedup();
         let results = wanted
@@ -158,6 +153,12 @@ pub fn make_graphs(
         .collect()
 }
 
+/// The videos a run rendered, and the adapter it rendered them with.
+pub struct VideosOutput {
+    pub videos: Vec<VideoOutput>,
+    pub adapter: Option<String>,
+}
+
 /// Renders every video of the spec into `<out>/videos/`, one progress bar
 /// each; `extra_stride` multiplies each video's stride (a quick preview).
 pub fn make_videos(
@@ -166,9 +167,12 @@ pub fn make_videos(
     out: &Path,
     extra_stride: usize,
     progress: &indicatif::MultiProgress,
-) -> Result<Vec<VideoOutput>> {
+) -> Result<VideosOutput> {
     if spec.videos.is_empty() {
-        return Ok(Vec::new());
+        return Ok(VideosOutput {
+            videos: Vec::new(),
+            adapter: None,
+        });
     }
     let mut renderer = Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?;
     let mut outputs = Vec::new();
@@ -214,7 +218,70 @@ pub fn make_videos(
         bar.finish_with_message(format!("{:.0} frames/s", output.frames_per_second()));
         outputs.push(output);
     }
-    Ok(outputs)
+    Ok(VideosOutput {
+        videos: outputs,
+        adapter: Some(renderer.adapter().to_string()),
+    })
+}
+
+/// Error figures for every analysis case of the spec (in parallel).
+pub fn analyse(spec: &Spec, interpolations: &Interpolations) -> Vec<ErrorFigures> {
+    spec.analysis_cases()
+        .into_par_iter()
+        .map(|case| {
+            let motion = &spec.motions[case.motion];
+            let keys = Keyframes::uniform(motion.motion.frame_count(), case.dropped)
+                .expect("the spec checked N");
+            error_figures(
+                &motion.skeleton,
+                &motion.name,
+                &motion.motion,
+                interpolations.get(case.motion, case.scheme, case.dropped),
+                &keys,
+                case.scheme,
+                case.dropped,
+            )
+        })
+        .collect()
+}
+
+/// Time to spend timing each scheme (after a warm-up run).
+pub const TIMING_BUDGET: Duration = Duration::from_millis(150);
+
+/// Times all four schemes on each motion at each N that the spec's graphs
+/// and videos use (one after another, so runs do not disturb each other).
+pub fn time_schemes(spec: &Spec) -> Vec<SchemeTiming> {
+    let mut settings: Vec<(usize, usize)> = Vec::new();
+    let graphs = spec
+        .graphs
+        .iter()
+        .map(|graph| (graph.motion, graph.dropped));
+    let videos = spec
+        .videos
+        .iter()
+        .filter_map(|video| video.scheme.map(|(_, dropped)| (video.motion, dropped)));
+    for setting in graphs.chain(videos) {
+        if !settings.contains(&setting) {
+            settings.push(setting);
+        }
+    }
+    let mut timings = Vec::new();
+    for (motion_index, dropped) in settings {
+        let motion = &spec.motions[motion_index];
+        let keys =
+            Keyframes::uniform(motion.motion.frame_count(), dropped).expect("the spec checked N");
+        for scheme in Scheme::ALL {
+            timings.push(time_scheme(
+                &motion.name,
+                &motion.motion,
+                &keys,
+                scheme,
+                dropped,
+                TIMING_BUDGET,
+            ));
+        }
+    }
+    timings
 }
 
 /// Size of rendered video frames: the course player's window.

@@ -51,6 +51,21 @@ struct SpecFile {
     /// The overlay videos to render, in order.
     #[serde(default, rename = "video")]
     videos: Vec<Spanned<VideoEntry>>,
+    /// Extra error analyses for the report (beyond what graphs and videos use).
+    #[serde(default, rename = "analysis")]
+    analyses: Vec<Spanned<AnalysisEntry>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct AnalysisEntry {
+    /// A `[[motion]]` name.
+    motion: Spanned<String>,
+    /// The values of N to analyse.
+    n: Spanned<Vec<Spanned<usize>>>,
+    /// The schemes (default: all four).
+    #[serde(default)]
+    schemes: Option<Spanned<Vec<Spanned<String>>>>,
 }
 
 fn default_data() -> String {
@@ -168,6 +183,15 @@ impl VideoSpec {
     }
 }
 
+/// One motion × scheme × N whose error the report measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct AnalysisCase {
+    /// Index into [`Spec::motions`].
+    pub motion: usize,
+    pub scheme: Scheme,
+    pub dropped: usize,
+}
+
 /// A checked spec with its motions loaded.
 #[derive(Debug)]
 pub struct Spec {
@@ -176,6 +200,36 @@ pub struct Spec {
     pub motions: Vec<SpecMotion>,
     pub graphs: Vec<GraphSpec>,
     pub videos: Vec<VideoSpec>,
+    /// The `[[analysis]]` tables' cases, in order, without repeats.
+    pub analyses: Vec<AnalysisCase>,
+}
+
+impl Spec {
+    /// Every motion × scheme × N the report measures: the graphs' and the
+    /// videos' first, then the analysis tables', without repeats.
+    pub fn analysis_cases(&self) -> Vec<AnalysisCase> {
+        let graphs = self.graphs.iter().flat_map(|graph| {
+            graph.schemes.iter().map(move |&scheme| AnalysisCase {
+                motion: graph.motion,
+                scheme,
+                dropped: graph.dropped,
+            })
+        });
+        let videos = self.videos.iter().filter_map(|video| {
+            video.scheme.map(|(scheme, dropped)| AnalysisCase {
+                motion: video.motion,
+                scheme,
+                dropped,
+            })
+        });
+        let mut cases: Vec<AnalysisCase> = Vec::new();
+        for case in graphs.chain(videos).chain(self.analyses.iter().copied()) {
+            if !cases.contains(&case) {
+                cases.push(case);
+            }
+        }
+        cases
+    }
 }
 
 /// A spec that cannot be used, with where in it (or in its data) the problem is.
@@ -547,12 +601,56 @@ impl Spec {
             });
         }
 
+        let mut analyses: Vec<AnalysisCase> = Vec::new();
+        for entry in &file.analyses {
+            let entry = entry.get_ref();
+            let motion = find_motion(&locator, &motions, &entry.motion)?;
+            let frame_count = motions[motion].motion.frame_count();
+            if entry.n.get_ref().is_empty() {
+                return Err(
+                    locator.at(&entry.n, "n lists no value of N (e.g. n = [5, 10, 20, 40])")
+                );
+            }
+            let schemes = match &entry.schemes {
+                None => Scheme::ALL.to_vec(),
+                Some(list) if list.get_ref().is_empty() => {
+                    return Err(
+                        locator.at(list, "schemes lists no scheme (leave it out for all four)")
+                    );
+                }
+                Some(list) => list
+                    .get_ref()
+                    .iter()
+                    .map(|scheme| {
+                        scheme
+                            .get_ref()
+                            .parse()
+                            .map_err(|error| locator.at(scheme, error))
+                    })
+                    .collect::<Result<Vec<Scheme>, SpecError>>()?,
+            };
+            for dropped in entry.n.get_ref() {
+                let dropped = check_dropped(&locator, dropped, frame_count)?;
+                for &scheme in &schemes {
+                    let case = AnalysisCase {
+                        motion,
+                        scheme,
+                        dropped,
+                    };
+                    if !analyses.contains(&case) {
+                        analyses.push(case);
+                    }
+                }
+            }
+        }
+
         Ok(Spec {
             path: path.to_path_buf(),
             data_dir,
             motions,
             graphs,
             videos,
+            analyses,
         })
     }
 }

@@ -4,7 +4,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
-use mocap_interp::pipeline::{Interpolations, StageTime, make_graphs, make_videos, timed};
+use mocap_interp::pipeline::{
+    Interpolations, StageTime, analyse, make_graphs, make_videos, time_schemes, timed,
+};
+use mocap_interp::report::{Report, RunResults};
 use mocap_interp::spec::Spec;
 
 use super::{millis, say};
@@ -16,6 +19,8 @@ pub enum Stage {
     Graphs,
     /// The spec's overlay videos: out/videos/<name>/frame-00000.png …, out/videos/<name>.mp4.
     Videos,
+    /// Error figures, timings and the written report: out/report.html, out/report.md, out/summary.json.
+    Report,
 }
 
 #[derive(clap::Args)]
@@ -68,8 +73,11 @@ pub fn run(args: Args) -> Result<()> {
     let interpolations = timed("interpolate", &mut times, || {
         Ok(Interpolations::for_spec(&spec))
     })?;
+    let mut graphs = Vec::new();
+    let mut videos = Vec::new();
+    let mut adapter = None;
     if wants(Stage::Graphs) {
-        let graphs = timed("graphs", &mut times, || {
+        graphs = timed("graphs", &mut times, || {
             make_graphs(&spec, &interpolations, &args.out)
         })?;
         for graph in &graphs {
@@ -79,9 +87,11 @@ pub fn run(args: Args) -> Result<()> {
     if wants(Stage::Videos) && !spec.videos.is_empty() {
         let progress = indicatif::MultiProgress::new();
         let stride = args.preview_stride as usize;
-        let videos = timed("videos", &mut times, || {
+        let rendered = timed("videos", &mut times, || {
             make_videos(&spec, &interpolations, &args.out, stride, &progress)
         })?;
+        adapter = rendered.adapter;
+        videos = rendered.videos;
         for video in &videos {
             say!(
                 "  wrote {}/ ({} frames, {:.1} KB per PNG{}) at {:.0} frames/s",
@@ -99,6 +109,30 @@ pub fn run(args: Args) -> Result<()> {
                     .unwrap_or_default(),
                 video.frames_per_second()
             );
+        }
+    }
+    if wants(Stage::Report) {
+        let errors = timed("error figures", &mut times, || {
+            Ok(analyse(&spec, &interpolations))
+        })?;
+        let timings = timed("timing", &mut times, || Ok(time_schemes(&spec)))?;
+        // The report lists the stages before it (its own time is printed below).
+        let stages = times.clone();
+        let report = Report::build(
+            &spec,
+            RunResults {
+                out: &args.out,
+                graphs: &graphs,
+                videos: &videos,
+                renderer: adapter,
+                errors,
+                timings,
+                stages: &stages,
+            },
+        );
+        let written = timed("report", &mut times, || report.write(&args.out))?;
+        for path in written {
+            say!("  wrote {}", path.display());
         }
     }
     let summary: Vec<String> = times

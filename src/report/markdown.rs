@@ -1,0 +1,201 @@
+//! `report.md`: the same report for a code-hosting site (relative links,
+//! pipe tables; videos as links with their poster frame).
+
+use std::fmt::Write as _;
+
+use super::{Report, fixed};
+
+/// Makes text safe inside a Markdown table cell.
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|")
+}
+
+pub fn render(report: &Report) -> String {
+    let mut md = String::new();
+    let w = &mut md;
+    let _ = writeln!(w, "# Motion capture interpolation\n");
+    let _ = writeln!(
+        w,
+        "{} from `{}` on {} ({} cores){}.\n",
+        report.generated_by,
+        report.spec,
+        report.machine.cpu,
+        report.machine.cores,
+        report
+            .renderer
+            .as_deref()
+            .map(|adapter| format!("; frames rendered with {adapter}"))
+            .unwrap_or_default()
+    );
+    for motion in &report.motions {
+        let _ = writeln!(
+            w,
+            "- {}: `{}`, {} frames ({:.2} s at 120 fps)",
+            motion.name, motion.motion, motion.frames, motion.seconds
+        );
+    }
+    let _ = writeln!(w, "\n## Findings\n");
+    for finding in &report.findings {
+        let _ = writeln!(w, "- {finding}");
+    }
+    if !report.graphs.is_empty() {
+        let _ = writeln!(w, "\n## Graphs\n");
+        for graph in &report.graphs {
+            let schemes: Vec<&str> = graph.schemes.iter().map(|scheme| scheme.title()).collect();
+            let _ = writeln!(
+                w,
+                "**{}**: {} rotation about {}, frames {}–{}, N = {}, {}: input, {} ([CSV]({}), [SVG]({}))\n\n![{}]({})\n",
+                graph.name,
+                graph.joint,
+                graph.axis.to_uppercase(),
+                graph.frames[0],
+                graph.frames[1],
+                graph.n,
+                graph.motion,
+                schemes.join(" and "),
+                graph.csv,
+                graph.svg,
+                graph.name,
+                graph.png
+            );
+        }
+    }
+    if !report.videos.is_empty() {
+        let _ = writeln!(
+            w,
+            "\n## Videos\n\nRed: the input. Green: the interpolated motion, drawn over the input with a slight depth bias, so red shows exactly where the two differ.\n"
+        );
+        for video in &report.videos {
+            let title = match (video.scheme, video.n) {
+                (Some(scheme), Some(n)) => format!(
+                    "{}: {} with {}, N = {n}",
+                    video.name,
+                    video.motion,
+                    scheme.title()
+                ),
+                _ => format!("{}: {}", video.name, video.motion),
+            };
+            let _ = writeln!(w, "### {title}\n");
+            if let Some(mp4) = &video.mp4 {
+                let _ = write!(w, "[MP4]({mp4}) · ");
+            }
+            let _ = write!(w, "[PNG sequence]({}/)", video.frames_folder);
+            if let Some(stats) = &video.rendered {
+                let _ = write!(
+                    w,
+                    " · {} frames in {:.1} s ({:.0} frames/s), {:.1} KiB per PNG",
+                    stats.frames, stats.seconds, stats.frames_per_second, stats.average_png_kib
+                );
+                if let Some(mp4) = stats.mp4_mib {
+                    let _ = write!(w, ", MP4 {mp4:.2} MiB");
+                }
+            }
+            let _ = writeln!(w, "\n");
+            if !video.strip.is_empty() {
+                if let Some(frame) = video.worst_frame {
+                    let _ = writeln!(
+                        w,
+                        "Around frame {frame}, where the interpolated pose is furthest from the input:\n"
+                    );
+                }
+                let header: Vec<String> = video
+                    .strip
+                    .iter()
+                    .map(|frame| format!("frame {}", frame.frame))
+                    .collect();
+                let _ = writeln!(w, "| {} |", header.join(" | "));
+                let _ = writeln!(w, "|{}|", vec!["---"; video.strip.len()].join("|"));
+                let images: Vec<String> = video
+                    .strip
+                    .iter()
+                    .map(|frame| format!("![frame {}]({})", frame.frame, frame.png))
+                    .collect();
+                let _ = writeln!(w, "| {} |\n", images.join(" | "));
+            }
+        }
+    }
+    if !report.errors.is_empty() {
+        let _ = writeln!(
+            w,
+            "\n## Error figures\n\nOver the interpolated frames only. Angles: rotation between interpolated and input rotation per bone with dofs, degrees. Positions: forward-kinematics joint distance, centimetres.\n"
+        );
+        let _ = writeln!(
+            w,
+            "| motion | N | scheme | frames | angle RMS ° | angle max ° | at (bone, frame) | position RMS cm | position max cm | root RMS cm | root max cm | worst bone (RMS °) |"
+        );
+        let _ = writeln!(
+            w,
+            "|---|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---|"
+        );
+        for figures in &report.errors {
+            let worst_bone = figures
+                .bones
+                .first()
+                .map(|bone| format!("{} ({})", bone.bone, fixed(bone.rms_degrees, 2)))
+                .unwrap_or_default();
+            let _ = writeln!(
+                w,
+                "| {} | {} | {} | {} | {} | {} | {}, {} | {} | {} | {} | {} | {} |",
+                cell(&figures.motion),
+                figures.dropped,
+                figures.scheme.name(),
+                figures.frames,
+                fixed(figures.joint_angle_degrees.rms, 2),
+                fixed(figures.joint_angle_degrees.max, 1),
+                cell(
+                    figures
+                        .joint_angle_degrees
+                        .max_bone
+                        .as_deref()
+                        .unwrap_or("")
+                ),
+                figures.joint_angle_degrees.max_frame,
+                fixed(figures.joint_position_cm.rms, 2),
+                fixed(figures.joint_position_cm.max, 1),
+                fixed(figures.root_position_cm.rms, 2),
+                fixed(figures.root_position_cm.max, 1),
+                cell(&worst_bone)
+            );
+        }
+    }
+    if !report.timings.is_empty() {
+        let _ = writeln!(
+            w,
+            "\n## Computation time\n\nRepeated in-process runs on {} ({} cores): median, fastest, slowest.\n",
+            report.machine.cpu, report.machine.cores
+        );
+        let _ = writeln!(
+            w,
+            "| motion | N | scheme | frames | runs | median ms | min ms | max ms | ns per frame |"
+        );
+        let _ = writeln!(w, "|---|---:|---|---:|---:|---:|---:|---:|---:|");
+        for timing in &report.timings {
+            let _ = writeln!(
+                w,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                cell(&timing.motion),
+                timing.dropped,
+                timing.scheme.name(),
+                timing.frames,
+                timing.runs,
+                fixed(timing.median_ms, 3),
+                fixed(timing.min_ms, 3),
+                fixed(timing.max_ms, 3),
+                fixed(timing.median_ns_per_frame, 0)
+            );
+        }
+    }
+    if !report.stages.is_empty() {
+        let _ = writeln!(w, "\n## This run\n\n| stage | seconds |\n|---|---:|");
+        for stage in &report.stages {
+            let _ = writeln!(
+                w,
+                "| {} | {} |",
+                cell(&stage.stage),
+                fixed(stage.seconds, 2)
+            );
+        }
+    }
+    let _ = writeln!(w, "\nAll figures are in [summary.json](summary.json).");
+    md
+}

@@ -1,0 +1,347 @@
+//! The written report: one data model ([`Report`]) built from this run's
+//! measurements, presented three ways — `report.html` (one page that opens
+//! from disk), `report.md` (renders on a code-hosting site) and
+//! `summary.json` (every figure, machine-readable). The writers only present;
+//! every number comes from [`crate::analysis`], [`crate::timing`] or the
+//! pipeline's own measurements, and the findings are phrased from them.
+
+pub mod html;
+pub mod markdown;
+pub mod narrative;
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::analysis::ErrorFigures;
+use crate::interpolation::Scheme;
+use crate::pipeline::{GraphOutput, StageTime};
+use crate::spec::Spec;
+use crate::timing::{Machine, SchemeTiming};
+use crate::video::{VideoOutput, frame_file_name, mp4_path};
+
+#[derive(Clone, Debug, Serialize)]
+pub struct MotionSummary {
+    pub name: String,
+    pub skeleton: String,
+    pub motion: String,
+    pub frames: usize,
+    pub seconds: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct GraphSummary {
+    pub name: String,
+    pub motion: String,
+    pub joint: String,
+    pub axis: String,
+    pub frames: [usize; 2],
+    pub n: usize,
+    pub schemes: Vec<Scheme>,
+    /// Paths relative to the output folder.
+    pub png: String,
+    pub svg: String,
+    pub csv: String,
+}
+
+/// A frame of a video, by motion frame and PNG path (relative).
+#[derive(Clone, Debug, Serialize)]
+pub struct StripFrame {
+    pub frame: usize,
+    pub png: String,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct VideoSummary {
+    pub name: String,
+    pub motion: String,
+    pub scheme: Option<Scheme>,
+    pub n: Option<usize>,
+    /// Relative paths; `None` where the file is not there.
+    pub mp4: Option<String>,
+    pub frames_folder: String,
+    /// The frame shown before the video plays: its worst moment.
+    pub poster: Option<StripFrame>,
+    /// Frames around the worst moment.
+    pub strip: Vec<StripFrame>,
+    /// The frame where the interpolated pose is furthest off (largest joint
+    /// position error), if the video has a scheme.
+    pub worst_frame: Option<usize>,
+    /// Measurements of this run's rendering (absent if not rendered now).
+    pub rendered: Option<RenderStats>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderStats {
+    pub frames: usize,
+    pub seconds: f64,
+    pub frames_per_second: f64,
+    pub average_png_kib: f64,
+    pub mp4_mib: Option<f64>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct StageSummary {
+    pub stage: String,
+    pub seconds: f64,
+}
+
+/// Everything the report shows.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub generated_by: String,
+    pub spec: String,
+    pub machine: Machine,
+    pub renderer: Option<String>,
+    pub motions: Vec<MotionSummary>,
+    pub graphs: Vec<GraphSummary>,
+    pub videos: Vec<VideoSummary>,
+    pub errors: Vec<ErrorFigures>,
+    pub timings: Vec<SchemeTiming>,
+    pub stages: Vec<StageSummary>,
+    pub findings: Vec<String>,
+}
+
+/// What the pipeline measured and wrote in this run, for the report.
+pub struct RunResults<'a> {
+    pub out: &'a Path,
+    pub graphs: &'a [GraphOutput],
+    pub videos: &'a [VideoOutput],
+    pub renderer: Option<String>,
+    pub errors: Vec<ErrorFigures>,
+    pub timings: Vec<SchemeTiming>,
+    pub stages: &'a [StageTime],
+}
+
+fn relative(out: &Path, path: &Path) -> String {
+    path.strip_prefix(out)
+        .unwrap_or(path)
+        .to_string_lossy()
+        .replace('\\', "/")
+}
+
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Frames of a video folder on disk, increasing.
+fn frames_on_disk(folder: &Path) -> Vec<usize> {
+    let mut frames: Vec<usize> = std::fs::read_dir(folder)
+        .into_iter()
+        .flatten()
+        .filter_map(|entry| {
+            let name = entry.ok()?.file_name().to_string_lossy().into_owned();
+            name.strip_prefix("frame-")?
+                .strip_suffix(".png")?
+                .parse()
+                .ok()
+        })
+        .collect();
+    frames.sort_unstable();
+    frames
+}
+
+/// Frames around `centre` from those available: the nearest, and two
+/// either side at about a tenth of a second apart.
+fn strip_around(available: &[usize], centre: usize) -> Vec<usize> {
+    const OFFSETS: [i64; 5] = [-24, -12, 0, 12, 24];
+    let mut picked: Vec<usize> = Vec::new();
+    for offset in OFFSETS {
+        let wanted = centre as i64 + offset;
+        if let Some(&nearest) = available
+            .iter()
+            .min_by_key(|&&frame| (frame as i64 - wanted).abs())
+            && !picked.contains(&nearest)
+        {
+            picked.push(nearest);
+        }
+    }
+    picked.sort_unstable();
+    picked
+}
+
+impl Report {
+    pub fn build(spec: &Spec, run: RunResults<'_>) -> Report {
+        let out = run.out;
+        let motions = spec
+            .motions
+            .iter()
+            .map(|motion| MotionSummary {
+                name: motion.name.clone(),
+                skeleton: file_name(&motion.skeleton_path),
+                motion: file_name(&motion.motion_path),
+                frames: motion.motion.frame_count(),
+                seconds: motion.motion.duration_seconds(crate::FRAMES_PER_SECOND),
+            })
+            .collect();
+        let graphs = spec
+            .graphs
+            .iter()
+            .map(|graph| {
+                let motion = &spec.motions[graph.motion];
+                let folder = out.join("graphs");
+                let output = run.graphs.iter().find(|output| output.name == graph.name);
+                let path = |extension: &str| match output {
+                    Some(output) => relative(
+                        out,
+                        match extension {
+                            "png" => &output.png,
+                            "svg" => &output.svg,
+                            _ => &output.csv,
+                        },
+                    ),
+                    None => relative(out, &folder.join(format!("{}.{extension}", graph.name))),
+                };
+                GraphSummary {
+                    name: graph.name.clone(),
+                    motion: motion.name.clone(),
+                    joint: motion.skeleton.bone(graph.joint).name.clone(),
+                    axis: ["x", "y", "z"][graph.axis.index()].to_string(),
+                    frames: [*graph.frames.start(), *graph.frames.end()],
+                    n: graph.dropped,
+                    schemes: graph.schemes.clone(),
+                    png: path("png"),
+                    svg: path("svg"),
+                    csv: path("csv"),
+                }
+            })
+            .collect();
+        let videos = spec
+            .videos
+            .iter()
+            .map(|video| {
+                let motion = &spec.motions[video.motion];
+                let folder = out.join("videos").join(&video.name);
+                let available = frames_on_disk(&folder);
+                let in_range: Vec<usize> = available
+                    .iter()
+                    .copied()
+                    .filter(|frame| video.frames.contains(frame))
+                    .collect();
+                let figures = video.scheme.and_then(|(scheme, dropped)| {
+                    run.errors.iter().find(|figures| {
+                        figures.motion == motion.name
+                            && figures.scheme == scheme
+                            && figures.dropped == dropped
+                    })
+                });
+                let worst_frame = figures.map(|figures| figures.worst_frame);
+                let centre = worst_frame.unwrap_or(*video.frames.start());
+                let strip_frame = |frame: usize| StripFrame {
+                    frame,
+                    png: relative(out, &folder.join(frame_file_name(frame))),
+                };
+                let strip: Vec<StripFrame> = strip_around(&in_range, centre)
+                    .into_iter()
+                    .map(strip_frame)
+                    .collect();
+                let poster = in_range
+                    .iter()
+                    .min_by_key(|&&frame| (frame as i64 - centre as i64).abs())
+                    .map(|&frame| strip_frame(frame));
+                let mp4 = mp4_path(&folder);
+                let rendered = run
+                    .videos
+                    .iter()
+                    .find(|output| output.folder == folder)
+                    .map(|output| RenderStats {
+                        frames: output.frames,
+                        seconds: output.took.as_secs_f64(),
+                        frames_per_second: output.frames_per_second(),
+                        average_png_kib: output.png_bytes as f64
+                            / output.frames.max(1) as f64
+                            / 1024.0,
+                        mp4_mib: output
+                            .mp4
+                            .as_ref()
+                            .map(|_| output.mp4_bytes as f64 / (1024.0 * 1024.0)),
+                    });
+                VideoSummary {
+                    name: video.name.clone(),
+                    motion: motion.name.clone(),
+                    scheme: video.scheme.map(|(scheme, _)| scheme),
+                    n: video.scheme.map(|(_, dropped)| dropped),
+                    mp4: (video.mp4 && mp4.exists()).then(|| relative(out, &mp4)),
+                    frames_folder: relative(out, &folder),
+                    poster,
+                    strip,
+                    worst_frame,
+                    rendered,
+                }
+            })
+            .collect();
+        let stages = run
+            .stages
+            .iter()
+            .map(|time| StageSummary {
+                stage: time.stage.to_string(),
+                seconds: time.took.as_secs_f64(),
+            })
+            .collect();
+        let mut errors = run.errors;
+        let motion_order = |name: &str| spec.motions.iter().position(|motion| motion.name == name);
+        errors.sort_by_key(|figures| {
+            (
+                motion_order(&figures.motion),
+                figures.dropped,
+                figures.scheme,
+            )
+        });
+        let machine = Machine::this();
+        let findings = narrative::findings(&errors, &run.timings, spec, &machine);
+        Report {
+            generated_by: format!("mocap-interp {}", env!("CARGO_PKG_VERSION")),
+            spec: spec.path.display().to_string(),
+            machine,
+            renderer: run.renderer,
+            motions,
+            graphs,
+            videos,
+            errors,
+            timings: run.timings,
+            stages,
+            findings,
+        }
+    }
+
+    /// Every file (relative to the output folder) the report refers to.
+    pub fn referenced_files(&self) -> Vec<String> {
+        let mut files = Vec::new();
+        for graph in &self.graphs {
+            files.extend([graph.png.clone(), graph.svg.clone(), graph.csv.clone()]);
+        }
+        for video in &self.videos {
+            files.extend(video.mp4.clone());
+            files.extend(video.poster.iter().map(|frame| frame.png.clone()));
+            files.extend(video.strip.iter().map(|frame| frame.png.clone()));
+        }
+        files
+    }
+
+    /// Writes `report.html`, `report.md` and `summary.json` into `out`.
+    pub fn write(&self, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+        use anyhow::Context;
+        let outputs = [
+            (out.join("report.html"), html::render(self)),
+            (out.join("report.md"), markdown::render(self)),
+            (
+                out.join("summary.json"),
+                serde_json::to_string_pretty(self).context("serialising the summary")? + "\n",
+            ),
+        ];
+        let mut written = Vec::new();
+        for (path, text) in outputs {
+            crate::output::write_bytes_atomically(&path, text.as_bytes())
+                .with_context(|| format!("writing {}", path.display()))?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+/// Formats a number with `digits` decimals, for tables and prose alike.
+pub fn fixed(value: f64, digits: usize) -> String {
+    format!("{value:.digits$}")
+}
