@@ -74,7 +74,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
         ),
         (
             format!("dta = \"data\"\n{DANCE}"),
-            "spec.toml:1:1: unknown field `dta`, expected one of `data`, `motion`, `graph`, `video`",
+            "spec.toml:1:1: unknown field `dta`, expected one of `data`, `motion`, `graph`, `video`, `analysis`",
         ),
         (
             graph(&GRAPH1.replace("\"lfemur\"", "\"lfemurr\"")),
