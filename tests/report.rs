@@ -1,0 +1,190 @@
+//! The report: error figures on hand-built cases with known answers, and an
+//! end-to-end run whose three outputs agree with each other and whose HTML
+//! refers only to files that exist.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::*;
+use mocap_interp::Keyframes;
+use mocap_interp::Scheme;
+use mocap_interp::analysis::error_figures;
+
+/// Figures computed from a handful of frames agree with the hand values to this.
+const HAND_TOLERANCE: f64 = 1e-9;
+
+fn close(actual: f64, expected: f64, what: &str) {
+    assert!((actual - expected).abs() < HAND_TOLERANCE, "{what}: expected {expected}, got {actual}");
+}
+
+#[test]
+fn a_bone_turned_ten_degrees_off_gives_ten_degrees_and_known_centimetres() {
+    let skeleton = tiny_skeleton();
+    let input = tiny_motion(&[TinyFrame::default(); 5]);
+    let mut off = TinyFrame::default();
+    off.arm = [0.0, 0.0, 10.0];
+    // Keys 0 and 4 (N = 3) are exact; frames 1–3 have the arm 10° off about z.
+    let interpolated = tiny_motion(&[TinyFrame::default(), off, off, off, TinyFrame::default()]);
+    let keys = Keyframes::uniform(5, 3).unwrap();
+    let figures = error_figures(&skeleton, "tiny", &input, &interpolated, &keys, Scheme::Slerp, 3);
+    assert_eq!(figures.frames, 3);
+    close(figures.joint_angle_degrees.max, 10.0, "max angle");
+    assert_eq!(figures.joint_angle_degrees.max_bone.as_deref(), Some("arm"));
+    // Three bones have dofs (root, arm, hand): RMS over them is 10/√3.
+    close(figures.joint_angle_degrees.rms, 10.0 / 3f64.sqrt(), "RMS angle");
+    let arm = figures.bones.iter().find(|bone| bone.bone == "arm").unwrap();
+    close(arm.rms_degrees, 10.0, "arm RMS");
+    assert_eq!(figures.bones[0].bone, "arm", "worst bone first");
+    // The arm (2 units along x) turns 10° about z: its end moves 2·2·sin 5°;
+    // the tip, at (2, 1.5, 0), moves 2·2.5·sin 5°. One unit is 2.54/0.45 cm.
+    let centimetres = 2.54 / 0.45;
+    let chord = 2.0 * 5f64.to_radians().sin();
+    close(figures.joint_position_cm.max, chord * 2.5 * centimetres, "max joint position");
+    assert_eq!(figures.joint_position_cm.max_bone.as_deref(), Some("tip"));
+    let joints = [0.0, chord * 2.0, chord * 5f64.sqrt(), chord * 2.5];
+    let rms = (joints.iter().map(|d| d * d).sum::<f64>() / 4.0).sqrt() * centimetres;
+    close(figures.joint_position_cm.rms, rms, "RMS joint position");
+    close(figures.root_position_cm.max, 0.0, "root");
+}
+
+#[test]
+fn a_root_offset_gives_a_known_root_error() {
+    let skeleton = tiny_skeleton();
+    let input = tiny_motion(&[TinyFrame::default(); 3]);
+    let mut moved = TinyFrame::default();
+    moved.root = [3.0, 4.0, 0.0, 0.0, 0.0, 0.0];
+    let interpolated = tiny_motion(&[TinyFrame::default(), moved, TinyFrame::default()]);
+    let keys = Keyframes::uniform(3, 1).unwrap();
+    let figures = error_figures(&skeleton, "tiny", &input, &interpolated, &keys, Scheme::LinearEuler, 1);
+    let expected = 5.0 * 2.54 / 0.45;
+    close(figures.root_position_cm.rms, expected, "root RMS");
+    close(figures.root_position_cm.max, expected, "root max");
+    // Every joint moves with the root.
+    close(figures.joint_position_cm.max, expected, "joints move with the root");
+    close(figures.joint_angle_degrees.max, 0.0, "no rotation error");
+    assert_eq!(figures.worst_frame, 1);
+}
+
+/// `src="…"` and `href="…"` values of an HTML page.
+fn references(html: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for attribute in ["src=\"", "href=\"", "poster=\""] {
+        let mut rest = html;
+        while let Some(at) = rest.find(attribute) {
+            rest = &rest[at + attribute.len()..];
+            let end = rest.find('"').unwrap();
+            found.push(rest[..end].replace("&amp;", "&"));
+            rest = &rest[end..];
+        }
+    }
+    found
+}
+
+fn escape_html(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&#39;")
+}
+
+#[test]
+fn report_end_to_end_outputs_agree_and_reference_existing_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("small.toml");
+    std::fs::write(
+        &spec_path,
+        format!(
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf\"\nmotion = \"09_06-run.amc\"\n\n\
+             [[graph]]\nname = \"run-lfemur\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 100]\nn = 10\n\
+             schemes = [\"linear-euler\", \"bezier-slerp\"]\n\n\
+             [[video]]\nname = \"run-slerp\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 10\nframes = [0, 60]\nstride = 6\n\n\
+             [[analysis]]\nmotion = \"run\"\nn = [4, 10]\n",
+            data_dir().display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let output = Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args(["report", spec_path.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    if !output.status.success() {
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        if stderr.contains("no graphics adapter") && std::env::var("CI").as_deref() != Ok("true") {
+            eprintln!("skipping: no renderer here ({stderr})");
+            return;
+        }
+        panic!("report failed: {stderr}\n{stdout}");
+    }
+    for file in ["report.html", "report.md", "summary.json", "graphs/run-lfemur.png", "videos/run-slerp.mp4"] {
+        assert!(out.join(file).exists(), "{file} exists");
+    }
+    assert!(stdout.contains("done in"), "{stdout}");
+
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let markdown = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+
+    // Every figure the JSON holds is what the HTML and Markdown tables show.
+    let errors = summary["errors"].as_array().unwrap();
+    // 4 schemes × N ∈ {4, 10}, the graph's two at N = 10 and the video's being among them.
+    assert_eq!(errors.len(), 8);
+    for figures in errors {
+        let scheme = figures["scheme"].as_str().unwrap();
+        let n = figures["dropped"].as_u64().unwrap();
+        let rms = format!("{:.2}", figures["joint_angle_degrees"]["rms"].as_f64().unwrap());
+        let position = format!("{:.2}", figures["joint_position_cm"]["rms"].as_f64().unwrap());
+        let root = format!("{:.2}", figures["root_position_cm"]["rms"].as_f64().unwrap());
+        let md_row = format!("| run | {n} | {scheme} | {} | {rms} |", figures["frames"]);
+        assert!(markdown.contains(&md_row), "Markdown has {md_row}");
+        let html_row = format!(
+            "<tr><td class=\"l\">run</td><td>{n}</td><td class=\"l\">{scheme}</td><td>{}</td><td>{rms}</td>",
+            figures["frames"]
+        );
+        assert!(html.contains(&html_row), "HTML has {html_row}");
+        for shown in [&position, &root] {
+            assert!(html.contains(&format!("<td>{shown}</td>")) && markdown.contains(&format!("| {shown} |")));
+        }
+    }
+    let timings = summary["timings"].as_array().unwrap();
+    assert_eq!(timings.len(), 4, "all four schemes timed at the graph's and video's N = 10");
+    for timing in timings {
+        let median = format!("{:.3}", timing["median_ms"].as_f64().unwrap());
+        assert!(html.contains(&median) && markdown.contains(&median), "timing {median} shown");
+        assert!(timing["runs"].as_u64().unwrap() >= 5);
+    }
+    let findings = summary["findings"].as_array().unwrap();
+    assert!(!findings.is_empty());
+    for finding in findings {
+        let text = finding.as_str().unwrap();
+        assert!(markdown.contains(text), "Markdown states: {text}");
+        assert!(html.contains(&escape_html(text)), "HTML states: {text}");
+    }
+    assert!(summary["machine"]["cores"].as_u64().unwrap() >= 1);
+
+    // The video's poster and strip come from its worst frame's neighbourhood.
+    let video = &summary["videos"][0];
+    let worst = video["worst_frame"].as_u64().unwrap();
+    let poster = video["poster"]["frame"].as_u64().unwrap();
+    assert!(poster.abs_diff(worst) <= 6, "poster {poster} near worst frame {worst} (stride 6)");
+    assert!(video["strip"].as_array().unwrap().len() >= 3);
+
+    // Every file the HTML refers to exists.
+    let referenced = references(&html);
+    assert!(referenced.iter().any(|path| path.ends_with(".mp4")));
+    assert!(referenced.iter().any(|path| path.starts_with("graphs/") && path.ends_with(".png")));
+    for path in referenced {
+        let target = out.join(path.trim_end_matches('/'));
+        assert!(target.exists(), "report.html refers to {path}, which exists");
+    }
+    // And so does every file the summary lists.
+    let listed: Vec<String> = summary["graphs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|graph| ["png", "svg", "csv"].map(|key| graph[key].as_str().unwrap().to_string()))
+        .collect();
+    for path in listed {
+        assert!(Path::new(&out).join(&path).exists(), "{path}");
+    }
+}
