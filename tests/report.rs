@@ -16,7 +16,10 @@ use mocap_interp::analysis::error_figures;
 const HAND_TOLERANCE: f64 = 1e-9;
 
 fn close(actual: f64, expected: f64, what: &str) {
-    assert!((actual - expected).abs() < HAND_TOLERANCE, "{what}: expected {expected}, got {actual}");
+    assert!(
+        (actual - expected).abs() < HAND_TOLERANCE,
+        "{what}: expected {expected}, got {actual}"
+    );
 }
 
 #[test]
@@ -28,20 +31,40 @@ fn a_bone_turned_ten_degrees_off_gives_ten_degrees_and_known_centimetres() {
     // Keys 0 and 4 (N = 3) are exact; frames 1–3 have the arm 10° off about z.
     let interpolated = tiny_motion(&[TinyFrame::default(), off, off, off, TinyFrame::default()]);
     let keys = Keyframes::uniform(5, 3).unwrap();
-    let figures = error_figures(&skeleton, "tiny", &input, &interpolated, &keys, Scheme::Slerp, 3);
+    let figures = error_figures(
+        &skeleton,
+        "tiny",
+        &input,
+        &interpolated,
+        &keys,
+        Scheme::Slerp,
+        3,
+    );
     assert_eq!(figures.frames, 3);
     close(figures.joint_angle_degrees.max, 10.0, "max angle");
     assert_eq!(figures.joint_angle_degrees.max_bone.as_deref(), Some("arm"));
     // Three bones have dofs (root, arm, hand): RMS over them is 10/√3.
-    close(figures.joint_angle_degrees.rms, 10.0 / 3f64.sqrt(), "RMS angle");
-    let arm = figures.bones.iter().find(|bone| bone.bone == "arm").unwrap();
+    close(
+        figures.joint_angle_degrees.rms,
+        10.0 / 3f64.sqrt(),
+        "RMS angle",
+    );
+    let arm = figures
+        .bones
+        .iter()
+        .find(|bone| bone.bone == "arm")
+        .unwrap();
     close(arm.rms_degrees, 10.0, "arm RMS");
     assert_eq!(figures.bones[0].bone, "arm", "worst bone first");
     // The arm (2 units along x) turns 10° about z: its end moves 2·2·sin 5°;
     // the tip, at (2, 1.5, 0), moves 2·2.5·sin 5°. One unit is 2.54/0.45 cm.
     let centimetres = 2.54 / 0.45;
     let chord = 2.0 * 5f64.to_radians().sin();
-    close(figures.joint_position_cm.max, chord * 2.5 * centimetres, "max joint position");
+    close(
+        figures.joint_position_cm.max,
+        chord * 2.5 * centimetres,
+        "max joint position",
+    );
     assert_eq!(figures.joint_position_cm.max_bone.as_deref(), Some("tip"));
     let joints = [0.0, chord * 2.0, chord * 5f64.sqrt(), chord * 2.5];
     let rms = (joints.iter().map(|d| d * d).sum::<f64>() / 4.0).sqrt() * centimetres;
@@ -57,12 +80,24 @@ fn a_root_offset_gives_a_known_root_error() {
     moved.root = [3.0, 4.0, 0.0, 0.0, 0.0, 0.0];
     let interpolated = tiny_motion(&[TinyFrame::default(), moved, TinyFrame::default()]);
     let keys = Keyframes::uniform(3, 1).unwrap();
-    let figures = error_figures(&skeleton, "tiny", &input, &interpolated, &keys, Scheme::LinearEuler, 1);
+    let figures = error_figures(
+        &skeleton,
+        "tiny",
+        &input,
+        &interpolated,
+        &keys,
+        Scheme::LinearEuler,
+        1,
+    );
     let expected = 5.0 * 2.54 / 0.45;
     close(figures.root_position_cm.rms, expected, "root RMS");
     close(figures.root_position_cm.max, expected, "root max");
     // Every joint moves with the root.
-    close(figures.joint_position_cm.max, expected, "joints move with the root");
+    close(
+        figures.joint_position_cm.max,
+        expected,
+        "joints move with the root",
+    );
     close(figures.joint_angle_degrees.max, 0.0, "no rotation error");
     assert_eq!(figures.worst_frame, 1);
 }
@@ -83,7 +118,11 @@ fn references(html: &str) -> Vec<String> {
 }
 
 fn escape_html(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;").replace('\'', "&#39;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&#39;")
 }
 
 #[test]
@@ -104,7 +143,12 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     .unwrap();
     let out = dir.path().join("out");
     let output = Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args(["report", spec_path.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args([
+            "report",
+            spec_path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&output.stdout);
@@ -116,14 +160,21 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
         }
         panic!("report failed: {stderr}\n{stdout}");
     }
-    for file in ["report.html", "report.md", "summary.json", "graphs/run-lfemur.png", "videos/run-slerp.mp4"] {
+    for file in [
+        "report.html",
+        "report.md",
+        "summary.json",
+        "graphs/run-lfemur.png",
+        "videos/run-slerp.mp4",
+    ] {
         assert!(out.join(file).exists(), "{file} exists");
     }
     assert!(stdout.contains("done in"), "{stdout}");
 
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     let markdown = std::fs::read_to_string(out.join("report.md")).unwrap();
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
 
     // Every figure the JSON holds is what the HTML and Markdown tables show.
     let errors = summary["errors"].as_array().unwrap();
@@ -132,9 +183,18 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     for figures in errors {
         let scheme = figures["scheme"].as_str().unwrap();
         let n = figures["dropped"].as_u64().unwrap();
-        let rms = format!("{:.2}", figures["joint_angle_degrees"]["rms"].as_f64().unwrap());
-        let position = format!("{:.2}", figures["joint_position_cm"]["rms"].as_f64().unwrap());
-        let root = format!("{:.2}", figures["root_position_cm"]["rms"].as_f64().unwrap());
+        let rms = format!(
+            "{:.2}",
+            figures["joint_angle_degrees"]["rms"].as_f64().unwrap()
+        );
+        let position = format!(
+            "{:.2}",
+            figures["joint_position_cm"]["rms"].as_f64().unwrap()
+        );
+        let root = format!(
+            "{:.2}",
+            figures["root_position_cm"]["rms"].as_f64().unwrap()
+        );
         let md_row = format!("| run | {n} | {scheme} | {} | {rms} |", figures["frames"]);
         assert!(markdown.contains(&md_row), "Markdown has {md_row}");
         let html_row = format!(
@@ -143,14 +203,24 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
         );
         assert!(html.contains(&html_row), "HTML has {html_row}");
         for shown in [&position, &root] {
-            assert!(html.contains(&format!("<td>{shown}</td>")) && markdown.contains(&format!("| {shown} |")));
+            assert!(
+                html.contains(&format!("<td>{shown}</td>"))
+                    && markdown.contains(&format!("| {shown} |"))
+            );
         }
     }
     let timings = summary["timings"].as_array().unwrap();
-    assert_eq!(timings.len(), 4, "all four schemes timed at the graph's and video's N = 10");
+    assert_eq!(
+        timings.len(),
+        4,
+        "all four schemes timed at the graph's and video's N = 10"
+    );
     for timing in timings {
         let median = format!("{:.3}", timing["median_ms"].as_f64().unwrap());
-        assert!(html.contains(&median) && markdown.contains(&median), "timing {median} shown");
+        assert!(
+            html.contains(&median) && markdown.contains(&median),
+            "timing {median} shown"
+        );
         assert!(timing["runs"].as_u64().unwrap() >= 5);
     }
     let findings = summary["findings"].as_array().unwrap();
@@ -166,16 +236,26 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     let video = &summary["videos"][0];
     let worst = video["worst_frame"].as_u64().unwrap();
     let poster = video["poster"]["frame"].as_u64().unwrap();
-    assert!(poster.abs_diff(worst) <= 6, "poster {poster} near worst frame {worst} (stride 6)");
+    assert!(
+        poster.abs_diff(worst) <= 6,
+        "poster {poster} near worst frame {worst} (stride 6)"
+    );
     assert!(video["strip"].as_array().unwrap().len() >= 3);
 
     // Every file the HTML refers to exists.
     let referenced = references(&html);
     assert!(referenced.iter().any(|path| path.ends_with(".mp4")));
-    assert!(referenced.iter().any(|path| path.starts_with("graphs/") && path.ends_with(".png")));
+    assert!(
+        referenced
+            .iter()
+            .any(|path| path.starts_with("graphs/") && path.ends_with(".png"))
+    );
     for path in referenced {
         let target = out.join(path.trim_end_matches('/'));
-        assert!(target.exists(), "report.html refers to {path}, which exists");
+        assert!(
+            target.exists(),
+            "report.html refers to {path}, which exists"
+        );
     }
     // And so does every file the summary lists.
     let listed: Vec<String> = summary["graphs"]

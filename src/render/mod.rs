@@ -3,14 +3,14 @@
 //! skeletons as lit cylinders and spheres with 4× MSAA. No window or surface:
 //! frames are rendered to a texture and read back as RGBA8 pixels.
 //!
-//! Each frame is three passes. The ground and shadows are drawn at one
-//! sample per pixel (they cannot alias: the checker is filtered in the
-//! shader, the shadows are soft). The skeletons are drawn with MSAA into a
-//! tile just large enough for them, with the projection cropped to it, and
-//! the resolved tile (premultiplied by coverage) is composited over the
-//! ground. On lavapipe this halves the cost of a frame against MSAA over the
-//! whole image, with the same picture: nothing on the ground occludes a
-//! skeleton.
+//! The empty scene (sky and checkered ground) is drawn once. Each frame
+//! copies it, draws the shadows over it at one sample per pixel (neither
+//! can alias: the checker is filtered in the shader, the shadows are soft),
+//! draws the skeletons with MSAA into a tile just large enough for them
+//! (the projection cropped to it), and composites the resolved tile
+//! (premultiplied by coverage) over the ground. Nothing on the ground can
+//! occlude a skeleton, so the picture is the one MSAA over the whole image
+//! gives; on lavapipe it costs a third as much.
 //!
 //! "GPU fills a buffer" lives here; encoding PNG or video is elsewhere.
 
@@ -126,7 +126,6 @@ pub struct Renderer {
     composite_uniform: wgpu::Buffer,
     composite_layout: wgpu::BindGroupLayout,
     mesh_pipeline: wgpu::RenderPipeline,
-    ground_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
     composite_pipeline: wgpu::RenderPipeline,
     cylinder: MeshBuffers,
@@ -134,6 +133,8 @@ pub struct Renderer {
     bone_instances: InstanceBuffer,
     joint_instances: InstanceBuffer,
     shadow_instances: InstanceBuffer,
+    /// The empty scene: white sky and the checkered ground.
+    ground: wgpu::Texture,
     /// The frame (single-sample), copied to the readback buffers.
     frame_texture: wgpu::Texture,
     frame_view: wgpu::TextureView,
@@ -470,20 +471,43 @@ impl Renderer {
             msaa_with_depth: false,
         });
 
-        let frame_texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("frame"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOUR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let frame_texture_of = |label: &str| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: COLOUR_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        };
+        let frame_texture = frame_texture_of("frame");
+        let ground = frame_texture_of("ground");
+        {
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("ground"),
+            });
+            {
+                let ground_view = ground.create_view(&wgpu::TextureViewDescriptor::default());
+                let mut pass = frame_pass(
+                    &mut encoder,
+                    &ground_view,
+                    wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                );
+                pass.set_bind_group(0, &frame_scene, &[]);
+                pass.set_pipeline(&ground_pipeline);
+                pass.draw(0..6, 0..1);
+            }
+            queue.submit(Some(encoder.finish()));
+        }
         let layout = RowLayout::new(width, height, 4);
         let readback = (0..FRAMES_IN_FLIGHT)
             .map(|_| {
@@ -516,6 +540,7 @@ impl Renderer {
             sphere: mesh_buffers(&device, &mesh::sphere(), "sphere"),
             frame_view: frame_texture.create_view(&wgpu::TextureViewDescriptor::default()),
             frame_texture,
+            ground,
             tile: None,
             readback,
             device,
@@ -530,7 +555,6 @@ impl Renderer {
             composite_uniform,
             composite_layout,
             mesh_pipeline,
-            ground_pipeline,
             shadow_pipeline,
             composite_pipeline,
         })
@@ -740,16 +764,21 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
-        // 1. Ground and shadows, one sample per pixel.
+        // 1. The ground (the same every frame, drawn once), then the shadows,
+        //    one sample per pixel.
+        let whole_frame = wgpu::Extent3d {
+            width: self.layout.width,
+            height: self.layout.height,
+            depth_or_array_layers: 1,
+        };
+        encoder.copy_texture_to_texture(
+            self.ground.as_image_copy(),
+            self.frame_texture.as_image_copy(),
+            whole_frame,
+        );
         {
-            let mut pass = frame_pass(
-                &mut encoder,
-                &self.frame_view,
-                wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-            );
+            let mut pass = frame_pass(&mut encoder, &self.frame_view, wgpu::LoadOp::Load);
             pass.set_bind_group(0, &self.frame_scene, &[]);
-            pass.set_pipeline(&self.ground_pipeline);
-            pass.draw(0..6, 0..1);
             if !frame.shadows.is_empty() {
                 pass.set_pipeline(&self.shadow_pipeline);
                 pass.set_vertex_buffer(0, self.shadow_instances.buffer.slice(..));

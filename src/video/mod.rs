@@ -11,9 +11,10 @@ pub mod caption;
 pub mod mp4;
 pub mod palette;
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow};
@@ -96,9 +97,13 @@ pub fn frame_file_name(frame: usize) -> String {
 
 /// A rendered frame on its way through the pipeline.
 struct Composed {
-    frame: usize,
+    /// Position in the request's frame list.
+    index: usize,
     rgb: Arc<Vec<u8>>,
 }
+
+/// Threads that caption, encode and write PNGs (frames are independent).
+const PNG_WRITERS: usize = 2;
 
 fn caption_lines(request: &VideoRequest<'_>, frame: usize) -> Vec<Vec<Span>> {
     let plain = |text: String| Span { text, colour: TEXT };
@@ -142,9 +147,9 @@ fn caption_lines(request: &VideoRequest<'_>, frame: usize) -> Vec<Vec<Span>> {
 }
 
 fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
-    let mut rgb = Vec::with_capacity(rgba.len() / 4 * 3);
-    for pixel in rgba.chunks_exact(4) {
-        rgb.extend_from_slice(&pixel[..3]);
+    let mut rgb = vec![0u8; rgba.len() / 4 * 3];
+    for (to, from) in rgb.chunks_exact_mut(3).zip(rgba.chunks_exact(4)) {
+        to.copy_from_slice(&from[..3]);
     }
     rgb
 }
@@ -155,13 +160,19 @@ fn png_stage(
     request: &VideoRequest<'_>,
     size: (u32, u32),
     folder: &Path,
-    frames: Receiver<(usize, Vec<u8>)>,
+    frames: &Mutex<Receiver<(usize, Vec<u8>)>>,
     to_mp4: Option<SyncSender<Composed>>,
     progress: &indicatif::ProgressBar,
 ) -> Result<u64> {
     let mut palette = ScenePalette::new();
     let mut bytes = 0u64;
-    for (index, rgba) in frames {
+    loop {
+        // Take the next frame; the lock is held only while waiting for it.
+        let next = frames
+            .lock()
+            .map_err(|_| anyhow!("a PNG writer failed"))?
+            .recv();
+        let Ok((index, rgba)) = next else { break };
         let frame = request.frames[index];
         let mut rgb = rgba_to_rgb(&rgba);
         draw_caption(&mut rgb, size, &caption_lines(request, frame))?;
@@ -175,7 +186,7 @@ fn png_stage(
         if let Some(to_mp4) = &to_mp4 {
             to_mp4
                 .send(Composed {
-                    frame,
+                    index,
                     rgb: Arc::new(rgb),
                 })
                 .map_err(|_| anyhow!("the MP4 encoder stopped"))?;
@@ -185,14 +196,23 @@ fn png_stage(
     Ok(bytes)
 }
 
+/// Encodes composed frames in order (the PNG writers may hand them over
+/// slightly out of order).
 fn mp4_stage(size: (u32, u32), fps: u32, frames: Receiver<Composed>) -> Result<Vec<u8>> {
     let mut encoder = mp4::Mp4Encoder::new(size.0, size.1, fps)?;
-    let mut last = None;
+    let mut waiting: BTreeMap<usize, Arc<Vec<u8>>> = BTreeMap::new();
+    let mut next = 0usize;
     for composed in frames {
-        debug_assert!(last.is_none_or(|last| composed.frame > last));
-        last = Some(composed.frame);
-        encoder.push_rgb(&composed.rgb)?;
+        waiting.insert(composed.index, composed.rgb);
+        while let Some(rgb) = waiting.remove(&next) {
+            encoder.push_rgb(&rgb)?;
+            next += 1;
+        }
     }
+    anyhow::ensure!(
+        waiting.is_empty(),
+        "frame {next} never reached the MP4 encoder"
+    );
     Ok(encoder.finish()?)
 }
 
@@ -223,8 +243,9 @@ pub fn make_video(
         .round()
         .max(1.0) as u32;
 
+    let (to_png, png_frames) = sync_channel::<(usize, Vec<u8>)>(QUEUE_DEPTH);
+    let png_frames = Mutex::new(png_frames);
     let (png_result, mp4_result, render_result) = std::thread::scope(|scope| {
-        let (to_png, png_frames) = sync_channel::<(usize, Vec<u8>)>(QUEUE_DEPTH);
         let (to_mp4, mp4_frames) = if request.write_mp4 {
             let (sender, receiver) = sync_channel::<Composed>(QUEUE_DEPTH);
             (Some(sender), Some(receiver))
@@ -232,8 +253,16 @@ pub fn make_video(
             (None, None)
         };
         let partial_path = partial.path();
-        let png_worker = scope
-            .spawn(move || png_stage(request, size, partial_path, png_frames, to_mp4, progress));
+        let png_frames = &png_frames;
+        let png_workers: Vec<_> = (0..PNG_WRITERS)
+            .map(|_| {
+                let to_mp4 = to_mp4.clone();
+                scope.spawn(move || {
+                    png_stage(request, size, partial_path, png_frames, to_mp4, progress)
+                })
+            })
+            .collect();
+        drop(to_mp4);
         let mp4_worker =
             mp4_frames.map(|frames| scope.spawn(move || mp4_stage(size, mp4_fps, frames)));
 
@@ -264,7 +293,10 @@ pub fn make_video(
                 .map_err(|_| RenderError::Readback("the PNG writer stopped".to_string()))
         });
         drop(to_png);
-        let png_result = png_worker.join().expect("the PNG stage does not panic");
+        let png_result = png_workers
+            .into_iter()
+            .map(|worker| worker.join().expect("the PNG stage does not panic"))
+            .sum::<Result<u64>>();
         let mp4_result =
             mp4_worker.map(|worker| worker.join().expect("the MP4 stage does not panic"));
         (png_result, mp4_result, render_result)
