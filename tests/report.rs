@@ -26,8 +26,10 @@ fn close(actual: f64, expected: f64, what: &str) {
 fn a_bone_turned_ten_degrees_off_gives_ten_degrees_and_known_centimetres() {
     let skeleton = tiny_skeleton();
     let input = tiny_motion(&[TinyFrame::default(); 5]);
-    let mut off = TinyFrame::default();
-    off.arm = [0.0, 0.0, 10.0];
+    let off = TinyFrame {
+        arm: [0.0, 0.0, 10.0],
+        ..TinyFrame::default()
+    };
     // Keys 0 and 4 (N = 3) are exact; frames 1–3 have the arm 10° off about z.
     let interpolated = tiny_motion(&[TinyFrame::default(), off, off, off, TinyFrame::default()]);
     let keys = Keyframes::uniform(5, 3).unwrap();
@@ -76,8 +78,10 @@ fn a_bone_turned_ten_degrees_off_gives_ten_degrees_and_known_centimetres() {
 fn a_root_offset_gives_a_known_root_error() {
     let skeleton = tiny_skeleton();
     let input = tiny_motion(&[TinyFrame::default(); 3]);
-    let mut moved = TinyFrame::default();
-    moved.root = [3.0, 4.0, 0.0, 0.0, 0.0, 0.0];
+    let moved = TinyFrame {
+        root: [3.0, 4.0, 0.0, 0.0, 0.0, 0.0],
+        ..TinyFrame::default()
+    };
     let interpolated = tiny_motion(&[TinyFrame::default(), moved, TinyFrame::default()]);
     let keys = Keyframes::uniform(3, 1).unwrap();
     let figures = error_figures(
