@@ -466,3 +466,71 @@ fn plot_command_draws_one_graph() {
         std::fs::read_to_string(shipped.path().join("graphs/graph1.csv")).unwrap()
     );
 }
+
+#[test]
+fn video_and_analysis_spec_errors() {
+    let video =
+        |fields: &str| format!("{DANCE}\n[[video]]\nname = \"v\"\nmotion = \"dance\"\n{fields}\n");
+    let analysis = |fields: &str| format!("{DANCE}\n[[analysis]]\nmotion = \"dance\"\n{fields}\n");
+    let cases: Vec<(String, &str)> = vec![
+        (
+            video("scheme = \"slerp\""),
+            "spec.toml:9:10: a video with a scheme needs n (frames dropped between keyframes)",
+        ),
+        (
+            video("n = 4"),
+            "spec.toml:9:5: n is only used with a scheme: add scheme = \"...\" or remove n",
+        ),
+        (
+            video("stride = 0"),
+            "spec.toml:9:10: stride must be at least 1 (1 renders every frame)",
+        ),
+        (
+            video("scheme = \"spline\"\nn = 4"),
+            "spec.toml:9:10: unknown scheme 'spline' (expected linear-euler, bezier-euler, slerp or bezier-slerp)",
+        ),
+        (
+            video("frames = [0, 5000]"),
+            "spec.toml:9:10: frame range [0, 5000] is outside motion 'dance' (frames 0 to 1085, 0-based)",
+        ),
+        (
+            video("mp4 = \"yes\""),
+            "spec.toml:9:7: invalid type: string \"yes\", expected a boolean",
+        ),
+        (
+            video("fps = 30"),
+            "spec.toml:9:1: unknown field `fps`, expected one of `name`, `motion`, `scheme`, `n`, `frames`, `stride`, `mp4`",
+        ),
+        (
+            analysis("n = []"),
+            "spec.toml:8:5: n lists no value of N (e.g. n = [5, 10, 20, 40])",
+        ),
+        (
+            analysis("n = [5, 2000]"),
+            "spec.toml:8:9: n = 2000 leaves only keyframe 0 in 1086 frames, so nothing is interpolated (n must be below 1085)",
+        ),
+        (
+            analysis("n = [5]\nschemes = []"),
+            "spec.toml:9:11: schemes lists no scheme (leave it out for all four)",
+        ),
+    ];
+    let data = data_dir().display().to_string();
+    let mismatches: Vec<String> = cases
+        .iter()
+        .filter_map(|(text, expected)| {
+            let actual = spec_error(text).replace(&data, "DATA");
+            (actual != *expected)
+                .then(|| format!("for spec:\n{text}\nexpected: {expected}\n  actual: {actual}"))
+        })
+        .collect();
+    assert!(mismatches.is_empty(), "{}", mismatches.join("\n\n"));
+
+    // A valid analysis expands to every scheme at every N, without repeats.
+    let spec = Spec::parse(
+        Path::new("spec.toml"),
+        &analysis("n = [5, 10, 5]"),
+        Some(&data_dir()),
+    )
+    .unwrap();
+    assert_eq!(spec.analysis_cases().len(), 8);
+}

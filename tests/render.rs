@@ -433,3 +433,48 @@ fn report_renders_a_small_video_spec_end_to_end() {
         "--only videos draws no graphs"
     );
 }
+
+#[test]
+fn render_command_overlays_two_motion_files() {
+    if renderer().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("overlay");
+    let asf = data_file("09-run.asf");
+    let amc = data_file("09_06-run.amc");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args([
+            "render",
+            asf.to_str().unwrap(),
+            amc.to_str().unwrap(),
+            "--overlay",
+            amc.to_str().unwrap(),
+        ])
+        .args([
+            "--out",
+            out.to_str().unwrap(),
+            "--frames",
+            "3..7",
+            "--no-mp4",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let names: Vec<String> = (3..=7).map(frame_file_name).collect();
+    for name in &names {
+        let frame = image::open(out.join(name)).unwrap().to_rgba8();
+        // The same motion twice: green covers red above the caption.
+        let above_caption = &frame.as_raw()[..(WIDTH * (HEIGHT - CAPTION_HEIGHT) * 4) as usize];
+        assert_eq!(count(above_caption, is_red), 0, "{name}");
+        assert!(count(above_caption, is_green) > 200, "{name}");
+    }
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), names.len());
+    assert!(!mp4_path(&out).exists(), "--no-mp4");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("wrote 5 frames"), "{stdout}");
+}

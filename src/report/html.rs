@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use super::{Report, fixed};
+use super::{Report, Table};
 
 /// Escapes text for HTML element content and attribute values.
 fn escape(text: &str) -> String {
@@ -31,6 +31,23 @@ th,td{border:1px solid #ddd;padding:.25rem .55rem;text-align:right}th{background
 .strip{display:flex;gap:4px;flex-wrap:wrap}.strip figure{margin:0;width:19%}.strip img{width:100%}\
 video{max-width:100%;border:1px solid #eee;background:#fff}ul.findings li{margin:.35rem 0}\
 .legend .red{color:#db211f;font-weight:600}.legend .green{color:#1aa838;font-weight:600}";
+
+fn table(w: &mut String, table: &Table) {
+    let class = |text: bool| if text { " class=\"l\"" } else { "" };
+    let _ = write!(w, "<table><tr>");
+    for (heading, text) in &table.columns {
+        let _ = write!(w, "<th{}>{}</th>", class(*text), escape(heading));
+    }
+    let _ = writeln!(w, "</tr>");
+    for row in &table.rows {
+        let _ = write!(w, "<tr>");
+        for (value, (_, text)) in row.iter().zip(&table.columns) {
+            let _ = write!(w, "<td{}>{}</td>", class(*text), escape(value));
+        }
+        let _ = writeln!(w, "</tr>");
+    }
+    let _ = writeln!(w, "</table>");
+}
 
 pub fn render(report: &Report) -> String {
     let mut html = String::new();
@@ -190,43 +207,8 @@ pub fn render(report: &Report) -> String {
             w,
             "<p>Over the interpolated frames only (keyframes are exact). Joint angle: the angle of the rotation between interpolated and input rotation of each bone with dofs (root included), degrees. Joint position: distance between interpolated and input joint positions by forward kinematics, centimetres (one ASF unit = 2.54/length cm). Root: distance between root positions.</p>"
         );
-        let _ = writeln!(
-            w,
-            "<table><tr><th class=\"l\">motion</th><th>N</th><th class=\"l\">scheme</th><th>frames</th><th>angle RMS °</th><th>angle max °</th><th class=\"l\">at (bone, frame)</th><th>position RMS cm</th><th>position max cm</th><th>root RMS cm</th><th>root max cm</th><th class=\"l\">worst bone (RMS °)</th></tr>"
-        );
-        for figures in &report.errors {
-            let worst_bone = figures
-                .bones
-                .first()
-                .map(|bone| format!("{} ({})", bone.bone, fixed(bone.rms_degrees, 2)))
-                .unwrap_or_default();
-            let _ = writeln!(
-                w,
-                "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}, {}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
-                escape(&figures.motion),
-                figures.dropped,
-                figures.scheme.name(),
-                figures.frames,
-                fixed(figures.joint_angle_degrees.rms, 2),
-                fixed(figures.joint_angle_degrees.max, 1),
-                escape(
-                    figures
-                        .joint_angle_degrees
-                        .max_bone
-                        .as_deref()
-                        .unwrap_or("")
-                ),
-                figures.joint_angle_degrees.max_frame,
-                fixed(figures.joint_position_cm.rms, 2),
-                fixed(figures.joint_position_cm.max, 1),
-                fixed(figures.root_position_cm.rms, 2),
-                fixed(figures.root_position_cm.max, 1),
-                escape(&worst_bone)
-            );
-        }
-        let _ = writeln!(w, "</table>");
+        table(w, &report.error_table());
     }
-
     if !report.timings.is_empty() {
         let _ = writeln!(w, "<h2>Computation time</h2>");
         let _ = writeln!(
@@ -235,42 +217,11 @@ pub fn render(report: &Report) -> String {
             escape(&report.machine.cpu),
             report.machine.cores
         );
-        let _ = writeln!(
-            w,
-            "<table><tr><th class=\"l\">motion</th><th>N</th><th class=\"l\">scheme</th><th>frames</th><th>runs</th><th>median ms</th><th>min ms</th><th>max ms</th><th>ns per frame</th></tr>"
-        );
-        for timing in &report.timings {
-            let _ = writeln!(
-                w,
-                "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                escape(&timing.motion),
-                timing.dropped,
-                timing.scheme.name(),
-                timing.frames,
-                timing.runs,
-                fixed(timing.median_ms, 3),
-                fixed(timing.min_ms, 3),
-                fixed(timing.max_ms, 3),
-                fixed(timing.median_ns_per_frame, 0)
-            );
-        }
-        let _ = writeln!(w, "</table>");
+        table(w, &report.timing_table());
     }
-
     if !report.stages.is_empty() {
-        let _ = writeln!(
-            w,
-            "<h2>This run</h2>\n<table><tr><th class=\"l\">stage</th><th>seconds</th></tr>"
-        );
-        for stage in &report.stages {
-            let _ = writeln!(
-                w,
-                "<tr><td class=\"l\">{}</td><td>{}</td></tr>",
-                escape(&stage.stage),
-                fixed(stage.seconds, 2)
-            );
-        }
-        let _ = writeln!(w, "</table>");
+        let _ = writeln!(w, "<h2>This run</h2>");
+        table(w, &report.stage_table());
     }
     let _ = writeln!(
         w,

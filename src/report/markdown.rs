@@ -3,11 +3,30 @@
 
 use std::fmt::Write as _;
 
-use super::{Report, fixed};
+use super::{Report, Table};
 
 /// Makes text safe inside a Markdown table cell.
 fn cell(text: &str) -> String {
     text.replace('|', "\\|")
+}
+
+fn table(w: &mut String, table: &Table) {
+    let headings: Vec<String> = table
+        .columns
+        .iter()
+        .map(|(heading, _)| cell(heading))
+        .collect();
+    let _ = writeln!(w, "| {} |", headings.join(" | "));
+    let rules: Vec<&str> = table
+        .columns
+        .iter()
+        .map(|(_, text)| if *text { "---" } else { "---:" })
+        .collect();
+    let _ = writeln!(w, "|{}|", rules.join("|"));
+    for row in &table.rows {
+        let cells: Vec<String> = row.iter().map(|value| cell(value)).collect();
+        let _ = writeln!(w, "| {} |", cells.join(" | "));
+    }
 }
 
 pub fn render(report: &Report) -> String {
@@ -119,44 +138,7 @@ pub fn render(report: &Report) -> String {
             w,
             "\n## Error figures\n\nOver the interpolated frames only. Angles: rotation between interpolated and input rotation per bone with dofs, degrees. Positions: forward-kinematics joint distance, centimetres.\n"
         );
-        let _ = writeln!(
-            w,
-            "| motion | N | scheme | frames | angle RMS ° | angle max ° | at (bone, frame) | position RMS cm | position max cm | root RMS cm | root max cm | worst bone (RMS °) |"
-        );
-        let _ = writeln!(
-            w,
-            "|---|---:|---|---:|---:|---:|---|---:|---:|---:|---:|---|"
-        );
-        for figures in &report.errors {
-            let worst_bone = figures
-                .bones
-                .first()
-                .map(|bone| format!("{} ({})", bone.bone, fixed(bone.rms_degrees, 2)))
-                .unwrap_or_default();
-            let _ = writeln!(
-                w,
-                "| {} | {} | {} | {} | {} | {} | {}, {} | {} | {} | {} | {} | {} |",
-                cell(&figures.motion),
-                figures.dropped,
-                figures.scheme.name(),
-                figures.frames,
-                fixed(figures.joint_angle_degrees.rms, 2),
-                fixed(figures.joint_angle_degrees.max, 1),
-                cell(
-                    figures
-                        .joint_angle_degrees
-                        .max_bone
-                        .as_deref()
-                        .unwrap_or("")
-                ),
-                figures.joint_angle_degrees.max_frame,
-                fixed(figures.joint_position_cm.rms, 2),
-                fixed(figures.joint_position_cm.max, 1),
-                fixed(figures.root_position_cm.rms, 2),
-                fixed(figures.root_position_cm.max, 1),
-                cell(&worst_bone)
-            );
-        }
+        table(w, &report.error_table());
     }
     if !report.timings.is_empty() {
         let _ = writeln!(
@@ -164,37 +146,11 @@ pub fn render(report: &Report) -> String {
             "\n## Computation time\n\nRepeated in-process runs on {} ({} cores): median, fastest, slowest.\n",
             report.machine.cpu, report.machine.cores
         );
-        let _ = writeln!(
-            w,
-            "| motion | N | scheme | frames | runs | median ms | min ms | max ms | ns per frame |"
-        );
-        let _ = writeln!(w, "|---|---:|---|---:|---:|---:|---:|---:|---:|");
-        for timing in &report.timings {
-            let _ = writeln!(
-                w,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                cell(&timing.motion),
-                timing.dropped,
-                timing.scheme.name(),
-                timing.frames,
-                timing.runs,
-                fixed(timing.median_ms, 3),
-                fixed(timing.min_ms, 3),
-                fixed(timing.max_ms, 3),
-                fixed(timing.median_ns_per_frame, 0)
-            );
-        }
+        table(w, &report.timing_table());
     }
     if !report.stages.is_empty() {
-        let _ = writeln!(w, "\n## This run\n\n| stage | seconds |\n|---|---:|");
-        for stage in &report.stages {
-            let _ = writeln!(
-                w,
-                "| {} | {} |",
-                cell(&stage.stage),
-                fixed(stage.seconds, 2)
-            );
-        }
+        let _ = writeln!(w, "\n## This run\n");
+        table(w, &report.stage_table());
     }
     let _ = writeln!(w, "\nAll figures are in [summary.json](summary.json).");
     md

@@ -345,3 +345,109 @@ impl Report {
 pub fn fixed(value: f64, digits: usize) -> String {
     format!("{value:.digits$}")
 }
+
+/// A table both writers present: the same cells, in their own syntax.
+pub struct Table {
+    /// Column headings, and whether the column holds text (left-aligned).
+    pub columns: Vec<(&'static str, bool)>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Report {
+    /// The error figures, one row per motion × N × scheme.
+    pub fn error_table(&self) -> Table {
+        let columns = vec![
+            ("motion", true),
+            ("N", false),
+            ("scheme", true),
+            ("frames", false),
+            ("angle RMS °", false),
+            ("angle max °", false),
+            ("at (bone, frame)", true),
+            ("position RMS cm", false),
+            ("position max cm", false),
+            ("root RMS cm", false),
+            ("root max cm", false),
+            ("worst bone (RMS °)", true),
+        ];
+        let rows = self
+            .errors
+            .iter()
+            .map(|figures| {
+                let worst_bone = figures
+                    .bones
+                    .first()
+                    .map(|bone| format!("{} ({})", bone.bone, fixed(bone.rms_degrees, 2)))
+                    .unwrap_or_default();
+                vec![
+                    figures.motion.clone(),
+                    figures.dropped.to_string(),
+                    figures.scheme.name().to_string(),
+                    figures.frames.to_string(),
+                    fixed(figures.joint_angle_degrees.rms, 2),
+                    fixed(figures.joint_angle_degrees.max, 1),
+                    format!(
+                        "{}, {}",
+                        figures
+                            .joint_angle_degrees
+                            .max_bone
+                            .as_deref()
+                            .unwrap_or(""),
+                        figures.joint_angle_degrees.max_frame
+                    ),
+                    fixed(figures.joint_position_cm.rms, 2),
+                    fixed(figures.joint_position_cm.max, 1),
+                    fixed(figures.root_position_cm.rms, 2),
+                    fixed(figures.root_position_cm.max, 1),
+                    worst_bone,
+                ]
+            })
+            .collect();
+        Table { columns, rows }
+    }
+
+    /// The scheme timings.
+    pub fn timing_table(&self) -> Table {
+        let columns = vec![
+            ("motion", true),
+            ("N", false),
+            ("scheme", true),
+            ("frames", false),
+            ("runs", false),
+            ("median ms", false),
+            ("min ms", false),
+            ("max ms", false),
+            ("ns per frame", false),
+        ];
+        let rows = self
+            .timings
+            .iter()
+            .map(|timing| {
+                vec![
+                    timing.motion.clone(),
+                    timing.dropped.to_string(),
+                    timing.scheme.name().to_string(),
+                    timing.frames.to_string(),
+                    timing.runs.to_string(),
+                    fixed(timing.median_ms, 3),
+                    fixed(timing.min_ms, 3),
+                    fixed(timing.max_ms, 3),
+                    fixed(timing.median_ns_per_frame, 0),
+                ]
+            })
+            .collect();
+        Table { columns, rows }
+    }
+
+    /// The wall time of this run's stages.
+    pub fn stage_table(&self) -> Table {
+        Table {
+            columns: vec![("stage", true), ("seconds", false)],
+            rows: self
+                .stages
+                .iter()
+                .map(|stage| vec![stage.stage.clone(), fixed(stage.seconds, 2)])
+                .collect(),
+        }
+    }
+}
