@@ -25,16 +25,16 @@ fn escape(text: &str) -> String {
 const STYLE: &str = "\
 body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1100px;margin:2rem auto;padding:0 1rem;color:#222;line-height:1.45}\
 h1{font-size:1.8rem;margin-bottom:.2rem}h2{margin-top:2.2rem;border-bottom:1px solid #ddd;padding-bottom:.2rem}\
-.meta{color:#666;font-size:.9rem}figure{margin:1rem 0}figure img{max-width:100%;border:1px solid #eee}\
+.meta{color:#666;font-size:.9rem}figure{margin:1rem 0}figure img{max-width:100%;height:auto;border:1px solid #eee}\
 figcaption{color:#555;font-size:.9rem}table{border-collapse:collapse;margin:.6rem 0;font-size:.9rem}\
-th,td{border:1px solid #ddd;padding:.25rem .55rem;text-align:right}th{background:#f6f6f6}td.l,th.l{text-align:left}\
-.strip{display:flex;gap:4px;flex-wrap:wrap}.strip figure{margin:0;width:19%}.strip img{width:100%}\
-video{max-width:100%;border:1px solid #eee;background:#fff}ul.findings li{margin:.35rem 0}\
+th,td{border:1px solid #ddd;padding:.25rem .55rem;text-align:right;white-space:nowrap}.table{overflow-x:auto}th{background:#f6f6f6}td.l,th.l{text-align:left}\
+.strip{display:flex;gap:4px;flex-wrap:wrap}.strip figure{margin:0;width:19%}.strip img{width:100%;height:auto}\
+video{max-width:100%;height:auto;border:1px solid #eee;background:#fff}ul.findings li{margin:.35rem 0}\
 .legend .red{color:#db211f;font-weight:600}.legend .green{color:#1aa838;font-weight:600}";
 
 fn table(w: &mut String, table: &Table) {
     let class = |text: bool| if text { " class=\"l\"" } else { "" };
-    let _ = write!(w, "<table><tr>");
+    let _ = write!(w, "<div class=\"table\"><table><tr>");
     for (heading, text) in &table.columns {
         let _ = write!(w, "<th{}>{}</th>", class(*text), escape(heading));
     }
@@ -46,7 +46,7 @@ fn table(w: &mut String, table: &Table) {
         }
         let _ = writeln!(w, "</tr>");
     }
-    let _ = writeln!(w, "</table>");
+    let _ = writeln!(w, "</table></div>");
 }
 
 pub fn render(report: &Report) -> String {
