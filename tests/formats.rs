@@ -399,6 +399,14 @@ fn asf_errors_name_the_file_line_and_expectation() {
 }
 
 #[test]
+fn a_byte_order_mark_is_not_content() {
+    let text = format!("\u{feff}{}", tiny_amc(&[TinyFrame::default()]));
+    let bytes = text.into_bytes();
+    let text = mocap_interp::formats::text_from_bytes(Path::new("bom.amc"), bytes).unwrap();
+    assert!(parse_amc(Path::new("bom.amc"), &text, &tiny_skeleton()).is_ok());
+}
+
+#[test]
 fn asf_accepts_other_axis_orders_and_crlf() {
     let text = replace_once(TINY_ASF, "axis 0 0 90 XYZ", "axis 0 0 90 ZYX").replace('\n', "\r\n");
     let skeleton = parse_asf(Path::new("crlf.asf"), &text).unwrap();

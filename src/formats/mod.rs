@@ -69,7 +69,11 @@ pub(crate) fn read_text(path: &Path) -> Result<String, FormatError> {
 
 /// Turns file bytes into text, or an error on the line of the first invalid
 /// UTF-8 byte.
-pub fn text_from_bytes(path: &Path, bytes: Vec<u8>) -> Result<String, FormatError> {
+pub fn text_from_bytes(path: &Path, mut bytes: Vec<u8>) -> Result<String, FormatError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not content.
+    if bytes.starts_with(&[0xEF, 0xBB, 0xBF]) {
+        bytes.drain(..3);
+    }
     String::from_utf8(bytes).map_err(|err| {
         let valid = err.utf8_error().valid_up_to();
         let bytes = err.as_bytes();

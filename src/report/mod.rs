@@ -176,9 +176,15 @@ impl Report {
                 seconds: motion.motion.duration_seconds(crate::FRAMES_PER_SECOND),
             })
             .collect();
+        // Graphs whose files are in the output folder (made now or earlier).
         let graphs = spec
             .graphs
             .iter()
+            .filter(|graph| {
+                out.join("graphs")
+                    .join(format!("{}.png", graph.name))
+                    .exists()
+            })
             .map(|graph| {
                 let motion = &spec.motions[graph.motion];
                 let folder = out.join("graphs");
