@@ -117,6 +117,15 @@ impl Bone {
         self.axis_order.matrix(self.axis)
     }
 
+    /// The bone's dofs as the ASF writes them, e.g. "rx rz" ("" if none).
+    pub fn dof_names(&self) -> String {
+        self.dofs
+            .iter()
+            .map(|dof| dof.name())
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
     /// Whether the AMC holds a line for this bone.
     pub fn has_dofs(&self) -> bool {
         !self.dofs.is_empty()

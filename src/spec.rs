@@ -493,11 +493,7 @@ impl Spec {
                 let dofs = if bone.dofs.is_empty() {
                     "it has none".to_string()
                 } else {
-                    bone.dofs
-                        .iter()
-                        .map(|dof| dof.name())
-                        .collect::<Vec<_>>()
-                        .join(" ")
+                    bone.dof_names()
                 };
                 return Err(locator.at(
                     &entry.axis,

@@ -28,6 +28,21 @@ fn spec_error(text: &str) -> String {
         .unwrap_or_else(|error| error.to_string())
 }
 
+/// Checks each spec's error text (the data folder's path written `DATA`),
+/// reporting every mismatch at once.
+fn assert_spec_errors(cases: &[(String, &str)]) {
+    let data = data_dir().display().to_string();
+    let mismatches: Vec<String> = cases
+        .iter()
+        .filter_map(|(text, expected)| {
+            let actual = spec_error(text).replace(&data, "DATA");
+            (actual != *expected)
+                .then(|| format!("for spec:\n{text}\nexpected: {expected}\n  actual: {actual}"))
+        })
+        .collect();
+    assert!(mismatches.is_empty(), "{}", mismatches.join("\n\n"));
+}
+
 #[test]
 fn the_shipped_spec_holds_the_assignments_four_graphs() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
@@ -153,16 +168,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
             "spec.toml:1:9: unclosed array table, expected `]`",
         ),
     ];
-    let data = data_dir().display().to_string();
-    let mismatches: Vec<String> = cases
-        .iter()
-        .filter_map(|(text, expected)| {
-            let actual = spec_error(text).replace(&data, "DATA");
-            (actual != *expected)
-                .then(|| format!("for spec:\n{text}\nexpected: {expected}\n  actual: {actual}"))
-        })
-        .collect();
-    assert!(mismatches.is_empty(), "{}", mismatches.join("\n\n"));
+    assert_spec_errors(&cases);
 }
 
 #[test]
@@ -514,16 +520,7 @@ fn video_and_analysis_spec_errors() {
             "spec.toml:9:11: schemes lists no scheme (leave it out for all four)",
         ),
     ];
-    let data = data_dir().display().to_string();
-    let mismatches: Vec<String> = cases
-        .iter()
-        .filter_map(|(text, expected)| {
-            let actual = spec_error(text).replace(&data, "DATA");
-            (actual != *expected)
-                .then(|| format!("for spec:\n{text}\nexpected: {expected}\n  actual: {actual}"))
-        })
-        .collect();
-    assert!(mismatches.is_empty(), "{}", mismatches.join("\n\n"));
+    assert_spec_errors(&cases);
 
     // A valid analysis expands to every scheme at every N, without repeats.
     let spec = Spec::parse(

@@ -54,11 +54,7 @@ pub fn run(args: Args) -> Result<()> {
         } else if bone.dofs.is_empty() {
             "-".to_string()
         } else {
-            bone.dofs
-                .iter()
-                .map(|dof| dof.name())
-                .collect::<Vec<_>>()
-                .join(" ")
+            bone.dof_names()
         };
         say!(
             "  {:<12} {:<12} {:<17} {:>9.5}  {} {} {} {}",

@@ -128,15 +128,7 @@ pub fn render(report: &Report) -> String {
             "<p class=\"legend\"><span class=\"red\">Red</span>: the input. <span class=\"green\">Green</span>: the interpolated motion, drawn over the input with a slight depth bias, so red shows exactly where the two differ.</p>"
         );
         for video in &report.videos {
-            let title = match (video.scheme, video.n) {
-                (Some(scheme), Some(n)) => format!(
-                    "{}: {} with {}, N = {n}",
-                    video.name,
-                    video.motion,
-                    scheme.title()
-                ),
-                _ => format!("{}: {}", video.name, video.motion),
-            };
+            let title = video.title();
             let _ = writeln!(
                 w,
                 "<h3 id=\"{}\">{}</h3>",
@@ -166,15 +158,7 @@ pub fn render(report: &Report) -> String {
                 escape(&video.frames_folder)
             );
             if let Some(stats) = &video.rendered {
-                let _ = write!(
-                    w,
-                    " Rendered {} frames in {:.1} s ({:.0} frames/s), {:.1} KiB per PNG",
-                    stats.frames, stats.seconds, stats.frames_per_second, stats.average_png_kib
-                );
-                if let Some(mp4) = stats.mp4_mib {
-                    let _ = write!(w, ", MP4 {mp4:.2} MiB");
-                }
-                let _ = write!(w, ".");
+                let _ = write!(w, " Rendered {}.", escape(&stats.describe()));
             }
             let _ = writeln!(w, "</p>");
             if !video.strip.is_empty() {

@@ -85,29 +85,14 @@ pub fn render(report: &Report) -> String {
             "\n## Videos\n\nRed: the input. Green: the interpolated motion, drawn over the input with a slight depth bias, so red shows exactly where the two differ.\n"
         );
         for video in &report.videos {
-            let title = match (video.scheme, video.n) {
-                (Some(scheme), Some(n)) => format!(
-                    "{}: {} with {}, N = {n}",
-                    video.name,
-                    video.motion,
-                    scheme.title()
-                ),
-                _ => format!("{}: {}", video.name, video.motion),
-            };
+            let title = video.title();
             let _ = writeln!(w, "### {title}\n");
             if let Some(mp4) = &video.mp4 {
                 let _ = write!(w, "[MP4]({mp4}) · ");
             }
             let _ = write!(w, "[PNG sequence]({}/)", video.frames_folder);
             if let Some(stats) = &video.rendered {
-                let _ = write!(
-                    w,
-                    " · {} frames in {:.1} s ({:.0} frames/s), {:.1} KiB per PNG",
-                    stats.frames, stats.seconds, stats.frames_per_second, stats.average_png_kib
-                );
-                if let Some(mp4) = stats.mp4_mib {
-                    let _ = write!(w, ", MP4 {mp4:.2} MiB");
-                }
+                let _ = write!(w, " · {}", stats.describe());
             }
             let _ = writeln!(w, "\n");
             if !video.strip.is_empty() {

@@ -71,6 +71,21 @@ pub struct VideoSummary {
     pub rendered: Option<RenderStats>,
 }
 
+impl VideoSummary {
+    /// "martial-slerp: martial-arts with SLERP, N = 40".
+    pub fn title(&self) -> String {
+        match (self.scheme, self.n) {
+            (Some(scheme), Some(n)) => format!(
+                "{}: {} with {}, N = {n}",
+                self.name,
+                self.motion,
+                scheme.title()
+            ),
+            _ => format!("{}: {}", self.name, self.motion),
+        }
+    }
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct RenderStats {
     pub frames: usize,
@@ -78,6 +93,20 @@ pub struct RenderStats {
     pub frames_per_second: f64,
     pub average_png_kib: f64,
     pub mp4_mib: Option<f64>,
+}
+
+impl RenderStats {
+    /// "3261 frames in 17.6 s (185 frames/s), 16.0 KiB per PNG, MP4 3.57 MiB".
+    pub fn describe(&self) -> String {
+        let mut text = format!(
+            "{} frames in {:.1} s ({:.0} frames/s), {:.1} KiB per PNG",
+            self.frames, self.seconds, self.frames_per_second, self.average_png_kib
+        );
+        if let Some(mp4) = self.mp4_mib {
+            text += &format!(", MP4 {mp4:.2} MiB");
+        }
+        text
+    }
 }
 
 #[derive(Clone, Debug, Serialize)]
