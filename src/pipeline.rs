@@ -17,7 +17,7 @@ use crate::motion::Motion;
 use crate::output::write_bytes_atomically;
 use crate::plot::{GraphLabels, joint_angle_figure, line_chart_png, line_chart_svg};
 use crate::render::Renderer;
-use crate::spec::{GraphSpec, Spec};
+use crate::spec::{AnalysisCase, GraphSpec, Spec};
 use crate::timing::{SchemeTiming, time_scheme};
 use crate::video::{Overlay, VideoOutput, VideoRequest, make_video};
 
@@ -29,12 +29,10 @@ pub struct Interpolations {
 }
 
 impl Interpolations {
-    /// Computes (in parallel) every interpolation the spec's graphs, videos
-    /// and analyses need.
-    pub fn for_spec(spec: &Spec) -> Interpolations {
-        let mut wanted: Vec<(usize, Scheme, usize)> = spec
-            .analysis_cases()
-            .into_iter()
+    /// Computes (in parallel) the interpolations of these cases.
+    pub fn for_cases(spec: &Spec, cases: &[AnalysisCase]) -> Interpolations {
+        let mut wanted: Vec<(usize, Scheme, usize)> = cases
+            .iter()
             .map(|case| (case.motion, case.scheme, case.dropped))
             .collect();
         wanted.sort();

@@ -205,31 +205,50 @@ pub struct Spec {
 }
 
 impl Spec {
-    /// Every motion × scheme × N the report measures: the graphs' and the
-    /// videos' first, then the analysis tables', without repeats.
-    pub fn analysis_cases(&self) -> Vec<AnalysisCase> {
-        let graphs = self.graphs.iter().flat_map(|graph| {
+    /// The motion × scheme × N of every graph curve.
+    pub fn graph_cases(&self) -> Vec<AnalysisCase> {
+        let cases = self.graphs.iter().flat_map(|graph| {
             graph.schemes.iter().map(move |&scheme| AnalysisCase {
                 motion: graph.motion,
                 scheme,
                 dropped: graph.dropped,
             })
         });
-        let videos = self.videos.iter().filter_map(|video| {
+        without_repeats(cases)
+    }
+
+    /// The motion × scheme × N of every video with a scheme.
+    pub fn video_cases(&self) -> Vec<AnalysisCase> {
+        let cases = self.videos.iter().filter_map(|video| {
             video.scheme.map(|(scheme, dropped)| AnalysisCase {
                 motion: video.motion,
                 scheme,
                 dropped,
             })
         });
-        let mut cases: Vec<AnalysisCase> = Vec::new();
-        for case in graphs.chain(videos).chain(self.analyses.iter().copied()) {
-            if !cases.contains(&case) {
-                cases.push(case);
-            }
-        }
-        cases
+        without_repeats(cases)
     }
+
+    /// Every motion × scheme × N the report measures: the graphs' and the
+    /// videos' first, then the analysis tables', without repeats.
+    pub fn analysis_cases(&self) -> Vec<AnalysisCase> {
+        let cases = self
+            .graph_cases()
+            .into_iter()
+            .chain(self.video_cases())
+            .chain(self.analyses.iter().copied());
+        without_repeats(cases)
+    }
+}
+
+fn without_repeats(cases: impl IntoIterator<Item = AnalysisCase>) -> Vec<AnalysisCase> {
+    let mut unique: Vec<AnalysisCase> = Vec::new();
+    for case in cases {
+        if !unique.contains(&case) {
+            unique.push(case);
+        }
+    }
+    unique
 }
 
 /// A spec that cannot be used, with where in it (or in its data) the problem is.

@@ -215,7 +215,7 @@ fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
 fn render_shipped_graphs(out: &Path) -> Spec {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
     let spec = Spec::load(&path, Some(&data_dir())).unwrap();
-    let interpolations = Interpolations::for_spec(&spec);
+    let interpolations = Interpolations::for_cases(&spec, &spec.graph_cases());
     make_graphs(&spec, &interpolations, out).unwrap();
     spec
 }

@@ -70,8 +70,21 @@ pub fn run(args: Args) -> Result<()> {
         spec.videos.len(),
         spec.data_dir.display()
     );
+    // Interpolate what the chosen stages show (the report measures all).
+    let cases = if wants(Stage::Report) {
+        spec.analysis_cases()
+    } else {
+        let mut cases = Vec::new();
+        if wants(Stage::Graphs) {
+            cases.extend(spec.graph_cases());
+        }
+        if wants(Stage::Videos) {
+            cases.extend(spec.video_cases());
+        }
+        cases
+    };
     let interpolations = timed("interpolate", &mut times, || {
-        Ok(Interpolations::for_spec(&spec))
+        Ok(Interpolations::for_cases(&spec, &cases))
     })?;
     let mut graphs = Vec::new();
     let mut videos = Vec::new();

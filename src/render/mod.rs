@@ -789,14 +789,11 @@ impl Renderer {
         if let Some(rect) = self.skeleton_rect(frame) {
             let frame_size = (self.layout.width, self.layout.height);
             let cropped = crop(self.camera.projection(), frame_size, rect) * self.camera.view;
-            let mut uniform = SceneUniform {
+            let uniform = SceneUniform {
                 view_proj: cropped.as_mat4().to_cols_array_2d(),
-                eye: [0.0; 4],
-                light: [0.0; 4],
+                eye: self.camera.eye().as_vec3().extend(1.0).to_array(),
+                light: self.towards_light.extend(0.0).to_array(),
             };
-            let eye = self.camera.eye().as_vec3();
-            uniform.eye = eye.extend(1.0).to_array();
-            uniform.light = self.towards_light.extend(0.0).to_array();
             self.queue
                 .write_buffer(&self.tile_uniform, 0, bytemuck::bytes_of(&uniform));
             let composite = CompositeUniform {
