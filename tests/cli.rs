@@ -47,7 +47,7 @@ fn course_form_and_long_form_give_the_same_file() {
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
     let text = stdout(&output);
-    assert!(text.contains("bezier-slerp with N = 20: 7 keyframes of 141 frames (120 interpolated); 14 frame(s) after the last keyframe copied"), "{text}");
+    assert!(text.contains("bezier-slerp with N = 20: 7 keyframes of 141 frames (120 interpolated); 14 frame(s) outside the keyframes copied"), "{text}");
     assert!(text.contains("interpolation took"), "{text}");
     let output = run(&[
         "interpolate",
@@ -100,7 +100,7 @@ fn bad_arguments_are_explained() {
         ),
         (
             &["out.amc", "--method", "slerp"],
-            "error: no N: give -n <N> (frames dropped between keyframes)",
+            "error: no N: give -n <N> (frames dropped between keyframes) or --keyframes <FRAMES>",
         ),
         (
             &["b", "q", "20"],
@@ -242,6 +242,60 @@ fn info_describes_skeleton_and_motion() {
     );
     assert!(text.contains("lfoot        ltibia       rx rz"), "{text}");
     assert!(text.contains("1086 frames, 9.050 s at 120 fps"), "{text}");
+}
+
+#[test]
+fn explicit_keyframes_are_non_uniform_in_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("explicit.amc");
+    let (asf, amc) = (data_file("09-run.asf"), data_file("09_06-run.amc"));
+    let output = run(&[
+        "interpolate",
+        path_str(&asf),
+        path_str(&amc),
+        "--method",
+        "slerp",
+        "--keyframes",
+        "5,12,40,41,100",
+        "-o",
+        path_str(&out),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stdout(&output).contains(
+            "slerp with explicit keyframes: 5 keyframes of 141 frames (91 interpolated); 45 frame(s) outside the keyframes copied"
+        ),
+        "{}",
+        stdout(&output)
+    );
+    let (skeleton, motion) = read_cmu(3);
+    let keys = Keyframes::explicit(motion.frame_count(), vec![5, 12, 40, 41, 100]).unwrap();
+    assert_eq!(
+        read_amc(&out, &skeleton).unwrap(),
+        interpolate(&motion, &keys, Scheme::Slerp)
+    );
+
+    let base = [
+        "interpolate",
+        path_str(&asf),
+        path_str(&amc),
+        "-m",
+        "slerp",
+        "-o",
+        path_str(&out),
+        "--keyframes",
+    ];
+    let output = run(&[&base[..], &["5,5"]].concat());
+    assert_eq!(output.status.code(), Some(1));
+    assert_eq!(
+        stderr(&output).trim_end(),
+        "error: --keyframes: keyframes must be strictly increasing: 5 is followed by 5"
+    );
+    let output = run(&[&base[..], &["0,141"]].concat());
+    assert_eq!(
+        stderr(&output).trim_end(),
+        "error: --keyframes: keyframe 141 is beyond the motion's last frame 140"
+    );
 }
 
 #[test]

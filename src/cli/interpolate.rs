@@ -31,23 +31,45 @@ pub struct Args {
     /// N: frames dropped between keyframes (keyframes are 0, N+1, 2(N+1), …).
     #[arg(long = "dropped", short = 'n', value_name = "N")]
     pub dropped: Option<usize>,
+    /// Explicit 0-based keyframes instead of N, for keyframes non-uniform in
+    /// time (comma-separated, increasing; frames outside them are copied).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "FRAMES",
+        conflicts_with = "dropped"
+    )]
+    pub keyframes: Vec<usize>,
     /// Output motion file (.amc).
     #[arg(long, short = 'o')]
     pub output: Option<PathBuf>,
+}
+
+/// Which frames are keyframes.
+#[derive(Debug, PartialEq)]
+pub enum Schedule {
+    /// Every (N+1)-th frame from 0.
+    Uniform(usize),
+    /// These frames.
+    Explicit(Vec<usize>),
 }
 
 /// What to do, once the two argument forms are reconciled.
 #[derive(Debug, PartialEq)]
 pub struct Request {
     pub scheme: Scheme,
-    pub dropped: usize,
+    pub schedule: Schedule,
     pub output: PathBuf,
 }
 
 pub fn request(args: &Args) -> Result<Request> {
     match args.rest.as_slice() {
         [kind, representation, dropped, output] => {
-            if args.method.is_some() || args.dropped.is_some() || args.output.is_some() {
+            if args.method.is_some()
+                || args.dropped.is_some()
+                || args.output.is_some()
+                || !args.keyframes.is_empty()
+            {
                 bail!(
                     "give either the course form `<l|b> <e|q> <N> <out.amc>` or --method/-n/--output, not both"
                 );
@@ -64,7 +86,7 @@ pub fn request(args: &Args) -> Result<Request> {
             })?;
             Ok(Request {
                 scheme,
-                dropped,
+                schedule: Schedule::Uniform(dropped),
                 output: PathBuf::from(output),
             })
         }
@@ -80,12 +102,16 @@ pub fn request(args: &Args) -> Result<Request> {
             let scheme = args
                 .method
                 .context("no scheme: give --method (linear-euler, bezier-euler, slerp, bezier-slerp) or the course form `<l|b> <e|q> <N> <out.amc>`")?;
-            let dropped = args
-                .dropped
-                .context("no N: give -n <N> (frames dropped between keyframes)")?;
+            let schedule = match (args.dropped, args.keyframes.is_empty()) {
+                (Some(dropped), _) => Schedule::Uniform(dropped),
+                (None, false) => Schedule::Explicit(args.keyframes.clone()),
+                (None, true) => bail!(
+                    "no N: give -n <N> (frames dropped between keyframes) or --keyframes <FRAMES>"
+                ),
+            };
             Ok(Request {
                 scheme,
-                dropped,
+                schedule,
                 output,
             })
         }
@@ -132,23 +158,31 @@ pub fn run(args: Args) -> Result<()> {
         millis(parsed)
     );
 
-    let keys = Keyframes::uniform(motion.frame_count(), request.dropped)?;
+    let (keys, setting) = match &request.schedule {
+        Schedule::Uniform(dropped) => (
+            Keyframes::uniform(motion.frame_count(), *dropped)?,
+            format!("N = {dropped}"),
+        ),
+        Schedule::Explicit(frames) => (
+            Keyframes::explicit(motion.frame_count(), frames.clone()).context("--keyframes")?,
+            "explicit keyframes".to_string(),
+        ),
+    };
     let interpolation_started = Instant::now();
     let result = interpolate(&motion, &keys, request.scheme);
     let interpolation_time = interpolation_started.elapsed();
-    let copied = motion.frame_count() - 1 - keys.frames().last().copied().unwrap_or(0);
+    let first = keys.frames()[0];
+    let copied = first + motion.frame_count() - 1 - keys.frames().last().copied().unwrap_or(0);
     say!(
-        "{} with N = {}: {}; {} frame(s) after the last keyframe copied; interpolation took {:.2} ms",
+        "{} with {setting}: {}; {} frame(s) outside the keyframes copied; interpolation took {:.2} ms",
         request.scheme,
-        request.dropped,
         keys,
         copied,
         millis(interpolation_time)
     );
     if keys.len() == 1 {
         say!(
-            "note: N = {} leaves only keyframe 0 in {} frames, so the motion is copied unchanged",
-            request.dropped,
+            "note: {setting} leaves a single keyframe in {} frames, so the motion is copied unchanged",
             motion.frame_count()
         );
     }
