@@ -405,7 +405,10 @@ fn report_command_writes_a_small_spec_end_to_end() {
     );
     assert_eq!(rows.len(), 51);
     // Keys (multiples of 8) equal the input in every column.
-    for row in rows.iter().filter(|row| (row[0] as usize).is_multiple_of(8)) {
+    for row in rows
+        .iter()
+        .filter(|row| (row[0] as usize).is_multiple_of(8))
+    {
         assert!(
             row[2..].iter().all(|value| (value - row[1]).abs() < 1e-9),
             "{row:?}"

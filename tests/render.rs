@@ -477,4 +477,31 @@ fn render_command_overlays_two_motion_files() {
     assert!(!mp4_path(&out).exists(), "--no-mp4");
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(stdout.contains("wrote 5 frames"), "{stdout}");
+
+    // A folder holding anything but frame PNGs is never replaced.
+    let precious = dir.path().join("precious");
+    std::fs::create_dir_all(&precious).unwrap();
+    std::fs::write(precious.join("notes.txt"), "mine").unwrap();
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args(["render", asf.to_str().unwrap(), amc.to_str().unwrap()])
+        .args([
+            "--out",
+            precious.to_str().unwrap(),
+            "--frames",
+            "0..1",
+            "--no-mp4",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&output.stderr)
+            .contains("holds 'notes.txt', which is not a frame PNG"),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(precious.join("notes.txt")).unwrap(),
+        "mine"
+    );
 }

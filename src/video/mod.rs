@@ -225,6 +225,7 @@ pub fn make_video(
 ) -> Result<VideoOutput> {
     let started = Instant::now();
     anyhow::ensure!(!request.frames.is_empty(), "no frames to render");
+    ensure_replaceable(&request.folder)?;
     let size = renderer.size();
     let kinematics = Kinematics::new(request.skeleton);
     let head = request.skeleton.bone_index("head");
@@ -332,6 +333,33 @@ pub fn make_video(
         mp4: mp4.map(|(path, _)| path),
         took: started.elapsed(),
     })
+}
+
+/// An existing output folder is replaced only if it holds nothing but frame
+/// PNGs (an earlier run's output): anything else might be the user's files.
+fn ensure_replaceable(folder: &Path) -> Result<()> {
+    if !folder.exists() {
+        return Ok(());
+    }
+    anyhow::ensure!(
+        folder.is_dir(),
+        "{} exists and is not a folder",
+        folder.display()
+    );
+    let entries =
+        std::fs::read_dir(folder).with_context(|| format!("reading {}", folder.display()))?;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("reading {}", folder.display()))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let is_frame =
+            name.starts_with("frame-") && name.ends_with(".png") && entry.path().is_file();
+        anyhow::ensure!(
+            is_frame,
+            "{} holds '{name}', which is not a frame PNG; choose an output folder for frames only (it is replaced)",
+            folder.display()
+        );
+    }
+    Ok(())
 }
 
 /// The step between consecutive frames (1 for a single frame).
