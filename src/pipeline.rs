@@ -55,6 +55,22 @@ impl Interpolations {
     }
 }
 
+/// The folder of the spec's graphs: `<out>/graphs`.
+pub fn graphs_folder(out: &Path) -> PathBuf {
+    out.join("graphs")
+}
+
+/// Where a graph's files go: `<out>/graphs/<name>.<extension>` (as
+/// [`write_graph`] names them in [`graphs_folder`]).
+pub fn graph_path(out: &Path, name: &str, extension: &str) -> PathBuf {
+    graphs_folder(out).join(format!("{name}.{extension}"))
+}
+
+/// Where a video's frames go: `<out>/videos/<name>/` (the MP4 beside it).
+pub fn video_folder(out: &Path, name: &str) -> PathBuf {
+    out.join("videos").join(name)
+}
+
 /// The files one graph was written to.
 #[derive(Clone, Debug)]
 pub struct GraphOutput {
@@ -126,7 +142,7 @@ pub fn make_graphs(
     interpolations: &Interpolations,
     out: &Path,
 ) -> Result<Vec<GraphOutput>> {
-    let folder = out.join("graphs");
+    let folder = graphs_folder(out);
     spec.graphs
         .par_iter()
         .map(|graph| {
@@ -202,7 +218,7 @@ pub fn make_videos(
             .map(|name| name.to_string_lossy().into_owned())
             .unwrap_or_else(|| motion.name.clone());
         let request = VideoRequest {
-            folder: out.join("videos").join(&video.name),
+            folder: video_folder(out, &video.name),
             skeleton: &motion.skeleton,
             input: &motion.motion,
             input_label: &input_label,

@@ -313,6 +313,21 @@ impl Locator<'_> {
 }
 
 /// Names become file names: keep them to letters, digits, `-`, `_` and `.`.
+/// A new `what` name: valid as a file name and not among `taken`.
+fn check_new_name<'n>(
+    locator: &Locator<'_>,
+    name: &Spanned<String>,
+    what: &str,
+    mut taken: impl Iterator<Item = &'n str>,
+) -> Result<(), SpecError> {
+    check_name(locator, name, what)?;
+    let text = name.get_ref();
+    if taken.any(|existing| existing == text) {
+        return Err(locator.at(name, format_args!("{what} '{text}' is declared twice")));
+    }
+    Ok(())
+}
+
 fn check_name(locator: &Locator<'_>, name: &Spanned<String>, what: &str) -> Result<(), SpecError> {
     let text = name.get_ref();
     let fine = !text.is_empty()
@@ -427,16 +442,12 @@ impl Spec {
         let mut motions: Vec<SpecMotion> = Vec::new();
         for entry in &file.motions {
             let entry = entry.get_ref();
-            check_name(&locator, &entry.name, "motion")?;
-            if motions
-                .iter()
-                .any(|motion| motion.name == *entry.name.get_ref())
-            {
-                return Err(locator.at(
-                    &entry.name,
-                    format_args!("motion '{}' is declared twice", entry.name.get_ref()),
-                ));
-            }
+            check_new_name(
+                &locator,
+                &entry.name,
+                "motion",
+                motions.iter().map(|motion| motion.name.as_str()),
+            )?;
             let data_error = |spanned: &Spanned<String>, source: FormatError| {
                 let (line, column) = line_and_column(text, spanned.span().start);
                 match source {
@@ -478,14 +489,13 @@ impl Spec {
         let mut graphs: Vec<GraphSpec> = Vec::new();
         for entry in &file.graphs {
             let entry = entry.get_ref();
-            check_name(&locator, &entry.name, "graph")?;
+            check_new_name(
+                &locator,
+                &entry.name,
+                "graph",
+                graphs.iter().map(|graph| graph.name.as_str()),
+            )?;
             let name = entry.name.get_ref();
-            if graphs.iter().any(|graph| graph.name == *name) {
-                return Err(locator.at(
-                    &entry.name,
-                    format_args!("graph '{name}' is declared twice"),
-                ));
-            }
             let motion_index = find_motion(&locator, &motions, &entry.motion)?;
             let motion = &motions[motion_index];
             let skeleton = &motion.skeleton;
@@ -560,14 +570,13 @@ impl Spec {
         let mut videos: Vec<VideoSpec> = Vec::new();
         for entry in &file.videos {
             let entry = entry.get_ref();
-            check_name(&locator, &entry.name, "video")?;
+            check_new_name(
+                &locator,
+                &entry.name,
+                "video",
+                videos.iter().map(|video| video.name.as_str()),
+            )?;
             let name = entry.name.get_ref();
-            if videos.iter().any(|video| video.name == *name) {
-                return Err(locator.at(
-                    &entry.name,
-                    format_args!("video '{name}' is declared twice"),
-                ));
-            }
             let motion_index = find_motion(&locator, &motions, &entry.motion)?;
             let motion = &motions[motion_index];
             let frame_count = motion.motion.frame_count();

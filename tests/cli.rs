@@ -4,18 +4,11 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use common::*;
 use mocap_interp::formats::read_amc;
 use mocap_interp::{Keyframes, Scheme, interpolate};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
@@ -36,7 +29,7 @@ fn course_form_and_long_form_give_the_same_file() {
     let amc = data_file("09_06-run.amc");
     let course = dir.path().join("course.amc");
     let long = dir.path().join("long.amc");
-    let output = run(&[
+    let output = mocap_interp(&[
         "interpolate",
         path_str(&asf),
         path_str(&amc),
@@ -49,7 +42,7 @@ fn course_form_and_long_form_give_the_same_file() {
     let text = stdout(&output);
     assert!(text.contains("bezier-slerp with N = 20: 7 keyframes of 141 frames (120 interpolated); 14 frame(s) outside the keyframes copied"), "{text}");
     assert!(text.contains("interpolation took"), "{text}");
-    let output = run(&[
+    let output = mocap_interp(&[
         "interpolate",
         path_str(&asf),
         path_str(&amc),
@@ -110,12 +103,12 @@ fn bad_arguments_are_explained() {
     for (rest, expected) in cases {
         let mut args = vec!["interpolate", asf, amc];
         args.extend_from_slice(rest);
-        let output = run(&args);
+        let output = mocap_interp(&args);
         assert_eq!(output.status.code(), Some(1), "{rest:?}");
         assert_eq!(stderr(&output).trim_end(), expected, "{rest:?}");
         assert!(!Path::new("out.amc").exists());
     }
-    let output = run(&[
+    let output = mocap_interp(&[
         "interpolate",
         asf,
         amc,
@@ -146,7 +139,7 @@ fn a_bad_input_fails_cleanly_and_writes_nothing() {
     let amc = dir.path().join("truncated.amc");
     std::fs::write(&amc, truncated).unwrap();
     let out = dir.path().join("out.amc");
-    let output = run(&[
+    let output = mocap_interp(&[
         "interpolate",
         path_str(&asf),
         path_str(&amc),
@@ -172,7 +165,7 @@ fn a_bad_input_fails_cleanly_and_writes_nothing() {
 
     // An existing output survives a failed run untouched.
     std::fs::write(&out, "previous").unwrap();
-    let output = run(&[
+    let output = mocap_interp(&[
         "interpolate",
         path_str(&asf),
         path_str(&amc),
@@ -187,7 +180,7 @@ fn a_bad_input_fails_cleanly_and_writes_nothing() {
 
 #[test]
 fn missing_files_and_output_over_input_are_refused() {
-    let output = run(&[
+    let output = mocap_interp(&[
         "interpolate",
         "nowhere.asf",
         "nowhere.amc",
@@ -209,7 +202,7 @@ fn missing_files_and_output_over_input_are_refused() {
     std::fs::write(&asf, TINY_ASF).unwrap();
     let original = tiny_amc(&[TinyFrame::default(); 5]);
     std::fs::write(&amc, &original).unwrap();
-    let output = run(&[
+    let output = mocap_interp(&[
         "interpolate",
         path_str(&asf),
         path_str(&amc),
@@ -229,7 +222,7 @@ fn missing_files_and_output_over_input_are_refused() {
 
 #[test]
 fn info_describes_skeleton_and_motion() {
-    let output = run(&[
+    let output = mocap_interp(&[
         "info",
         path_str(&data_file("131-dance.asf")),
         path_str(&data_file("131_04-dance.amc")),
@@ -249,7 +242,7 @@ fn explicit_keyframes_are_non_uniform_in_time() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("explicit.amc");
     let (asf, amc) = (data_file("09-run.asf"), data_file("09_06-run.amc"));
-    let output = run(&[
+    let output = mocap_interp(&[
         "interpolate",
         path_str(&asf),
         path_str(&amc),
@@ -285,13 +278,13 @@ fn explicit_keyframes_are_non_uniform_in_time() {
         path_str(&out),
         "--keyframes",
     ];
-    let output = run(&[&base[..], &["5,5"]].concat());
+    let output = mocap_interp(&[&base[..], &["5,5"]].concat());
     assert_eq!(output.status.code(), Some(1));
     assert_eq!(
         stderr(&output).trim_end(),
         "error: --keyframes: keyframes must be strictly increasing: 5 is followed by 5"
     );
-    let output = run(&[&base[..], &["0,141"]].concat());
+    let output = mocap_interp(&[&base[..], &["0,141"]].concat());
     assert_eq!(
         stderr(&output).trim_end(),
         "error: --keyframes: keyframe 141 is beyond the motion's last frame 140"
@@ -306,7 +299,7 @@ fn every_command_has_help() {
         vec!["info", "--help"],
         vec!["report", "--help"],
     ] {
-        let output = run(&command);
+        let output = mocap_interp(&command);
         assert!(output.status.success(), "{command:?}");
         assert!(stdout(&output).contains("Usage:"), "{command:?}");
     }

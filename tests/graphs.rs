@@ -4,7 +4,6 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use common::*;
 use mocap_interp::pipeline::{Interpolations, make_graphs};
@@ -373,17 +372,14 @@ fn report_command_writes_a_small_spec_end_to_end() {
     );
     std::fs::write(&spec_path, spec).unwrap();
     let out: PathBuf = dir.path().join("out");
-    let output = Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args([
-            "report",
-            spec_path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--only",
-            "graphs",
-        ])
-        .output()
-        .unwrap();
+    let output = mocap_interp(&[
+        "report",
+        spec_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--only",
+        "graphs",
+    ]);
     assert!(
         output.status.success(),
         "{}",
@@ -420,15 +416,12 @@ fn report_command_writes_a_small_spec_end_to_end() {
     // A spec error exits 1 with the message and writes nothing new.
     std::fs::write(&spec_path, "[[graph]]\nnme = \"x\"\n").unwrap();
     let failed_out = dir.path().join("failed");
-    let output = Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args([
-            "report",
-            spec_path.to_str().unwrap(),
-            "--out",
-            failed_out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let output = mocap_interp(&[
+        "report",
+        spec_path.to_str().unwrap(),
+        "--out",
+        failed_out.to_str().unwrap(),
+    ]);
     assert_eq!(output.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
@@ -441,27 +434,23 @@ fn report_command_writes_a_small_spec_end_to_end() {
 #[test]
 fn plot_command_draws_one_graph() {
     let dir = tempfile::tempdir().unwrap();
-    let output = Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args([
-            "plot",
-            data_file("131-dance.asf").to_str().unwrap(),
-            data_file("131_04-dance.amc").to_str().unwrap(),
-        ])
-        .args([
-            "--joint",
-            "lfemur",
-            "--axis",
-            "x",
-            "--frames",
-            "600..800",
-            "-n",
-            "20",
-            "--methods",
-            "linear-euler,bezier-euler",
-        ])
-        .args(["--out", dir.path().to_str().unwrap()])
-        .output()
-        .unwrap();
+    let output = mocap_interp(&[
+        "plot",
+        data_file("131-dance.asf").to_str().unwrap(),
+        data_file("131_04-dance.amc").to_str().unwrap(),
+        "--joint",
+        "lfemur",
+        "--axis",
+        "x",
+        "--frames",
+        "600..800",
+        "-n",
+        "20",
+        "--methods",
+        "linear-euler,bezier-euler",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
     assert!(
         output.status.success(),
         "{}",

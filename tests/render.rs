@@ -399,17 +399,14 @@ fn report_renders_a_small_video_spec_end_to_end() {
     )
     .unwrap();
     let out = dir.path().join("out");
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args([
-            "report",
-            spec_path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--only",
-            "videos",
-        ])
-        .output()
-        .unwrap();
+    let output = mocap_interp(&[
+        "report",
+        spec_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--only",
+        "videos",
+    ]);
     assert!(
         output.status.success(),
         "{}",
@@ -443,23 +440,18 @@ fn render_command_overlays_two_motion_files() {
     let out = dir.path().join("overlay");
     let asf = data_file("09-run.asf");
     let amc = data_file("09_06-run.amc");
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args([
-            "render",
-            asf.to_str().unwrap(),
-            amc.to_str().unwrap(),
-            "--overlay",
-            amc.to_str().unwrap(),
-        ])
-        .args([
-            "--out",
-            out.to_str().unwrap(),
-            "--frames",
-            "3..7",
-            "--no-mp4",
-        ])
-        .output()
-        .unwrap();
+    let output = mocap_interp(&[
+        "render",
+        asf.to_str().unwrap(),
+        amc.to_str().unwrap(),
+        "--overlay",
+        amc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--frames",
+        "3..7",
+        "--no-mp4",
+    ]);
     assert!(
         output.status.success(),
         "{}",
@@ -482,17 +474,16 @@ fn render_command_overlays_two_motion_files() {
     let precious = dir.path().join("precious");
     std::fs::create_dir_all(&precious).unwrap();
     std::fs::write(precious.join("notes.txt"), "mine").unwrap();
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args(["render", asf.to_str().unwrap(), amc.to_str().unwrap()])
-        .args([
-            "--out",
-            precious.to_str().unwrap(),
-            "--frames",
-            "0..1",
-            "--no-mp4",
-        ])
-        .output()
-        .unwrap();
+    let output = mocap_interp(&[
+        "render",
+        asf.to_str().unwrap(),
+        amc.to_str().unwrap(),
+        "--out",
+        precious.to_str().unwrap(),
+        "--frames",
+        "0..1",
+        "--no-mp4",
+    ]);
     assert_eq!(output.status.code(), Some(1));
     assert!(
         String::from_utf8_lossy(&output.stderr)

@@ -86,11 +86,10 @@ pub fn run(args: Args) -> Result<()> {
     let interpolations = timed("interpolate", &mut times, || {
         Ok(Interpolations::for_cases(&spec, &cases))
     })?;
-    let mut graphs = Vec::new();
     let mut videos = Vec::new();
     let mut adapter = None;
     if wants(Stage::Graphs) {
-        graphs = timed("graphs", &mut times, || {
+        let graphs = timed("graphs", &mut times, || {
             make_graphs(&spec, &interpolations, &args.out)
         })?;
         for graph in &graphs {
@@ -135,7 +134,6 @@ pub fn run(args: Args) -> Result<()> {
             &spec,
             RunResults {
                 out: &args.out,
-                graphs: &graphs,
                 videos: &videos,
                 renderer: adapter,
                 errors,

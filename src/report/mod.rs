@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use crate::analysis::ErrorFigures;
 use crate::interpolation::Scheme;
-use crate::pipeline::{GraphOutput, StageTime};
+use crate::pipeline::{StageTime, graph_path, video_folder};
 use crate::spec::Spec;
 use crate::timing::{Machine, SchemeTiming};
 use crate::video::{VideoOutput, frame_file_name, mp4_path};
@@ -134,7 +134,6 @@ pub struct Report {
 /// What the pipeline measured and wrote in this run, for the report.
 pub struct RunResults<'a> {
     pub out: &'a Path,
-    pub graphs: &'a [GraphOutput],
     pub videos: &'a [VideoOutput],
     pub renderer: Option<String>,
     pub errors: Vec<ErrorFigures>,
@@ -209,26 +208,11 @@ impl Report {
         let graphs = spec
             .graphs
             .iter()
-            .filter(|graph| {
-                out.join("graphs")
-                    .join(format!("{}.png", graph.name))
-                    .exists()
-            })
+            .filter(|graph| graph_path(out, &graph.name, "png").exists())
             .map(|graph| {
                 let motion = &spec.motions[graph.motion];
-                let folder = out.join("graphs");
-                let output = run.graphs.iter().find(|output| output.name == graph.name);
-                let path = |extension: &str| match output {
-                    Some(output) => relative(
-                        out,
-                        match extension {
-                            "png" => &output.png,
-                            "svg" => &output.svg,
-                            _ => &output.csv,
-                        },
-                    ),
-                    None => relative(out, &folder.join(format!("{}.{extension}", graph.name))),
-                };
+                let path =
+                    |extension: &str| relative(out, &graph_path(out, &graph.name, extension));
                 GraphSummary {
                     name: graph.name.clone(),
                     motion: motion.name.clone(),
@@ -248,7 +232,7 @@ impl Report {
             .iter()
             .map(|video| {
                 let motion = &spec.motions[video.motion];
-                let folder = out.join("videos").join(&video.name);
+                let folder = video_folder(out, &video.name);
                 let available = frames_on_disk(&folder);
                 let in_range: Vec<usize> = available
                     .iter()

@@ -38,15 +38,19 @@ fn find<'a>(group: &[&'a ErrorFigures], scheme: Scheme) -> Option<&'a ErrorFigur
 }
 
 /// Why Euler interpolation went wrong at a frame: the keys around it.
-fn euler_failure_cause(spec: &Spec, figures: &ErrorFigures) -> Option<String> {
+fn euler_failure_cause(
+    spec: &Spec,
+    motion: &str,
+    dropped: usize,
+    bone: &str,
+    frame: usize,
+) -> Option<String> {
     let motion = spec
         .motions
         .iter()
-        .find(|motion| motion.name == figures.motion)?;
-    let bone_name = figures.joint_angle_degrees.max_bone.as_deref()?;
-    let bone = motion.skeleton.bone_index(bone_name)?;
-    let step = figures.dropped + 1;
-    let frame = figures.joint_angle_degrees.max_frame;
+        .find(|candidate| candidate.name == motion)?;
+    let bone = motion.skeleton.bone_index(bone)?;
+    let step = dropped + 1;
     let (before, after) = (frame / step * step, (frame / step + 1) * step);
     if after >= motion.motion.frame_count() {
         return None;
@@ -257,15 +261,7 @@ pub fn findings(
                 quaternion.title(),
                 other.max_degrees
             );
-            let located = ErrorFigures {
-                joint_angle_degrees: crate::analysis::Spread {
-                    max_frame: bone.max_frame,
-                    max_bone: Some(bone.bone.clone()),
-                    ..e.joint_angle_degrees.clone()
-                },
-                ..e.clone()
-            };
-            match euler_failure_cause(spec, &located) {
+            match euler_failure_cause(spec, motion, n, &bone.bone, bone.max_frame) {
                 Some(cause) => sentence += &format!("; {cause}."),
                 None => sentence += ".",
             }

@@ -129,6 +129,14 @@ pub fn read_cmu(index: usize) -> (Skeleton, Motion) {
     (skeleton, motion)
 }
 
+/// Runs the `mocap-interp` binary with these arguments.
+pub fn mocap_interp(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
 /// Bone indices of the tiny skeleton.
 pub const ROOT: usize = 0;
 pub const ARM: usize = 1;
