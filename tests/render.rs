@@ -496,3 +496,81 @@ fn render_command_overlays_two_motion_files() {
         "mine"
     );
 }
+
+#[test]
+fn without_an_adapter_the_error_says_what_to_install() {
+    // Point the Vulkan loader at no driver at all.
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .args([
+            "render",
+            data_file("09-run.asf").to_str().unwrap(),
+            data_file("09_06-run.amc").to_str().unwrap(),
+        ])
+        .args([
+            "--out",
+            tempfile::tempdir()
+                .unwrap()
+                .path()
+                .join("v")
+                .to_str()
+                .unwrap(),
+            "--frames",
+            "0..1",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("error: no graphics adapter found"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("apt-get install -y mesa-vulkan-drivers libvulkan1"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_failed_stage_is_named_and_earlier_outputs_stay() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("spec.toml");
+    std::fs::write(
+        &spec_path,
+        format!(
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf\"\nmotion = \"09_06-run.amc\"\n\n\
+             [[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"root\"\naxis = \"y\"\nframes = [0, 50]\nn = 5\nschemes = [\"slerp\"]\n\n\
+             [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 5\nframes = [0, 3]\n",
+            data_dir().display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    // The videos stage fails: no Vulkan driver can be found.
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .args([
+            "report",
+            spec_path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("error: stage 'videos' failed: no graphics adapter found"),
+        "{stderr}"
+    );
+    for extension in ["png", "svg", "csv"] {
+        assert!(
+            out.join(format!("graphs/g.{extension}")).exists(),
+            "the finished graphs stay"
+        );
+    }
+    assert!(!out.join("videos/v").exists() && !out.join("report.html").exists());
+}
