@@ -7,6 +7,8 @@ Usage:
 Each AMC may or may not carry :FORCE-ALL-JOINTS-BE-3DOF (under it, every bone
 with dofs has 3 values: its own dofs in ASF order, then the missing ones in the
 order rx, ry, rz; without it, exactly its ASF dofs).  Missing dofs are 0.
+Any of the three files may be gzip-compressed: a file that starts with the
+gzip magic bytes 1f 8b is decompressed with the gzip module, whatever its name.
 
 For every frame and every bone with dofs (root included) the rotation
 M = Rz(rz) Ry(ry) Rx(rx) of each file is turned into a unit quaternion and the
@@ -24,24 +26,44 @@ count; 1 with a message on stderr when a file does not parse; 3 when the frame
 counts differ; 2 on bad usage.
 """
 
+import gzip
 import json
+import locale
 import math
 import sys
+import zlib
 
 AXES = ("rx", "ry", "rz")
 ROOT_CHANNELS = ("tx", "ty", "tz", "rx", "ry", "rz")
+GZIP_MAGIC = b"\x1f\x8b"
 
 
 class ParseError(Exception):
     pass
 
 
-def parse_asf(path):
+def read_lines(path, what):
+    """Lines of a text file, gunzipped first when it starts with 1f 8b (by content,
+    not by name); plain files are decoded as a text-mode open() would."""
     try:
-        with open(path, "r") as f:
-            lines = f.read().splitlines()
+        with open(path, "rb") as f:
+            data = f.read()
     except OSError as e:
-        raise ParseError("cannot read ASF %s: %s" % (path, e))
+        raise ParseError("cannot read %s %s: %s" % (what, path, e))
+    if data[:2] == GZIP_MAGIC:
+        try:
+            data = gzip.decompress(data)
+        except (OSError, EOFError, zlib.error) as e:
+            raise ParseError("cannot decompress gzip %s %s: %s" % (what, path, e))
+    try:
+        text = data.decode(locale.getpreferredencoding(False))
+    except (UnicodeDecodeError, LookupError) as e:
+        raise ParseError("cannot decode %s %s: %s" % (what, path, e))
+    return text.splitlines()
+
+
+def parse_asf(path):
+    lines = read_lines(path, "ASF")
     section = None
     root_order = None
     bones = []  # (name, dofs) in ASF order
@@ -83,11 +105,7 @@ def parse_asf(path):
 
 def parse_amc(path, root_order, bones):
     """Returns a list of frames; each frame: {'root': [tx,ty,tz,rx,ry,rz], bone: [rx,ry,rz]}."""
-    try:
-        with open(path, "r") as f:
-            lines = f.read().splitlines()
-    except OSError as e:
-        raise ParseError("cannot read AMC %s: %s" % (path, e))
+    lines = read_lines(path, "AMC")
     dof_of = dict(bones)
     dof_bones = [n for n, d in bones if d]
     force3 = False

@@ -1,37 +1,94 @@
 #!/usr/bin/env python3
-"""Independent pure-Python reference for the four mocap interpolation schemes.
+"""Independent pure-Python reference for the five mocap interpolation schemes.
 
 Usage:
     python3 reference_interp.py <skeleton.asf> <motion.amc> <l|b> <e|q> <N> <out.amc>
+    python3 reference_interp.py <skeleton.asf> <motion.amc> <scheme-name> <N> <out.amc>
 
     l e  linear Euler          b e  Bezier Euler
     l q  SLERP quaternion      b q  Bezier SLERP quaternion (Shoemake)
+
+    scheme-name: linear-euler (= l e), bezier-euler (= b e), slerp (= l q),
+                 bezier-slerp (= b q), squad (scheme 5; no l/b e/q flags).
+
+Input ASF/AMC files may be gzip-compressed: a file whose first two bytes are
+1f 8b is decompressed with the gzip module (whatever its name); any other file
+is read as plain text.
 
 Follows /work/shared/docs/MOCAP.md literally (standard library only, doubles):
   * rotation of a bone: M = Rz(rz) . Ry(ry) . Rx(rx), column vectors, degrees,
     missing dofs are 0;
   * keyframes 0, N+1, 2(N+1), ... <= L-1; frames strictly between two keys get
     t = j/(N+1); frames after the last key are copied; keyframes are copied
-    verbatim from the input (so they are reproduced exactly);
+    verbatim from the input (so they are reproduced exactly); a motion with a
+    single keyframe is copied whole;
   * Bezier Euler / Bezier SLERP control points per MOCAP.md (first/last rules,
     two keys -> straight line / plain slerp), shorter-arc slerps everywhere;
+  * SQUAD (scheme 5, Shoemake 1987): each bone's key quaternions are made
+    sign-consistent as in scheme 4 (negate q_{n+1} when q_n.q_{n+1} < 0); inner
+    points s_0 = q_0, s_m = q_m and, for 0 < n < m,
+        s_n = q_n . exp(-(log(q_n^-1 q_{n+1}) + log(q_n^-1 q_{n-1})) / 4),
+    log(w, v) = v/|v| . atan2(|v|, w) (0 when |v| = 0),
+    exp(u) = (cos|u|, u/|u| . sin|u|)  ((1, 0) when |u| = 0);
+    on segment n at t
+        Squad = Slerp(Slerp(q_n, q_{n+1}, t), Slerp(s_n, s_{n+1}, t), 2t(1-t))
+    with all three slerps PLAIN (no sign flip, angle in [0, pi]).  With two keys
+    s_0 = q_0 and s_1 = q_1, so squad is the slerp of the two keys.  Root
+    translation: Bezier Euler (scheme 2);
   * quaternion -> matrix -> Euler with the MOCAP.md formula (cy > 16*eps).
 Output AMC: :FULLY-SPECIFIED, :DEGREES, :FORCE-ALL-JOINTS-BE-3DOF; every bone
 with dofs is written with 3 values: its own dofs in ASF order, then the missing
 ones in the order rx, ry, rz.  Numbers are written with repr().
 """
 
+import gzip
+import locale
 import math
 import sys
+import zlib
 
 AXES = ("rx", "ry", "rz")
 ROOT_CHANNELS = ("tx", "ty", "tz", "rx", "ry", "rz")
 EPS = sys.float_info.epsilon  # DBL_EPSILON: "use double precision throughout"
 NLERP_THETA = 1e-6            # 4D angle (rad) below which slerp -> normalized lerp
+GZIP_MAGIC = b"\x1f\x8b"
+
+# Scheme names of the second command-line form -> (kind, rep) of interpolate().
+# kind "s" (SQUAD) exists only as a scheme name: it has no course-driver flags.
+SCHEMES = {
+    "linear-euler": ("l", "e"),
+    "bezier-euler": ("b", "e"),
+    "slerp": ("l", "q"),
+    "bezier-slerp": ("b", "q"),
+    "squad": ("s", "q"),
+}
 
 
 class ParseError(Exception):
     pass
+
+
+def read_lines(path, what):
+    """Lines of a text file, gunzipped first when it starts with the gzip magic 1f 8b.
+
+    Detection is by content, not by name.  Plain files are decoded as a
+    text-mode open() would (the locale's preferred encoding), so they behave
+    as before."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise ParseError("cannot read %s %s: %s" % (what, path, e))
+    if data[:2] == GZIP_MAGIC:
+        try:
+            data = gzip.decompress(data)
+        except (OSError, EOFError, zlib.error) as e:
+            raise ParseError("cannot decompress gzip %s %s: %s" % (what, path, e))
+    try:
+        text = data.decode(locale.getpreferredencoding(False))
+    except (UnicodeDecodeError, LookupError) as e:
+        raise ParseError("cannot decode %s %s: %s" % (what, path, e))
+    return text.splitlines()
 
 
 # --------------------------------------------------------------------------
@@ -54,11 +111,7 @@ class Skeleton:
 
 
 def parse_asf(path):
-    try:
-        with open(path, "r") as f:
-            lines = f.read().splitlines()
-    except OSError as e:
-        raise ParseError("cannot read ASF %s: %s" % (path, e))
+    lines = read_lines(path, "ASF")
     section = None
     root_order = None
     bones = []
@@ -116,11 +169,7 @@ def parse_asf(path):
 # --------------------------------------------------------------------------
 
 def parse_amc(path, skel):
-    try:
-        with open(path, "r") as f:
-            lines = f.read().splitlines()
-    except OSError as e:
-        raise ParseError("cannot read AMC %s: %s" % (path, e))
+    lines = read_lines(path, "AMC")
     force3 = False
     slot = {}
     for i, (name, _d) in enumerate(skel.dof_bones):
@@ -361,10 +410,93 @@ def de_casteljau_quat(p0, p1, p2, p3, t):
 
 
 # --------------------------------------------------------------------------
+# SQUAD (scheme 5)
+# --------------------------------------------------------------------------
+
+# How many plain slerps met a (near-)antipodal pair, where the arc is undefined.
+ANTIPODAL_SLERPS = [0]
+
+
+def qconj(a):
+    """Conjugate = inverse of a unit quaternion."""
+    return (a[0], -a[1], -a[2], -a[3])
+
+
+def qlog(q):
+    """log(w, v) = v/|v| . atan2(|v|, w), 0 when |v| = 0 (a pure 3-vector)."""
+    w, x, y, z = q
+    n = math.hypot(x, y, z)
+    if n == 0.0:
+        return (0.0, 0.0, 0.0)
+    k = math.atan2(n, w) / n
+    return (k * x, k * y, k * z)
+
+
+def qexp(u):
+    """exp(u) = (cos|u|, u/|u| . sin|u|), (1, 0, 0, 0) when |u| = 0."""
+    n = math.hypot(u[0], u[1], u[2])
+    if n == 0.0:
+        return (1.0, 0.0, 0.0, 0.0)
+    k = math.sin(n) / n
+    return (math.cos(n), k * u[0], k * u[1], k * u[2])
+
+
+def slerp_plain(q1, q2, u):
+    """Slerp WITHOUT the sign flip: the arc from q1 to q2 itself, 4D angle in [0, pi].
+
+    Near 0 it falls back to normalized lerp like slerp().  Within NLERP_THETA of
+    pi (q2 ~ -q1) every great circle through q1 and q2 has the same length, so
+    the arc is undefined; there it takes, deterministically, the circle through
+    q1 and p = (-x, w, -z, y) (p.q1 = 0) and counts the event in
+    ANTIPODAL_SLERPS.  SQUAD on sign-consistent keys keeps its outer slerp
+    within pi/2 and its others within pi, so this is a guard, not a rule."""
+    d = math.sqrt(sum((a - b) ** 2 for a, b in zip(q1, q2)))
+    s = math.sqrt(sum((a + b) ** 2 for a, b in zip(q1, q2)))
+    theta = 2.0 * math.atan2(d, s)  # cos(theta) = q1.q2, theta in [0, pi]
+    if theta < NLERP_THETA:
+        w1, w2 = 1.0 - u, u
+    elif math.pi - theta < NLERP_THETA:
+        ANTIPODAL_SLERPS[0] += 1
+        w, x, y, z = q1
+        perp = (-x, w, -z, y)
+        c, sn = math.cos(u * math.pi), math.sin(u * math.pi)
+        return qnormalize(tuple(c * a + sn * b for a, b in zip(q1, perp)))
+    else:
+        st = math.sin(theta)
+        w1 = math.sin((1.0 - u) * theta) / st
+        w2 = math.sin(u * theta) / st
+    return qnormalize(tuple(w1 * a + w2 * b for a, b in zip(q1, q2)))
+
+
+def squad_controls(q):
+    """Inner points s_0..s_m of sign-consistent keys q_0..q_m (MOCAP.md scheme 5)."""
+    m = len(q) - 1
+    s = [None] * (m + 1)
+    s[0] = q[0]
+    s[m] = q[m]
+    for n in range(1, m):
+        inv = qconj(q[n])
+        l1 = qlog(qmul(inv, q[n + 1]))
+        l2 = qlog(qmul(inv, q[n - 1]))
+        e = qexp(tuple(-(a + b) / 4.0 for a, b in zip(l1, l2)))
+        s[n] = qnormalize(qmul(q[n], e))
+    return s
+
+
+def squad_eval(qa, qb, sa, sb, t):
+    """Squad(q_n, q_{n+1}, s_n, s_{n+1}; t), all three slerps plain."""
+    return slerp_plain(slerp_plain(qa, qb, t), slerp_plain(sa, sb, t), 2.0 * t * (1.0 - t))
+
+
+# --------------------------------------------------------------------------
 # Driver
 # --------------------------------------------------------------------------
 
 def interpolate(frames, n_bones, kind, rep, N):
+    """kind: 'l' linear, 'b' Bezier, 's' SQUAD (only with rep 'q');
+    rep: 'e' Euler, 'q' quaternion."""
+    if kind == "s" and rep != "q":
+        raise ValueError("SQUAD is a quaternion scheme (rep must be 'q')")
     L = len(frames)
     out = [list(f) for f in frames]  # keys and trailing frames copied verbatim
     if N <= 0:
@@ -385,14 +517,16 @@ def interpolate(frames, n_bones, kind, rep, N):
         quat_bones = [3 + 3 * i for i in range(n_bones + 1)]  # root rot at 3, bones at 6, 9, ...
 
     # --- per-channel (Euler / root translation) ---
+    # SQUAD's root translation is Bezier Euler (scheme 2).
+    ekind = "b" if kind == "s" else kind
     for c in euler_channels:
         p = [frames[k][c] for k in keys]
-        if kind == "b":
+        if ekind == "b":
             a, b = bezier_controls_scalar(p)
         for s in range(m):
             k0 = keys[s]
             for j, t in enumerate(ts, 1):
-                if kind == "l":
+                if ekind == "l":
                     v = lerp(p[s], p[s + 1], t)
                 else:
                     v = de_casteljau_scalar(p[s], a[s], b[s + 1], p[s + 1], t)
@@ -401,31 +535,49 @@ def interpolate(frames, n_bones, kind, rep, N):
     # --- per-bone quaternions ---
     for base in quat_bones:
         q = [euler_to_quat(*frames[k][base:base + 3]) for k in keys]
-        if kind == "b":
-            # sign-consistent keys first (MOCAP.md scheme 4)
+        if kind in ("b", "s"):
+            # sign-consistent keys first (MOCAP.md schemes 4 and 5)
             for n in range(m):
                 if qdot(q[n], q[n + 1]) < 0.0:
                     q[n + 1] = qneg(q[n + 1])
-            a, b = bezier_controls_quat(q)
+            if kind == "b":
+                a, b = bezier_controls_quat(q)
+            else:
+                sq = squad_controls(q)
         for s in range(m):
             k0 = keys[s]
             for j, t in enumerate(ts, 1):
                 if kind == "l":
                     r = slerp(q[s], q[s + 1], t)
+                elif kind == "s":
+                    r = squad_eval(q[s], q[s + 1], sq[s], sq[s + 1], t)
                 else:
                     r = de_casteljau_quat(q[s], a[s], b[s + 1], q[s + 1], t)
                 out[k0 + j][base:base + 3] = quat_to_euler(r)
     return out
 
 
+def usage(prog):
+    sys.stderr.write("usage: %s <skeleton.asf> <motion.amc> <l|b> <e|q> <N> <out.amc>\n"
+                     "       %s <skeleton.asf> <motion.amc> <scheme-name> <N> <out.amc>\n"
+                     "       scheme-name: %s\n" % (prog, prog, ", ".join(SCHEMES)))
+
+
 def main(argv):
-    if len(argv) != 7:
-        sys.stderr.write("usage: %s <skeleton.asf> <motion.amc> <l|b> <e|q> <N> <out.amc>\n"
-                         % argv[0])
-        return 2
-    asf, amc, kind, rep, n_str, out_path = argv[1:]
-    if kind not in ("l", "b") or rep not in ("e", "q"):
-        sys.stderr.write("error: interpolation type must be l|b and representation e|q\n")
+    if len(argv) == 7:
+        asf, amc, kind, rep, n_str, out_path = argv[1:]
+        if kind not in ("l", "b") or rep not in ("e", "q"):
+            sys.stderr.write("error: interpolation type must be l|b and representation e|q\n")
+            return 2
+    elif len(argv) == 6:
+        asf, amc, scheme, n_str, out_path = argv[1:]
+        if scheme not in SCHEMES:
+            sys.stderr.write("error: unknown scheme %r (one of %s)\n"
+                             % (scheme, ", ".join(SCHEMES)))
+            return 2
+        kind, rep = SCHEMES[scheme]
+    else:
+        usage(argv[0])
         return 2
     try:
         N = int(n_str)
@@ -441,6 +593,9 @@ def main(argv):
         sys.stderr.write("error: %s\n" % e)
         return 1
     result = interpolate(frames, len(skel.dof_bones), kind, rep, N)
+    if ANTIPODAL_SLERPS[0]:
+        sys.stderr.write("warning: %d plain slerp(s) met a near-antipodal pair; "
+                         "the arc there is arbitrary\n" % ANTIPODAL_SLERPS[0])
     for fi, fr in enumerate(result):
         for v in fr:
             if not math.isfinite(v):
