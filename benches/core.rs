@@ -1,12 +1,11 @@
 //! Core benchmarks on 135_06-martialArts (3261 frames) at N = 40: parsing,
-//! each scheme, and writing. Run with `cargo bench --bench core` after
-//! `scripts/setup-data`.
+//! each scheme, and writing. Run with `cargo bench --bench core`.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mocap_interp::formats::{parse_amc, parse_asf, write_amc};
+use mocap_interp::formats::{parse_amc, parse_asf, read_file, write_amc};
 use mocap_interp::{Keyframes, Scheme, interpolate};
 
 fn data(name: &str) -> PathBuf {
@@ -15,13 +14,16 @@ fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// A shipped file's text, decompressed.
+fn text(path: &Path) -> String {
+    String::from_utf8(read_file(path).unwrap()).unwrap()
+}
+
 fn core(c: &mut Criterion) {
-    let asf_text =
-        std::fs::read_to_string(data("135-martialArts.asf")).expect("run scripts/setup-data first");
-    let amc_text = std::fs::read_to_string(data("135_06-martialArts.amc"))
-        .expect("run scripts/setup-data first");
-    let skeleton = parse_asf(Path::new("135-martialArts.asf"), &asf_text).unwrap();
-    let motion = parse_amc(Path::new("135_06-martialArts.amc"), &amc_text, &skeleton).unwrap();
+    let asf_text = text(&data("135-martialArts.asf.gz"));
+    let amc_text = text(&data("135_06-martialArts.amc.gz"));
+    let skeleton = parse_asf(Path::new("135-martialArts.asf.gz"), &asf_text).unwrap();
+    let motion = parse_amc(Path::new("135_06-martialArts.amc.gz"), &amc_text, &skeleton).unwrap();
     let keys = Keyframes::uniform(motion.frame_count(), 40).unwrap();
 
     c.bench_function("parse asf", |b| {

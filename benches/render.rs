@@ -1,8 +1,7 @@
 //! Renderer benchmarks on 135_06-martialArts with Bezier SLERP at N = 40:
 //! rendering + readback alone, and the whole video pipeline (render,
 //! readback, caption, indexed PNG, files; with and without the MP4), per
-//! batch of frames. Needs a Vulkan adapter (lavapipe is fine) and the data
-//! (`scripts/setup-data`). Run with `cargo bench --bench render`.
+//! batch of frames. Needs a Vulkan adapter (lavapipe is fine). Run with `cargo bench --bench render`.
 
 use std::path::Path;
 
@@ -16,9 +15,8 @@ const FRAMES: usize = 120;
 
 fn render(c: &mut Criterion) {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
-    let skeleton =
-        read_asf(data.join("135-martialArts.asf")).expect("run scripts/setup-data first");
-    let motion = read_amc(data.join("135_06-martialArts.amc"), &skeleton).unwrap();
+    let skeleton = read_asf(data.join("135-martialArts.asf.gz")).unwrap();
+    let motion = read_amc(data.join("135_06-martialArts.amc.gz"), &skeleton).unwrap();
     let keys = Keyframes::uniform(motion.frame_count(), 40).unwrap();
     let interpolated = interpolate(&motion, &keys, Scheme::BezierSlerp);
     let kinematics = Kinematics::new(&skeleton);
@@ -70,7 +68,7 @@ fn render(c: &mut Criterion) {
             folder: out.path().join("video"),
             skeleton: &skeleton,
             input: &motion,
-            input_label: "135_06-martialArts.amc",
+            input_label: "135_06-martialArts.amc.gz",
             overlay: Some(Overlay::Interpolated {
                 motion: &interpolated,
                 scheme: Scheme::BezierSlerp,

@@ -11,6 +11,7 @@ use anyhow::{Context, Result};
 use rayon::prelude::*;
 
 use crate::analysis::{ErrorFigures, error_figures};
+use crate::formats::file_label;
 use crate::graphs::{GraphSeries, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
 use crate::motion::Motion;
@@ -148,11 +149,8 @@ pub fn make_graphs(
         .map(|graph| {
             let motion = &spec.motions[graph.motion];
             let axis = ["x", "y", "z"][graph.axis.index()];
-            let motion_label = motion
-                .motion_path
-                .file_stem()
-                .map(|stem| stem.to_string_lossy().into_owned())
-                .unwrap_or_else(|| motion.name.clone());
+            let motion_label =
+                file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone());
             let labels = GraphLabels {
                 motion: &motion_label,
                 joint: &motion.skeleton.bone(graph.joint).name,

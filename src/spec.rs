@@ -8,8 +8,8 @@
 //!
 //! [[motion]]
 //! name = "dance"
-//! skeleton = "131-dance.asf"
-//! motion = "131_04-dance.amc"
+//! skeleton = "131-dance.asf.gz"
+//! motion = "131_04-dance.amc.gz"
 //!
 //! [[graph]]
 //! name = "graph1"                   # out/graphs/graph1.{png,svg,csv}

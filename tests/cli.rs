@@ -25,8 +25,8 @@ fn path_str(path: &Path) -> &str {
 #[test]
 fn course_form_and_long_form_give_the_same_file() {
     let dir = tempfile::tempdir().unwrap();
-    let asf = data_file("09-run.asf");
-    let amc = data_file("09_06-run.amc");
+    let asf = data_file("09-run.asf.gz");
+    let amc = data_file("09_06-run.amc.gz");
     let course = dir.path().join("course.amc");
     let long = dir.path().join("long.amc");
     let output = mocap_interp(&[
@@ -71,8 +71,8 @@ fn course_form_and_long_form_give_the_same_file() {
 
 #[test]
 fn bad_arguments_are_explained() {
-    let asf = data_file("09-run.asf");
-    let amc = data_file("09_06-run.amc");
+    let asf = data_file("09-run.asf.gz");
+    let amc = data_file("09_06-run.amc.gz");
     let (asf, amc) = (path_str(&asf), path_str(&amc));
     let cases: [(&[&str], &str); 6] = [
         (
@@ -224,8 +224,8 @@ fn missing_files_and_output_over_input_are_refused() {
 fn info_describes_skeleton_and_motion() {
     let output = mocap_interp(&[
         "info",
-        path_str(&data_file("131-dance.asf")),
-        path_str(&data_file("131_04-dance.amc")),
+        path_str(&data_file("131-dance.asf.gz")),
+        path_str(&data_file("131_04-dance.amc.gz")),
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
     let text = stdout(&output);
@@ -241,7 +241,7 @@ fn info_describes_skeleton_and_motion() {
 fn explicit_keyframes_are_non_uniform_in_time() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("explicit.amc");
-    let (asf, amc) = (data_file("09-run.asf"), data_file("09_06-run.amc"));
+    let (asf, amc) = (data_file("09-run.asf.gz"), data_file("09_06-run.amc.gz"));
     let output = mocap_interp(&[
         "interpolate",
         path_str(&asf),

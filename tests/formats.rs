@@ -251,8 +251,8 @@ fn amc_errors_name_the_file_line_and_expectation() {
 
 #[test]
 fn a_truncated_cmu_motion_names_the_bone_and_line() {
-    let skeleton = read_asf(data_file("131-dance.asf")).unwrap();
-    let text = std::fs::read_to_string(data_file("131_04-dance.amc")).unwrap();
+    let skeleton = read_asf(data_file("131-dance.asf.gz")).unwrap();
+    let text = data_text("131_04-dance.amc.gz");
     // Cut the file inside the first lfemur line from line 4400 on, after its second value.
     let lines: Vec<&str> = text.lines().collect();
     let index = (4399..lines.len())
@@ -260,11 +260,11 @@ fn a_truncated_cmu_motion_names_the_bone_and_line() {
         .unwrap();
     let cut = lines[index].rsplit_once(' ').unwrap().0;
     let truncated = format!("{}\n{cut}", lines[..index].join("\n"));
-    let error = parse_amc(Path::new("131_04-dance.amc"), &truncated, &skeleton).unwrap_err();
+    let error = parse_amc(Path::new("131_04-dance.amc.gz"), &truncated, &skeleton).unwrap_err();
     let line = index + 1;
     assert_eq!(
         error.to_string(),
-        format!("131_04-dance.amc:{line}: bone 'lfemur' needs 3 values, found 2")
+        format!("131_04-dance.amc.gz:{line}: bone 'lfemur' needs 3 values, found 2")
     );
     assert_eq!(error.line(), Some(line));
 }

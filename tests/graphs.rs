@@ -12,8 +12,7 @@ use mocap_interp::rotation::{euler_angle_between, nearest_equivalent_euler};
 use mocap_interp::spec::Spec;
 use mocap_interp::{Keyframes, Scheme, interpolate};
 
-const DANCE: &str =
-    "[[motion]]\nname = \"dance\"\nskeleton = \"131-dance.asf\"\nmotion = \"131_04-dance.amc\"\n";
+const DANCE: &str = "[[motion]]\nname = \"dance\"\nskeleton = \"131-dance.asf.gz\"\nmotion = \"131_04-dance.amc.gz\"\n";
 
 fn graph(fields: &str) -> String {
     format!("{DANCE}\n[[graph]]\n{fields}\n")
@@ -70,7 +69,7 @@ fn the_shipped_spec_holds_the_assignments_four_graphs() {
     ];
     for (graph, (joint, axis, frames, schemes)) in spec.graphs.iter().zip(expected) {
         let motion = &spec.motions[graph.motion];
-        assert!(motion.motion_path.ends_with("131_04-dance.amc"));
+        assert!(motion.motion_path.ends_with("131_04-dance.amc.gz"));
         assert_eq!(motion.skeleton.bone(graph.joint).name, joint);
         assert_eq!(graph.axis.index(), axis);
         assert_eq!(graph.frames, frames);
@@ -92,7 +91,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
         ),
         (
             graph(&GRAPH1.replace("\"lfemur\"", "\"lfemurr\"")),
-            "spec.toml:9:9: unknown joint 'lfemurr' in DATA/131-dance.asf (joints: root, lhipjoint, lfemur, ltibia, lfoot, ltoes, rhipjoint, rfemur, rtibia, rfoot, rtoes, lowerback, upperback, thorax, lowerneck, upperneck, head, lclavicle, lhumerus, lradius, lwrist, lhand, lfingers, lthumb, rclavicle, rhumerus, rradius, rwrist, rhand, rfingers, rthumb)",
+            "spec.toml:9:9: unknown joint 'lfemurr' in DATA/131-dance.asf.gz (joints: root, lhipjoint, lfemur, ltibia, lfoot, ltoes, rhipjoint, rfemur, rtibia, rfoot, rtoes, lowerback, upperback, thorax, lowerneck, upperneck, head, lclavicle, lhumerus, lradius, lwrist, lhand, lfingers, lthumb, rclavicle, rhumerus, rradius, rwrist, rhand, rfingers, rthumb)",
         ),
         (
             graph(
@@ -100,11 +99,11 @@ fn spec_errors_give_line_column_and_what_was_expected() {
                     .replace("\"lfemur\"", "\"ltibia\"")
                     .replace("\"x\"", "\"y\""),
             ),
-            "spec.toml:10:8: joint 'ltibia' has no ry dof in DATA/131-dance.asf (its dofs: rx)",
+            "spec.toml:10:8: joint 'ltibia' has no ry dof in DATA/131-dance.asf.gz (its dofs: rx)",
         ),
         (
             graph(&GRAPH1.replace("\"lfemur\"", "\"lhipjoint\"")),
-            "spec.toml:10:8: joint 'lhipjoint' has no rx dof in DATA/131-dance.asf (its dofs: it has none)",
+            "spec.toml:10:8: joint 'lhipjoint' has no rx dof in DATA/131-dance.asf.gz (its dofs: it has none)",
         ),
         (
             graph(&GRAPH1.replace("\"x\"", "\"w\"")),
@@ -159,7 +158,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
             "spec.toml:6:1: missing field `n`",
         ),
         (
-            DANCE.replace("131_04-dance.amc", "131_05-dance.amc"),
+            DANCE.replace("131_04-dance.amc.gz", "131_05-dance.amc"),
             "spec.toml:4:10: no such file: DATA/131_05-dance.amc (data folder DATA)",
         ),
         (
@@ -365,7 +364,7 @@ fn report_command_writes_a_small_spec_end_to_end() {
     let dir = tempfile::tempdir().unwrap();
     let spec_path = dir.path().join("small.toml");
     let spec = format!(
-        "data = {:?}\n\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf\"\nmotion = \"09_06-run.amc\"\n\n\
+        "data = {:?}\n\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
          [[graph]]\nname = \"run-rfemur\"\nmotion = \"run\"\njoint = \"rfemur\"\naxis = \"z\"\nframes = [10, 60]\nn = 7\n\
          schemes = [\"slerp\", \"bezier-euler\", \"bezier-slerp\"]\ntitle = \"Running: right femur\"\n",
         data_dir().display().to_string()
@@ -436,8 +435,8 @@ fn plot_command_draws_one_graph() {
     let dir = tempfile::tempdir().unwrap();
     let output = mocap_interp(&[
         "plot",
-        data_file("131-dance.asf").to_str().unwrap(),
-        data_file("131_04-dance.amc").to_str().unwrap(),
+        data_file("131-dance.asf.gz").to_str().unwrap(),
+        data_file("131_04-dance.amc.gz").to_str().unwrap(),
         "--joint",
         "lfemur",
         "--axis",

@@ -315,7 +315,7 @@ fn a_video_writes_named_pngs_and_a_playable_mp4() {
         folder: folder.clone(),
         skeleton: &skeleton,
         input: &input,
-        input_label: "09_06-run.amc",
+        input_label: "09_06-run.amc.gz",
         overlay: Some(Overlay::Interpolated {
             motion: &interpolated,
             scheme: Scheme::Slerp,
@@ -391,7 +391,7 @@ fn report_renders_a_small_video_spec_end_to_end() {
     std::fs::write(
         &spec_path,
         format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf\"\nmotion = \"09_06-run.amc\"\n\n\
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
              [[video]]\nname = \"run-bezier-slerp\"\nmotion = \"run\"\nscheme = \"bezier-slerp\"\nn = 10\nframes = [0, 40]\nstride = 4\n\n\
              [[video]]\nname = \"run-input\"\nmotion = \"run\"\nframes = [5, 9]\nmp4 = false\n",
             data_dir().display().to_string()
@@ -438,8 +438,8 @@ fn render_command_overlays_two_motion_files() {
     }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("overlay");
-    let asf = data_file("09-run.asf");
-    let amc = data_file("09_06-run.amc");
+    let asf = data_file("09-run.asf.gz");
+    let amc = data_file("09_06-run.amc.gz");
     let output = mocap_interp(&[
         "render",
         asf.to_str().unwrap(),
@@ -505,8 +505,8 @@ fn without_an_adapter_the_error_says_what_to_install() {
         .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
         .args([
             "render",
-            data_file("09-run.asf").to_str().unwrap(),
-            data_file("09_06-run.amc").to_str().unwrap(),
+            data_file("09-run.asf.gz").to_str().unwrap(),
+            data_file("09_06-run.amc.gz").to_str().unwrap(),
         ])
         .args([
             "--out",
@@ -540,7 +540,7 @@ fn a_failed_stage_is_named_and_earlier_outputs_stay() {
     std::fs::write(
         &spec_path,
         format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf\"\nmotion = \"09_06-run.amc\"\n\n\
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
              [[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"root\"\naxis = \"y\"\nframes = [0, 50]\nn = 5\nschemes = [\"slerp\"]\n\n\
              [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 5\nframes = [0, 3]\n",
             data_dir().display().to_string()
@@ -573,4 +573,36 @@ fn a_failed_stage_is_named_and_earlier_outputs_stay() {
         );
     }
     assert!(!out.join("videos/v").exists() && !out.join("report.html").exists());
+}
+
+#[test]
+fn a_successful_render_prints_only_the_tools_own_lines() {
+    // No "XDG_RUNTIME_DIR" line from a windowing library while the Vulkan
+    // instance is made, no OpenH264 warning when the encoder starts.
+    if renderer().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("quiet");
+    let asf = data_file("09-run.asf.gz");
+    let amc = data_file("09_06-run.amc.gz");
+    let output = mocap_interp(&[
+        "render",
+        asf.to_str().unwrap(),
+        amc.to_str().unwrap(),
+        "--overlay",
+        amc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--frames",
+        "0..5",
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(mp4_path(&out).exists());
+    assert_eq!(stderr, "", "stderr holds nothing but the tool's own lines");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 1, "{stdout}");
+    assert!(lines[0].starts_with("wrote 6 frames to "), "{stdout}");
 }

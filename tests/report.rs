@@ -135,7 +135,7 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     std::fs::write(
         &spec_path,
         format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf\"\nmotion = \"09_06-run.amc\"\n\n\
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
              [[graph]]\nname = \"run-lfemur\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 100]\nn = 10\n\
              schemes = [\"linear-euler\", \"bezier-slerp\"]\n\n\
              [[video]]\nname = \"run-slerp\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 10\nframes = [0, 60]\nstride = 6\n\n\

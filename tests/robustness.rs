@@ -22,15 +22,18 @@ struct Originals {
 fn originals() -> &'static Originals {
     static ORIGINALS: OnceLock<Originals> = OnceLock::new();
     ORIGINALS.get_or_init(|| {
-        let asf = std::fs::read(data_file("09-run.asf")).unwrap();
-        let amc_text = std::fs::read_to_string(data_file("09_06-run.amc")).unwrap();
+        let asf = data_text("09-run.asf.gz").into_bytes();
+        let amc_text = data_text("09_06-run.amc.gz");
         let amc: String = amc_text
             .lines()
             .take(3 + 30 * 6)
             .map(|line| format!("{line}\n"))
             .collect();
-        let skeleton =
-            parse_asf(Path::new("09-run.asf"), std::str::from_utf8(&asf).unwrap()).unwrap();
+        let skeleton = parse_asf(
+            Path::new("09-run.asf.gz"),
+            std::str::from_utf8(&asf).unwrap(),
+        )
+        .unwrap();
         Originals {
             asf,
             amc: amc.into_bytes(),

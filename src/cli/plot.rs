@@ -4,7 +4,7 @@ use std::ops::RangeInclusive;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use mocap_interp::formats::{read_amc, read_asf};
+use mocap_interp::formats::{file_label, read_amc, read_asf};
 use mocap_interp::graphs::graph_series;
 use mocap_interp::pipeline::write_graph;
 use mocap_interp::plot::GraphLabels;
@@ -106,11 +106,7 @@ pub fn run(args: Args) -> Result<()> {
         .map(|(scheme, result)| (*scheme, result))
         .collect();
     let series = graph_series(&motion, joint, axis, args.frames.clone(), &keys, &borrowed);
-    let stem = args
-        .motion
-        .file_stem()
-        .map(|stem| stem.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "motion".to_string());
+    let stem = file_label(&args.motion).unwrap_or_else(|| "motion".to_string());
     let name = args
         .name
         .clone()

@@ -10,6 +10,8 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
+use flate2::Compression;
+use flate2::write::GzEncoder;
 use rayon::prelude::*;
 
 use super::{FormatError, SourceLine, content_lines, content_lines_from, read_text};
@@ -489,16 +491,25 @@ fn push_number(text: &mut String, buffer: &mut ryu::Buffer, value: f64) {
     text.push_str(formatted.strip_suffix(".0").unwrap_or(formatted));
 }
 
-/// Writes `motion` to `path` atomically (a temporary file renamed into place).
+/// Writes `motion` to `path` atomically (a temporary file renamed into
+/// place), gzip-compressed when the name ends in `.gz`.
 pub fn write_amc_file(
     path: &Path,
     skeleton: &Skeleton,
     motion: &Motion,
 ) -> Result<(), FormatError> {
-    write_atomically(path, |out| write_amc(out, skeleton, motion)).map_err(|source| {
-        FormatError::Io {
-            path: path.to_path_buf(),
-            source,
+    write_atomically(path, |out| {
+        if super::names_gzip(path) {
+            let mut compressed = GzEncoder::new(out, Compression::default());
+            write_amc(&mut compressed, skeleton, motion)?;
+            compressed.finish()?;
+            Ok(())
+        } else {
+            write_amc(out, skeleton, motion)
         }
+    })
+    .map_err(|source| FormatError::Io {
+        path: path.to_path_buf(),
+        source,
     })
 }

@@ -8,6 +8,9 @@ pub mod amc;
 pub mod asf;
 
 use std::fmt;
+use std::io::{BufReader, Read};
+
+use flate2::bufread::MultiGzDecoder;
 use std::path::{Path, PathBuf};
 
 pub use amc::{format_number, parse_amc, read_amc, write_amc, write_amc_file};
@@ -58,13 +61,95 @@ impl FormatError {
     }
 }
 
+/// The first two bytes of every gzip stream (RFC 1952).
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
+
 /// Reads a whole text file, turning invalid UTF-8 into an error on its line.
+/// Gzip data (recognised by its magic bytes, whatever the file is called) is
+/// decompressed as it is read; line numbers are those of the decompressed text.
 pub(crate) fn read_text(path: &Path) -> Result<String, FormatError> {
-    let bytes = std::fs::read(path).map_err(|source| FormatError::Io {
+    text_from_bytes(path, read_file(path)?)
+}
+
+/// Reads a file's bytes, decompressing gzip data while it streams in.
+pub fn read_file(path: &Path) -> Result<Vec<u8>, FormatError> {
+    let io_error = |source| FormatError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
-    text_from_bytes(path, bytes)
+    };
+    let mut file = std::fs::File::open(path).map_err(io_error)?;
+    let size_hint = file.metadata().map(|m| m.len() as usize).unwrap_or(0);
+    let mut head = [0u8; GZIP_MAGIC.len()];
+    let head_len = read_up_to(&mut file, &mut head).map_err(io_error)?;
+    let stream = (&head[..head_len]).chain(file);
+    if head[..head_len] != GZIP_MAGIC {
+        let mut bytes = Vec::with_capacity(size_hint);
+        BufReader::with_capacity(1 << 16, stream)
+            .read_to_end(&mut bytes)
+            .map_err(io_error)?;
+        return Ok(bytes);
+    }
+    // Text motion data compresses about 3:1; start with room for that.
+    let mut bytes = Vec::with_capacity(size_hint.saturating_mul(4));
+    MultiGzDecoder::new(BufReader::with_capacity(1 << 16, stream))
+        .read_to_end(&mut bytes)
+        .map_err(|error| gzip_error(path, error))?;
+    Ok(bytes)
+}
+
+/// A data file's name without its folder, `.gz` and extension, for titles
+/// and default names: `data/131_04-dance.amc.gz` gives `131_04-dance`.
+pub fn file_label(path: &Path) -> Option<String> {
+    let name = path.file_name()?.to_string_lossy();
+    let name = match names_gzip(path) {
+        true => &name[..name.len() - ".gz".len()],
+        false => &name[..],
+    };
+    let stem = Path::new(name).file_stem()?.to_string_lossy().into_owned();
+    Some(stem)
+}
+
+/// Whether a file name asks for gzip output (`.gz`, any case).
+pub fn names_gzip(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|extension| extension.eq_ignore_ascii_case("gz"))
+}
+
+/// Reads until `buffer` is full or the stream ends (a pipe may deliver one
+/// byte at a time); returns how many bytes were read.
+fn read_up_to(reader: &mut impl Read, buffer: &mut [u8]) -> std::io::Result<usize> {
+    let mut filled = 0;
+    while filled < buffer.len() {
+        match reader.read(&mut buffer[filled..]) {
+            Ok(0) => break,
+            Ok(read) => filled += read,
+            Err(error) if error.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(error) => return Err(error),
+        }
+    }
+    Ok(filled)
+}
+
+/// A failed decompression: corrupt and truncated data get their own words.
+fn gzip_error(path: &Path, error: std::io::Error) -> FormatError {
+    let message = match error.kind() {
+        std::io::ErrorKind::UnexpectedEof => {
+            "the gzip data ends early (the file is truncated)".to_string()
+        }
+        std::io::ErrorKind::InvalidData | std::io::ErrorKind::InvalidInput => {
+            format!("the gzip data is corrupt ({error})")
+        }
+        _ => {
+            return FormatError::Io {
+                path: path.to_path_buf(),
+                source: error,
+            };
+        }
+    };
+    FormatError::File {
+        path: path.to_path_buf(),
+        message,
+    }
 }
 
 /// Turns file bytes into text, or an error on the line of the first invalid

@@ -15,6 +15,7 @@
 //! "GPU fills a buffer" lives here; encoding PNG or video is elsewhere.
 
 pub mod mesh;
+mod offscreen;
 pub mod readback;
 pub mod scene;
 
@@ -237,7 +238,8 @@ impl Renderer {
     /// Opens any adapter (lavapipe where there is no GPU) and prepares a
     /// renderer for `width` × `height` frames with the course's default camera.
     pub fn new(width: u32, height: u32) -> Result<Renderer, RenderError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+        let instance = offscreen::offscreen_instance()
+            .map_err(|error| RenderError::NoAdapter(error.to_string()))?;
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,

@@ -25,10 +25,9 @@
 //!
 //! Rate control: OpenH264 clamps its internal frame rate to 60 fps, so above
 //! 60 fps the configured bitrate is scaled by `60 / fps` to make the *real*
-//! bitrate match [`EncoderOptions::bitrate_bps`]. OpenH264 prints one
-//! `[OpenH264] ... Warning: bEnableFrameSkip = 0 ...` line to stderr per
-//! encoder; it is harmless (frame skipping is deliberately off so that every
-//! pushed frame becomes exactly one MP4 sample).
+//! bitrate match [`EncoderOptions::bitrate_bps`]. OpenH264's log is kept to
+//! errors, so the warning it gives for frame skipping being off (on purpose:
+//! every pushed frame becomes exactly one MP4 sample) never reaches stderr.
 //!
 //! Known limitation: MP4 sample durations are derived from timestamp deltas
 //! by `muxide`, so a file with exactly **one** frame gets a duration of
@@ -42,6 +41,23 @@ use openh264::encoder::{
     Profile, QpRange, RateControlMode, SpsPpsStrategy, UsageType, VuiConfig,
 };
 use openh264::formats::{RgbSliceU8, YUVBuffer};
+
+/// Lowers OpenH264's log to errors before it first speaks. The encoder
+/// initialises at the first frame and then warns, on stderr, about settings
+/// chosen on purpose ("bEnableFrameSkip = 0": frame skipping is off so that
+/// every pushed frame becomes one MP4 sample). Errors still print, and a
+/// failed call still returns its error code.
+fn keep_encoder_log_to_errors(encoder: &mut Encoder) {
+    let mut level = openh264_sys2::WELS_LOG_ERROR as std::ffi::c_int;
+    // SAFETY: the trace level is one of the options OpenH264 accepts before
+    // initialisation; it reads one int through the pointer during the call.
+    unsafe {
+        encoder.raw_api().set_option(
+            openh264_sys2::ENCODER_OPTION_TRACE_LEVEL,
+            std::ptr::addr_of_mut!(level).cast(),
+        );
+    }
+}
 
 /// Largest width (or height, for portrait video) OpenH264 accepts.
 pub const MAX_LONG_SIDE: u32 = 3840;
@@ -250,8 +266,9 @@ impl Mp4Encoder {
             .background_detection(true)
             .vui(VuiConfig::bt601())
             .num_threads(0);
-        let encoder = Encoder::with_api_config(OpenH264API::from_source(), config)
+        let mut encoder = Encoder::with_api_config(OpenH264API::from_source(), config)
             .map_err(|e| VideoError::Encoder(e.to_string()))?;
+        keep_encoder_log_to_errors(&mut encoder);
 
         let muxer = MuxerBuilder::new(Vec::new())
             .video(

@@ -7,30 +7,27 @@ use std::path::{Path, PathBuf};
 use mocap_interp::formats::{parse_amc, parse_asf};
 use mocap_interp::{Motion, Skeleton};
 
-/// The four CMU motions the project ships with: (skeleton, motion, frames).
+/// The four CMU motions the project ships in `data/`: (skeleton, motion, frames).
 pub const CMU_MOTIONS: [(&str, &str, usize); 4] = [
-    ("131-dance.asf", "131_04-dance.amc", 1086),
-    ("135-martialArts.asf", "135_06-martialArts.amc", 3261),
-    ("07-walk.asf", "07_05-walk.amc", 517),
-    ("09-run.asf", "09_06-run.amc", 141),
+    ("131-dance.asf.gz", "131_04-dance.amc.gz", 1086),
+    ("135-martialArts.asf.gz", "135_06-martialArts.amc.gz", 3261),
+    ("07-walk.asf.gz", "07_05-walk.amc.gz", 517),
+    ("09-run.asf.gz", "09_06-run.amc.gz", 141),
 ];
 
-/// The data folder: `$MOCAP_DATA`, else `data/` in the repository. Missing
-/// data fails the test (it never skips): `scripts/test` links it.
+/// The repository's `data/` folder, where the CMU clips ship (gzipped).
 pub fn data_dir() -> PathBuf {
-    let dir = std::env::var_os("MOCAP_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("data"));
-    assert!(
-        dir.join("131-dance.asf").exists(),
-        "the CMU data is missing from {} (run scripts/test, which links it, or set MOCAP_DATA)",
-        dir.display()
-    );
-    dir
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data")
 }
 
 pub fn data_file(name: &str) -> PathBuf {
     data_dir().join(name)
+}
+
+/// A shipped data file's text, decompressed.
+pub fn data_text(name: &str) -> String {
+    let bytes = mocap_interp::formats::read_file(&data_file(name)).unwrap();
+    String::from_utf8(bytes).unwrap()
 }
 
 /// A tiny skeleton: root, `arm` (rx ry rz) under root, `hand` (rx rz)
