@@ -260,7 +260,7 @@ pub fn analyse(spec: &Spec, interpolations: &Interpolations) -> Vec<ErrorFigures
 /// Time to spend timing each scheme (after a warm-up run).
 pub const TIMING_BUDGET: Duration = Duration::from_millis(150);
 
-/// Times all four schemes on each motion at each N that the spec's graphs
+/// Times every scheme on each motion at each N that the spec's graphs
 /// and videos use (one after another, so runs do not disturb each other).
 pub fn time_schemes(spec: &Spec) -> Vec<SchemeTiming> {
     let mut settings: Vec<(usize, usize)> = Vec::new();

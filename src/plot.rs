@@ -17,15 +17,11 @@ pub const GRAPH_SIZE: (u32, u32) = (1600, 900);
 /// The input's curve: a neutral dark grey.
 pub const INPUT_COLOUR: RGBColor = RGBColor(0x33, 0x33, 0x33);
 
-/// Each scheme's colour, from the Okabe–Ito colour-blind-safe palette; the
-/// assignment's pairs (graphs 1–4) always get two clearly different hues.
+/// Each scheme's colour (the registry's, from the Okabe–Ito colour-blind-safe
+/// palette; the assignment's pairs, graphs 1–4, get clearly different hues).
 pub fn scheme_colour(scheme: Scheme) -> RGBColor {
-    match scheme {
-        Scheme::LinearEuler => RGBColor(0xE6, 0x9F, 0x00), // orange
-        Scheme::BezierEuler => RGBColor(0x00, 0x72, 0xB2), // blue
-        Scheme::Slerp => RGBColor(0x00, 0x9E, 0x73),       // bluish green
-        Scheme::BezierSlerp => RGBColor(0xCC, 0x79, 0xA7), // reddish purple
-    }
+    let [red, green, blue] = scheme.info().colour;
+    RGBColor(red, green, blue)
 }
 
 const FONT: &str = "sans-serif";

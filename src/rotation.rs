@@ -207,27 +207,54 @@ pub fn slerp(from: DQuat, to: DQuat, u: f64) -> DQuat {
     SlerpArc::new(from, to).at(u)
 }
 
-/// The shorter great-circle arc from one unit quaternion to another, with its
-/// angle precomputed so that each point along it costs one `sin_cos`.
+/// A great-circle arc from one unit quaternion to another, with its angle
+/// precomputed so that each point along it costs one `sin_cos`.
 #[derive(Clone, Copy, Debug)]
 pub struct SlerpArc {
     from: DVec4,
     to: DVec4,
-    /// Angle between the two 4-vectors (half the rotation angle), ≤ π/2.
+    /// Angle between the two 4-vectors (half the rotation angle).
     theta: f64,
     sin_theta: f64,
     cos_theta: f64,
+    /// How many times `from → to` fits in the arc: 1, or 2 for a half turn
+    /// (from → −from), which is walked as twice the quarter turn to a
+    /// perpendicular point.
+    laps: f64,
 }
 
+/// Below this chord |a + b| two unit 4-vectors count as opposite: no unique
+/// great circle joins them.
+const OPPOSITE_CHORD: f64 = 1e-12;
+
 impl SlerpArc {
+    /// The shorter arc: `to` is negated first when `from·to < 0`.
     pub fn new(from: DQuat, to: DQuat) -> SlerpArc {
-        let from4 = as_vec4(from);
-        let to4 = as_vec4(same_hemisphere(to, from));
+        SlerpArc::plain(from, same_hemisphere(to, from))
+    }
+
+    /// The arc from `from` to `to` exactly as given (no sign flip), so it may
+    /// be the longer way round (SQUAD's slerps are plain). Where the two are
+    /// opposite (no unique arc) it follows the great circle through the
+    /// perpendicular point (−y, x, −w, z) of `from`.
+    pub fn plain(from: DQuat, to: DQuat) -> SlerpArc {
+        let (from4, to4) = (as_vec4(from), as_vec4(to));
         // For unit vectors, |a+b|/2 = cos(θ/2) and |a−b|/2 = sin(θ/2): θ from
         // atan2 (no acos of a dot product that rounds past 1), and sin θ,
         // cos θ by the double-angle formulas.
         let half_cos = (from4 + to4).length();
         let half_sin = (from4 - to4).length();
+        if half_cos < OPPOSITE_CHORD {
+            let perpendicular = DVec4::new(-from4.y, from4.x, -from4.w, from4.z);
+            return SlerpArc {
+                from: from4,
+                to: perpendicular,
+                theta: std::f64::consts::FRAC_PI_2,
+                sin_theta: 1.0,
+                cos_theta: 0.0,
+                laps: 2.0,
+            };
+        }
         let theta = 2.0 * half_sin.atan2(half_cos);
         let radius_squared = half_cos * half_cos + half_sin * half_sin;
         SlerpArc {
@@ -236,12 +263,14 @@ impl SlerpArc {
             theta,
             sin_theta: 2.0 * half_cos * half_sin / radius_squared,
             cos_theta: (half_cos * half_cos - half_sin * half_sin) / radius_squared,
+            laps: 1.0,
         }
     }
 
     /// The point at fraction `u` (0 → from, 1 → to, beyond extrapolates):
     /// `sin((1−u)θ)/sin θ · from + sin(uθ)/sin θ · to`.
     pub fn at(&self, u: f64) -> DQuat {
+        let u = u * self.laps;
         let blended = if self.theta < SLERP_NLERP_HALF_ANGLE {
             self.from + (self.to - self.from) * u
         } else {
@@ -253,6 +282,28 @@ impl SlerpArc {
         };
         from_vec4(blended.normalize())
     }
+}
+
+/// The quaternion logarithm of a unit quaternion (w, v): `v/|v| · atan2(|v|, w)`,
+/// zero when `|v| = 0`.
+pub fn quat_log(q: DQuat) -> DVec3 {
+    let v = q.xyz();
+    let length = v.length();
+    if length == 0.0 {
+        return DVec3::ZERO;
+    }
+    v * (length.atan2(q.w) / length)
+}
+
+/// The quaternion exponential of a pure quaternion u: `(cos|u|, u/|u| · sin|u|)`.
+pub fn quat_exp(u: DVec3) -> DQuat {
+    let length = u.length();
+    if length == 0.0 {
+        return DQuat::IDENTITY;
+    }
+    let (sin, cos) = length.sin_cos();
+    let v = u * (sin / length);
+    DQuat::from_xyzw(v.x, v.y, v.z, cos)
 }
 
 /// Shoemake's `Double(p, q) = 2(p·q)q − p`: `p` reflected through `q`.

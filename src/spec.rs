@@ -63,7 +63,7 @@ struct AnalysisEntry {
     motion: Spanned<String>,
     /// The values of N to analyse.
     n: Spanned<Vec<Spanned<usize>>>,
-    /// The schemes (default: all four).
+    /// The schemes (default: every scheme).
     #[serde(default)]
     schemes: Option<Spanned<Vec<Spanned<String>>>>,
 }
@@ -538,7 +538,7 @@ impl Spec {
             if entry.schemes.get_ref().is_empty() {
                 return Err(locator.at(
                     &entry.schemes,
-                    "schemes lists no scheme (linear-euler, bezier-euler, slerp, bezier-slerp)",
+                    format_args!("schemes lists no scheme ({})", Scheme::names_in_words()),
                 ));
             }
             let mut schemes = Vec::new();
@@ -638,9 +638,10 @@ impl Spec {
             let schemes = match &entry.schemes {
                 None => Scheme::ALL.to_vec(),
                 Some(list) if list.get_ref().is_empty() => {
-                    return Err(
-                        locator.at(list, "schemes lists no scheme (leave it out for all four)")
-                    );
+                    return Err(locator.at(
+                        list,
+                        "schemes lists no scheme (leave it out for every scheme)",
+                    ));
                 }
                 Some(list) => list
                     .get_ref()

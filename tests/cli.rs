@@ -89,7 +89,7 @@ fn bad_arguments_are_explained() {
         ),
         (
             &["out.amc", "-n", "3"],
-            "error: no scheme: give --method (linear-euler, bezier-euler, slerp, bezier-slerp) or the course form `<l|b> <e|q> <N> <out.amc>`",
+            "error: no scheme: give --method (linear-euler, bezier-euler, slerp, bezier-slerp or squad) or the course form `<l|b> <e|q> <N> <out.amc>`",
         ),
         (
             &["out.amc", "--method", "slerp"],
@@ -120,10 +120,14 @@ fn bad_arguments_are_explained() {
         "x.amc",
     ]);
     assert_eq!(output.status.code(), Some(2));
+    // clap names the bad value and lists the registry's names.
+    let message = stderr(&output);
     assert!(
-        stderr(&output).contains("unknown scheme 'bezier_slerp'"),
-        "{}",
-        stderr(&output)
+        message.contains("invalid value 'bezier_slerp' for '--method <METHOD>'")
+            && message.contains(
+                "[possible values: linear-euler, bezier-euler, slerp, bezier-slerp, squad]"
+            ),
+        "{message}"
     );
 }
 

@@ -131,7 +131,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
         ),
         (
             graph(&GRAPH1.replace("\"bezier-euler\"", "\"bezier_euler\"")),
-            "spec.toml:13:28: unknown scheme 'bezier_euler' (expected linear-euler, bezier-euler, slerp or bezier-slerp)",
+            "spec.toml:13:28: unknown scheme 'bezier_euler' (expected linear-euler, bezier-euler, slerp, bezier-slerp or squad)",
         ),
         (
             graph(&GRAPH1.replace("\"bezier-euler\"", "\"linear-euler\"")),
@@ -139,7 +139,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
         ),
         (
             graph(&GRAPH1.replace("[\"linear-euler\", \"bezier-euler\"]", "[]")),
-            "spec.toml:13:11: schemes lists no scheme (linear-euler, bezier-euler, slerp, bezier-slerp)",
+            "spec.toml:13:11: schemes lists no scheme (linear-euler, bezier-euler, slerp, bezier-slerp or squad)",
         ),
         (
             graph(&GRAPH1.replace("motion = \"dance\"", "motion = \"dancing\"")),
@@ -484,7 +484,7 @@ fn video_and_analysis_spec_errors() {
         ),
         (
             video("scheme = \"spline\"\nn = 4"),
-            "spec.toml:9:10: unknown scheme 'spline' (expected linear-euler, bezier-euler, slerp or bezier-slerp)",
+            "spec.toml:9:10: unknown scheme 'spline' (expected linear-euler, bezier-euler, slerp, bezier-slerp or squad)",
         ),
         (
             video("frames = [0, 5000]"),
@@ -508,7 +508,7 @@ fn video_and_analysis_spec_errors() {
         ),
         (
             analysis("n = [5]\nschemes = []"),
-            "spec.toml:9:11: schemes lists no scheme (leave it out for all four)",
+            "spec.toml:9:11: schemes lists no scheme (leave it out for every scheme)",
         ),
     ];
     assert_spec_errors(&cases);
@@ -520,5 +520,5 @@ fn video_and_analysis_spec_errors() {
         Some(&data_dir()),
     )
     .unwrap();
-    assert_eq!(spec.analysis_cases().len(), 8);
+    assert_eq!(spec.analysis_cases().len(), 2 * Scheme::ALL.len());
 }

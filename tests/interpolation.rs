@@ -1,4 +1,4 @@
-//! The four schemes: golden numbers on hand-checkable motions, and the
+//! The schemes: golden numbers on hand-checkable motions, and the
 //! properties MOCAP.md demands (keys exact, copies, C¹, constant speed, …).
 #![allow(clippy::needless_range_loop)] // curves are indexed by key number, as in the formulas
 
@@ -7,7 +7,8 @@ mod common;
 use common::*;
 use glam::{DQuat, DVec3};
 use mocap_interp::interpolation::euler::BezierCurve;
-use mocap_interp::interpolation::quaternion::{BezierSlerpCurve, SlerpCurve};
+use mocap_interp::interpolation::quaternion::{BezierSlerpCurve, SlerpCurve, SquadCurve};
+use mocap_interp::interpolation::{ChannelCurve, Curve};
 use mocap_interp::rotation::{euler_to_quat, rotation_angle_between, slerp};
 use mocap_interp::{Keyframes, Motion, Scheme, interpolate};
 
@@ -280,7 +281,7 @@ fn frame_counts_with_and_without_a_final_keyframe() {
             }
             assert_close(
                 result.pose(8).root_translation().x,
-                if scheme.is_bezier() {
+                if scheme.info().translation.curve == BezierCurve::NAME {
                     2080.0 / 27.0
                 } else {
                     220.0 / 3.0
@@ -424,6 +425,78 @@ fn bezier_slerp_is_c1_at_interior_keys() {
 }
 
 #[test]
+fn squad_passes_through_its_keys_and_is_c1_at_interior_keys() {
+    let keys = random_rotations(10, 17);
+    let curve = SquadCurve::new(&keys);
+    for n in 0..keys.len() - 1 {
+        assert!(rotation_angle_between(curve.evaluate(n, 0.0), keys[n]) < SAME_ROTATION_DEGREES);
+        assert!(
+            rotation_angle_between(curve.evaluate(n, 1.0), keys[n + 1]) < SAME_ROTATION_DEGREES
+        );
+        for i in 0..=20 {
+            assert!((curve.evaluate(n, i as f64 / 20.0).length() - 1.0).abs() < 1e-14);
+        }
+    }
+    // C¹: the angular velocity (as a rotation vector in the key's frame) is
+    // the same arriving at and leaving every interior key.
+    let h = 1e-6;
+    for n in 1..keys.len() - 1 {
+        let velocity = |q: DQuat, sign: f64| {
+            let relative = keys[n].conjugate() * q;
+            let relative = if relative.w < 0.0 {
+                -relative
+            } else {
+                relative
+            };
+            relative.to_scaled_axis() * (sign / h)
+        };
+        let incoming = velocity(curve.evaluate(n - 1, 1.0 - h), -1.0);
+        let outgoing = velocity(curve.evaluate(n, h), 1.0);
+        assert!(
+            (incoming - outgoing).length() < 1e-4 * incoming.length().max(1.0),
+            "angular velocity at key {n}: {incoming} vs {outgoing}"
+        );
+    }
+}
+
+#[test]
+fn squad_reproduces_constant_angular_velocity_on_uniform_keys() {
+    // Keys along one rotation at constant speed about a tilted axis, with
+    // their signs scrambled (q ≡ −q): every point in between is on it too.
+    let axis = DVec3::new(1.0, 2.0, -0.5).normalize();
+    let start = euler_to_quat(DVec3::new(20.0, -35.0, 50.0));
+    let at = |time: f64| start * DQuat::from_axis_angle(axis, 0.7 * time);
+    let keys: Vec<DQuat> = (0..7)
+        .map(|n| {
+            if n % 3 == 1 {
+                -at(n as f64)
+            } else {
+                at(n as f64)
+            }
+        })
+        .collect();
+    let curve = SquadCurve::new(&keys);
+    for n in 0..keys.len() - 1 {
+        for i in 0..=10 {
+            let t = i as f64 / 10.0;
+            let angle = rotation_angle_between(curve.evaluate(n, t), at(n as f64 + t));
+            assert!(angle < 1e-9, "segment {n} t = {t}: {angle}°");
+        }
+    }
+}
+
+#[test]
+fn squad_with_two_keys_is_the_slerp() {
+    let keys = random_rotations(2, 3);
+    let (squad, slerped) = (SquadCurve::new(&keys), SlerpCurve::new(&keys));
+    for i in 0..=10 {
+        let t = i as f64 / 10.0;
+        let angle = rotation_angle_between(squad.evaluate(0, t), slerped.evaluate(0, t));
+        assert!(angle < SAME_ROTATION_DEGREES, "t = {t}: {angle}°");
+    }
+}
+
+#[test]
 fn degenerate_rotations_never_give_nan() {
     let base = euler_to_quat(DVec3::new(10.0, 20.0, 30.0));
     let half_turn = base * DQuat::from_rotation_y(std::f64::consts::PI);
@@ -444,10 +517,15 @@ fn degenerate_rotations_never_give_nan() {
     for keys in cases {
         let slerp_curve = SlerpCurve::new(&keys);
         let bezier_curve = BezierSlerpCurve::new(&keys);
+        let squad_curve = SquadCurve::new(&keys);
         for n in 0..keys.len() - 1 {
             for i in 0..=12 {
                 let t = i as f64 / 12.0;
-                for q in [slerp_curve.evaluate(n, t), bezier_curve.evaluate(n, t)] {
+                for q in [
+                    slerp_curve.evaluate(n, t),
+                    bezier_curve.evaluate(n, t),
+                    squad_curve.evaluate(n, t),
+                ] {
                     assert!(q.is_finite() && (q.length() - 1.0).abs() < 1e-12, "{q:?}");
                     let euler = mocap_interp::rotation::quat_to_euler(q);
                     assert!(euler.is_finite());
@@ -509,20 +587,31 @@ fn explicit_keyframes_use_the_same_schemes() {
 fn scheme_names_and_course_flags() {
     for scheme in Scheme::ALL {
         assert_eq!(scheme.name().parse::<Scheme>().unwrap(), scheme);
-        let (kind, representation) = scheme.course_flags();
-        assert_eq!(
-            Scheme::from_course_flags(kind, representation),
-            Some(scheme)
-        );
+        if let Some((kind, representation)) = scheme.course_flags() {
+            assert_eq!(
+                Scheme::from_course_flags(kind, representation),
+                Some(scheme)
+            );
+        }
     }
+    let course: Vec<(&str, &str)> = Scheme::ALL
+        .iter()
+        .filter_map(|scheme| scheme.course_flags())
+        .collect();
+    assert_eq!(course, [("l", "e"), ("b", "e"), ("l", "q"), ("b", "q")]);
     assert_eq!(
         Scheme::from_course_flags("b", "q"),
         Some(Scheme::BezierSlerp)
     );
+    assert_eq!(
+        Scheme::Squad.course_flags(),
+        None,
+        "SQUAD has no course flags"
+    );
     let error = "bezier_slerp".parse::<Scheme>().unwrap_err();
     assert_eq!(
         error.to_string(),
-        "unknown scheme 'bezier_slerp' (expected linear-euler, bezier-euler, slerp or bezier-slerp)"
+        "unknown scheme 'bezier_slerp' (expected linear-euler, bezier-euler, slerp, bezier-slerp or squad)"
     );
 }
 

@@ -22,12 +22,11 @@ const REFERENCE_TRANSLATION: f64 = 1e-9;
 fn check(asf: &str, amc: &str, scheme: Scheme, dropped: usize) -> Result<(), String> {
     let dir = tempfile::tempdir().unwrap();
     let reference_output = dir.path().join("reference.amc");
-    let (kind, representation) = scheme.course_flags();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/reference_interp.py");
     let status = Command::new("python3")
         .arg(&script)
         .args([data_file(asf), data_file(amc)])
-        .args([kind, representation, &dropped.to_string()])
+        .args([scheme.name(), &dropped.to_string()])
         .arg(&reference_output)
         .status()
         .map_err(|error| format!("python3 is needed for the reference check: {error}"))?;

@@ -178,8 +178,8 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
 
     // Every figure the JSON holds is what the HTML and Markdown tables show.
     let errors = summary["errors"].as_array().unwrap();
-    // 4 schemes × N ∈ {4, 10}, the graph's two at N = 10 and the video's being among them.
-    assert_eq!(errors.len(), 8);
+    // Every scheme × N ∈ {4, 10}, the graph's two at N = 10 and the video's being among them.
+    assert_eq!(errors.len(), 2 * Scheme::ALL.len());
     for figures in errors {
         let scheme = figures["scheme"].as_str().unwrap();
         let n = figures["dropped"].as_u64().unwrap();
@@ -212,8 +212,8 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     let timings = summary["timings"].as_array().unwrap();
     assert_eq!(
         timings.len(),
-        4,
-        "all four schemes timed at the graph's and video's N = 10"
+        Scheme::ALL.len(),
+        "every scheme timed at the graph's and video's N = 10"
     );
     for timing in timings {
         let median = format!("{:.3}", timing["median_ms"].as_f64().unwrap());

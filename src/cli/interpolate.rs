@@ -25,7 +25,7 @@ pub struct Args {
     /// `<out.amc>` with --method and -n.
     #[arg(value_name = "COURSE_ARGS", num_args = 0..=4, allow_negative_numbers = true)]
     pub rest: Vec<String>,
-    /// Scheme: linear-euler, bezier-euler, slerp or bezier-slerp.
+    /// The interpolation scheme.
     #[arg(long, short = 'm')]
     pub method: Option<Scheme>,
     /// N: frames dropped between keyframes (keyframes are 0, N+1, 2(N+1), …).
@@ -99,9 +99,12 @@ pub fn request(args: &Args) -> Result<Request> {
                 (None, Some(path)) => path.clone(),
                 (None, None) => bail!("no output file: give `<out.amc>` or --output"),
             };
-            let scheme = args
-                .method
-                .context("no scheme: give --method (linear-euler, bezier-euler, slerp, bezier-slerp) or the course form `<l|b> <e|q> <N> <out.amc>`")?;
+            let scheme = args.method.with_context(|| {
+                format!(
+                    "no scheme: give --method ({}) or the course form `<l|b> <e|q> <N> <out.amc>`",
+                    Scheme::names_in_words()
+                )
+            })?;
             let schedule = match (args.dropped, args.keyframes.is_empty()) {
                 (Some(dropped), _) => Schedule::Uniform(dropped),
                 (None, false) => Schedule::Explicit(args.keyframes.clone()),

@@ -1,23 +1,33 @@
 //! Per-channel curves through scalar keys (Euler angles, root translation):
 //! linear, and the cubic Bezier of MOCAP.md with control points pulled to 1/3.
 
+use super::curve::{ChannelCurve, Curve};
+
 /// `from + (to − from)·t`: exact at t = 0.
 pub fn lerp(from: f64, to: f64, t: f64) -> f64 {
     from + (to - from) * t
 }
 
 /// Linear interpolation through the keys `p`: on segment `n`, from `p[n]` to `p[n+1]`.
-pub struct LinearCurve<'a> {
-    keys: &'a [f64],
+pub struct LinearCurve {
+    keys: Vec<f64>,
 }
 
-impl<'a> LinearCurve<'a> {
-    pub fn new(keys: &'a [f64]) -> Self {
-        LinearCurve { keys }
-    }
+impl Curve for LinearCurve {
+    type Value = f64;
 
-    pub fn evaluate(&self, segment: usize, t: f64) -> f64 {
+    fn evaluate(&self, segment: usize, t: f64) -> f64 {
         lerp(self.keys[segment], self.keys[segment + 1], t)
+    }
+}
+
+impl ChannelCurve for LinearCurve {
+    const NAME: &'static str = "linear";
+
+    fn through(keys: &[f64]) -> Self {
+        LinearCurve {
+            keys: keys.to_vec(),
+        }
     }
 }
 
@@ -38,6 +48,22 @@ pub fn de_casteljau(control: &BezierSegment, t: f64) -> f64 {
 /// reflect their neighbour; with two keys the segment is a straight line.
 pub struct BezierCurve {
     segments: Vec<BezierSegment>,
+}
+
+impl ChannelCurve for BezierCurve {
+    const NAME: &'static str = "cubic Bezier";
+
+    fn through(keys: &[f64]) -> Self {
+        BezierCurve::new(keys)
+    }
+}
+
+impl Curve for BezierCurve {
+    type Value = f64;
+
+    fn evaluate(&self, segment: usize, t: f64) -> f64 {
+        de_casteljau(&self.segments[segment], t)
+    }
 }
 
 impl BezierCurve {
@@ -73,9 +99,5 @@ impl BezierCurve {
     /// The control points of segment `n`: `[p_n, a_n, b_{n+1}, p_{n+1}]`.
     pub fn segment(&self, n: usize) -> &BezierSegment {
         &self.segments[n]
-    }
-
-    pub fn evaluate(&self, segment: usize, t: f64) -> f64 {
-        de_casteljau(&self.segments[segment], t)
     }
 }

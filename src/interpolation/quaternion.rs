@@ -1,10 +1,12 @@
-//! Rotation curves through unit-quaternion keys: SLERP, and Shoemake's
-//! Bezier SLERP with control points pulled to 1/3 (MOCAP.md, schemes 3–4).
-//! Every slerp takes the shorter arc.
+//! Rotation curves through unit-quaternion keys: SLERP, Shoemake's Bezier
+//! SLERP with control points pulled to 1/3, and SQUAD (MOCAP.md, schemes
+//! 3–5). SLERP and Bezier SLERP take the shorter arc everywhere; SQUAD's
+//! slerps are plain, on sign-consistent keys.
 
 use glam::DQuat;
 
-use crate::rotation::{SlerpArc, bisect, double, same_hemisphere, slerp};
+use super::curve::{Curve, RotationCurve};
+use crate::rotation::{SlerpArc, bisect, double, quat_exp, quat_log, same_hemisphere, slerp};
 
 /// Makes each key lie in the same hemisphere as the one before it.
 pub fn sign_consistent(keys: &mut [DQuat]) {
@@ -27,9 +29,21 @@ impl SlerpCurve {
                 .collect(),
         }
     }
+}
 
-    pub fn evaluate(&self, segment: usize, t: f64) -> DQuat {
+impl Curve for SlerpCurve {
+    type Value = DQuat;
+
+    fn evaluate(&self, segment: usize, t: f64) -> DQuat {
         self.arcs[segment].at(t)
+    }
+}
+
+impl RotationCurve for SlerpCurve {
+    const NAME: &'static str = "slerp";
+
+    fn through(keys: &[DQuat]) -> Self {
+        SlerpCurve::new(keys)
     }
 }
 
@@ -86,11 +100,84 @@ impl BezierSlerpCurve {
             .map(|n| [q[n], after[n], before[n + 1], q[n + 1]])
             .collect()
     }
+}
 
-    pub fn evaluate(&self, segment: usize, t: f64) -> DQuat {
+impl Curve for BezierSlerpCurve {
+    type Value = DQuat;
+
+    fn evaluate(&self, segment: usize, t: f64) -> DQuat {
         let [first, middle, last] = &self.arcs[segment];
         let (p0a, ab, bp1) = (first.at(t), middle.at(t), last.at(t));
         let (left, right) = (SlerpArc::new(p0a, ab).at(t), SlerpArc::new(ab, bp1).at(t));
         SlerpArc::new(left, right).at(t)
+    }
+}
+
+impl RotationCurve for BezierSlerpCurve {
+    const NAME: &'static str = "spherical Bezier";
+
+    fn through(keys: &[DQuat]) -> Self {
+        BezierSlerpCurve::new(keys)
+    }
+}
+
+/// Shoemake's spherical quadrangle interpolation (SIGGRAPH 1987 course
+/// notes; MOCAP.md scheme 5): on segment `n`,
+/// `Squad = Slerp(Slerp(q_n, q_{n+1}, t), Slerp(s_n, s_{n+1}, t), 2t(1−t))`
+/// with inner points `s_n = q_n · exp(−(log(q_n⁻¹q_{n+1}) + log(q_n⁻¹q_{n−1}))/4)`
+/// (`s_0 = q_0`, `s_m = q_m`). C¹ at interior keys; one frame costs three
+/// slerps where Bezier SLERP's De Casteljau costs six.
+pub struct SquadCurve {
+    /// Per segment, the two fixed arcs `q_n → q_{n+1}` and `s_n → s_{n+1}`.
+    arcs: Vec<[SlerpArc; 2]>,
+}
+
+impl SquadCurve {
+    /// Builds the curve; `keys` are made sign-consistent first.
+    pub fn new(keys: &[DQuat]) -> Self {
+        let mut q = keys.to_vec();
+        sign_consistent(&mut q);
+        let inner = Self::inner_points(&q);
+        let arcs = (0..q.len().saturating_sub(1))
+            .map(|n| {
+                [
+                    SlerpArc::plain(q[n], q[n + 1]),
+                    SlerpArc::plain(inner[n], inner[n + 1]),
+                ]
+            })
+            .collect();
+        SquadCurve { arcs }
+    }
+
+    /// The inner points `s_n` of sign-consistent keys `q`.
+    pub fn inner_points(q: &[DQuat]) -> Vec<DQuat> {
+        let last = q.len().saturating_sub(1);
+        (0..q.len())
+            .map(|n| {
+                if n == 0 || n == last {
+                    return q[n];
+                }
+                let inverse = q[n].conjugate();
+                let tangent = quat_log(inverse * q[n + 1]) + quat_log(inverse * q[n - 1]);
+                (q[n] * quat_exp(-tangent / 4.0)).normalize()
+            })
+            .collect()
+    }
+}
+
+impl Curve for SquadCurve {
+    type Value = DQuat;
+
+    fn evaluate(&self, segment: usize, t: f64) -> DQuat {
+        let [keys, inner] = &self.arcs[segment];
+        SlerpArc::plain(keys.at(t), inner.at(t)).at(2.0 * t * (1.0 - t))
+    }
+}
+
+impl RotationCurve for SquadCurve {
+    const NAME: &'static str = "squad";
+
+    fn through(keys: &[DQuat]) -> Self {
+        SquadCurve::new(keys)
     }
 }
