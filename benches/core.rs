@@ -1,11 +1,11 @@
 //! Core benchmarks on 135_06-martialArts (3261 frames) at N = 40: parsing,
-//! each scheme, and writing. Run with `cargo bench --bench core`.
+//! reading the file plain and gzipped, each scheme, and writing. Run with `cargo bench --bench core`.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mocap_interp::formats::{parse_amc, parse_asf, read_file, write_amc};
+use mocap_interp::formats::{parse_amc, parse_asf, read_amc, read_file, write_amc};
 use mocap_interp::{Keyframes, Scheme, interpolate};
 
 fn data(name: &str) -> PathBuf {
@@ -31,6 +31,17 @@ fn core(c: &mut Criterion) {
     });
     c.bench_function("parse amc martialArts", |b| {
         b.iter(|| parse_amc(Path::new("x.amc"), black_box(&amc_text), &skeleton).unwrap())
+    });
+    // Reading the shipped gzipped file against the same text stored plain.
+    let folder = tempfile::tempdir().unwrap();
+    let plain = folder.path().join("135_06-martialArts.amc");
+    std::fs::write(&plain, &amc_text).unwrap();
+    let gzipped = data("135_06-martialArts.amc.gz");
+    c.bench_function("read amc martialArts plain", |b| {
+        b.iter(|| read_amc(black_box(&plain), &skeleton).unwrap())
+    });
+    c.bench_function("read amc martialArts gzip", |b| {
+        b.iter(|| read_amc(black_box(&gzipped), &skeleton).unwrap())
     });
     for scheme in Scheme::ALL {
         c.bench_function(&format!("interpolate martialArts N=40 {scheme}"), |b| {

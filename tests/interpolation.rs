@@ -608,6 +608,28 @@ fn scheme_names_and_course_flags() {
         None,
         "SQUAD has no course flags"
     );
+    // The pairings the report's findings compare, derived from the registry.
+    use Scheme::*;
+    let counterparts: Vec<_> = Scheme::ALL
+        .iter()
+        .map(|scheme| {
+            (
+                scheme.quaternion_counterpart(),
+                scheme.linear_counterpart(),
+                scheme.rotation_alternative_of(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        counterparts,
+        [
+            (Some(Slerp), None, None),
+            (Some(BezierSlerp), Some(LinearEuler), None),
+            (None, None, None),
+            (None, Some(Slerp), None),
+            (None, Some(Slerp), Some(BezierSlerp)),
+        ]
+    );
     let error = "bezier_slerp".parse::<Scheme>().unwrap_err();
     assert_eq!(
         error.to_string(),

@@ -10,7 +10,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use super::curve::{ChannelRule, QuaternionRule, RotationRule};
+use super::curve::{ChannelCurve, ChannelRule, QuaternionRule, RotationRule};
 use super::euler::{BezierCurve, LinearCurve};
 use super::quaternion::{BezierSlerpCurve, SlerpCurve, SquadCurve};
 
@@ -144,6 +144,53 @@ impl Scheme {
     /// Whether rotations are interpolated as quaternions.
     pub fn uses_quaternions(self) -> bool {
         matches!(self.info().rotations, RotationRule::Quaternions(_))
+    }
+
+    /// The name of the curve its rotations follow ("slerp", "cubic Bezier", …).
+    pub fn rotation_curve(self) -> &'static str {
+        match self.info().rotations {
+            RotationRule::EulerChannels(rule) => rule.curve,
+            RotationRule::Quaternions(rule) => rule.curve,
+        }
+    }
+
+    /// For an Euler scheme, the quaternion scheme that treats the root
+    /// translation the same way (the first in the registry): what changes
+    /// when only the rotation representation does.
+    pub fn quaternion_counterpart(self) -> Option<Scheme> {
+        if self.uses_quaternions() {
+            return None;
+        }
+        Scheme::ALL.into_iter().find(|other| {
+            other.uses_quaternions()
+                && other.info().translation.curve == self.info().translation.curve
+        })
+    }
+
+    /// For a smooth scheme, the linear one of the same rotation
+    /// representation (linear Euler for Bezier Euler, SLERP for the smooth
+    /// quaternion schemes); `None` for the linear schemes themselves.
+    pub fn linear_counterpart(self) -> Option<Scheme> {
+        if self.info().translation.curve == LinearCurve::NAME {
+            return None;
+        }
+        Scheme::ALL.into_iter().find(|other| {
+            other.uses_quaternions() == self.uses_quaternions()
+                && other.info().translation.curve == LinearCurve::NAME
+        })
+    }
+
+    /// The earlier scheme (in registry order) that differs from this one only
+    /// in its rotation curve, e.g. Bezier SLERP for SQUAD.
+    pub fn rotation_alternative_of(self) -> Option<Scheme> {
+        Scheme::ALL
+            .into_iter()
+            .take_while(|&other| other != self)
+            .find(|other| {
+                other.uses_quaternions() == self.uses_quaternions()
+                    && other.info().translation.curve == self.info().translation.curve
+                    && other.rotation_curve() != self.rotation_curve()
+            })
     }
 
     /// Every scheme's name, for messages: "a, b, c or d".

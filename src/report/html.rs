@@ -1,26 +1,12 @@
-//! `report.html`: one self-contained page (inline style, relative links) that
-//! opens from disk: findings, the graphs, each video with a poster frame and
-//! a strip of frames around its worst moment, and the tables.
+//! `report.html`: the [`Document`] as one self-contained page (inline style,
+//! relative links) that opens from disk. Written with maud: its templates are
+//! Rust, checked when the crate compiles, and every piece of text is escaped
+//! by construction (only the fixed style sheet is inserted unescaped), so no
+//! spec name or file name can break the page.
 
-use std::fmt::Write as _;
+use maud::{DOCTYPE, Markup, PreEscaped, html};
 
-use super::{Report, Table};
-
-/// Escapes text for HTML element content and attribute values.
-fn escape(text: &str) -> String {
-    let mut escaped = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => escaped.push_str("&amp;"),
-            '<' => escaped.push_str("&lt;"),
-            '>' => escaped.push_str("&gt;"),
-            '"' => escaped.push_str("&quot;"),
-            '\'' => escaped.push_str("&#39;"),
-            _ => escaped.push(c),
-        }
-    }
-    escaped
-}
+use super::document::{Block, Document, Figure, Inline, Section, Swatch, Table};
 
 const STYLE: &str = "\
 body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1100px;margin:2rem auto;padding:0 1rem;color:#222;line-height:1.45}\
@@ -30,186 +16,102 @@ figcaption{color:#555;font-size:.9rem}table{border-collapse:collapse;margin:.6re
 th,td{border:1px solid #ddd;padding:.25rem .55rem;text-align:right;white-space:nowrap}.table{overflow-x:auto}th{background:#f6f6f6}td.l,th.l{text-align:left}\
 .strip{display:flex;gap:4px;flex-wrap:wrap}.strip figure{margin:0;width:19%}.strip img{width:100%;height:auto}\
 video{max-width:100%;height:auto;border:1px solid #eee;background:#fff}ul.findings li{margin:.35rem 0}\
-.legend .red{color:#db211f;font-weight:600}.legend .green{color:#1aa838;font-weight:600}";
+.red{color:#db211f;font-weight:600}.green{color:#1aa838;font-weight:600}";
 
-fn table(w: &mut String, table: &Table) {
-    let class = |text: bool| if text { " class=\"l\"" } else { "" };
-    let _ = write!(w, "<div class=\"table\"><table><tr>");
-    for (heading, text) in &table.columns {
-        let _ = write!(w, "<th{}>{}</th>", class(*text), escape(heading));
-    }
-    let _ = writeln!(w, "</tr>");
-    for row in &table.rows {
-        let _ = write!(w, "<tr>");
-        for (value, (_, text)) in row.iter().zip(&table.columns) {
-            let _ = write!(w, "<td{}>{}</td>", class(*text), escape(value));
+/// The page's HTML.
+pub fn render(document: &Document) -> String {
+    html! {
+        (DOCTYPE)
+        html lang="en" {
+            head {
+                meta charset="utf-8";
+                meta name="viewport" content="width=device-width, initial-scale=1";
+                title { (document.title) " report" }
+                style { (PreEscaped(STYLE)) }
+            }
+            body {
+                h1 { (document.title) }
+                p.meta { (inlines(&document.byline)) }
+                @for section in &document.sections { (section_html(section)) }
+            }
         }
-        let _ = writeln!(w, "</tr>");
     }
-    let _ = writeln!(w, "</table></div>");
+    .into_string()
 }
 
-pub fn render(report: &Report) -> String {
-    let mut html = String::new();
-    let w = &mut html;
-    let _ = write!(
-        w,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Motion capture interpolation report</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
-    );
-    let _ = writeln!(w, "<h1>Motion capture interpolation</h1>");
-    let _ = writeln!(
-        w,
-        "<p class=\"meta\">{} from {} on {} ({} cores){}.</p>",
-        escape(&report.generated_by),
-        escape(&report.spec),
-        escape(&report.machine.cpu),
-        report.machine.cores,
-        report
-            .renderer
-            .as_deref()
-            .map(|adapter| format!("; frames rendered with {}", escape(adapter)))
-            .unwrap_or_default()
-    );
-    let _ = writeln!(w, "<p>Motions: {}.</p>", {
-        let list: Vec<String> = report
-            .motions
-            .iter()
-            .map(|motion| {
-                format!(
-                    "{} (<code>{}</code>, {} frames, {:.2} s at 120 fps)",
-                    escape(&motion.name),
-                    escape(&motion.motion),
-                    motion.frames,
-                    motion.seconds
-                )
-            })
-            .collect();
-        list.join("; ")
-    });
-
-    let _ = writeln!(w, "<h2>Findings</h2>\n<ul class=\"findings\">");
-    for finding in &report.findings {
-        let _ = writeln!(w, "<li>{}</li>", escape(finding));
-    }
-    let _ = writeln!(w, "</ul>");
-
-    if !report.graphs.is_empty() {
-        let _ = writeln!(w, "<h2>Graphs</h2>");
-        for graph in &report.graphs {
-            let schemes: Vec<&str> = graph.schemes.iter().map(|scheme| scheme.title()).collect();
-            let _ = writeln!(
-                w,
-                "<figure id=\"{name}\"><img src=\"{png}\" alt=\"{alt}\" width=\"1600\" height=\"900\" loading=\"lazy\"><figcaption><b>{name}</b>: {joint} rotation about {axis}, frames {first}–{last}, N = {n}, {motion}: input, {schemes}. Data: <a href=\"{csv}\">CSV</a>, <a href=\"{svg}\">SVG</a>.</figcaption></figure>",
-                name = escape(&graph.name),
-                png = escape(&graph.png),
-                alt = escape(&format!(
-                    "{} {} {}",
-                    graph.joint,
-                    graph.axis,
-                    schemes.join(" vs ")
-                )),
-                joint = escape(&graph.joint),
-                axis = graph.axis.to_uppercase(),
-                first = graph.frames[0],
-                last = graph.frames[1],
-                n = graph.n,
-                motion = escape(&graph.motion),
-                schemes = escape(&schemes.join(" and ")),
-                csv = escape(&graph.csv),
-                svg = escape(&graph.svg),
-            );
+fn section_html(section: &Section) -> Markup {
+    html! {
+        section id=(section.id) {
+            h2 { (section.heading) }
+            @for block in &section.blocks { (block_html(block)) }
         }
     }
+}
 
-    if !report.videos.is_empty() {
-        let _ = writeln!(w, "<h2>Videos</h2>");
-        let _ = writeln!(
-            w,
-            "<p class=\"legend\"><span class=\"red\">Red</span>: the input. <span class=\"green\">Green</span>: the interpolated motion, drawn over the input with a slight depth bias, so red shows exactly where the two differ.</p>"
-        );
-        for video in &report.videos {
-            let title = video.title();
-            let _ = writeln!(
-                w,
-                "<h3 id=\"{}\">{}</h3>",
-                escape(&video.name),
-                escape(&title)
-            );
-            match &video.mp4 {
-                Some(mp4) => {
-                    let poster = video
-                        .poster
-                        .as_ref()
-                        .map(|frame| format!(" poster=\"{}\"", escape(&frame.png)))
-                        .unwrap_or_default();
-                    let _ = writeln!(
-                        w,
-                        "<video controls preload=\"metadata\" width=\"640\" height=\"480\"{poster}><source src=\"{}\" type=\"video/mp4\"></video>",
-                        escape(mp4)
-                    );
-                }
-                None => {
-                    let _ = writeln!(w, "<p>No MP4 for this video in this output folder.</p>");
-                }
+fn block_html(block: &Block) -> Markup {
+    match block {
+        Block::Paragraph(content) => html! { p { (inlines(content)) } },
+        Block::List(items) => html! {
+            ul.findings { @for item in items { li { (inlines(item)) } } }
+        },
+        Block::Subheading { id, text } => html! { h3 id=(id) { (text) } },
+        Block::Figure(figure) => figure_html(figure, "lazy"),
+        Block::Video { mp4, poster, size } => html! {
+            video controls preload="metadata" width=(size.0) height=(size.1) poster=[poster] {
+                source src=(mp4) type="video/mp4";
             }
-            let _ = writeln!(
-                w,
-                "<p>PNG sequence: <a href=\"{0}/\">{0}/</a>.",
-                escape(&video.frames_folder)
-            );
-            if let Some(stats) = &video.rendered {
-                let _ = write!(w, " Rendered {}.", escape(&stats.describe()));
-            }
-            let _ = writeln!(w, "</p>");
-            if !video.strip.is_empty() {
-                let around = video
-                    .worst_frame
-                    .map(|frame| format!("around frame {frame}, where the interpolated pose is furthest from the input"))
-                    .unwrap_or_else(|| "from the start".to_string());
-                let _ = writeln!(
-                    w,
-                    "<p>Frames {}:</p>\n<div class=\"strip\">",
-                    escape(&around)
-                );
-                for frame in &video.strip {
-                    let _ = writeln!(
-                        w,
-                        "<figure><img src=\"{}\" alt=\"frame {}\" width=\"640\" height=\"480\" loading=\"lazy\"><figcaption>frame {}</figcaption></figure>",
-                        escape(&frame.png),
-                        frame.frame,
-                        frame.frame
-                    );
+        },
+        Block::Strip(figures) => html! {
+            div.strip { @for figure in figures { (figure_html(figure, "lazy")) } }
+        },
+        Block::Table(table) => table_html(table),
+    }
+}
+
+fn figure_html(figure: &Figure, loading: &str) -> Markup {
+    html! {
+        figure id=[&figure.id] {
+            img src=(figure.image) alt=(figure.alt) width=(figure.size.0) height=(figure.size.1) loading=(loading);
+            figcaption { (inlines(&figure.caption)) }
+        }
+    }
+}
+
+fn table_html(table: &Table) -> Markup {
+    let class = |text: bool| text.then_some("l");
+    html! {
+        div.table {
+            table {
+                tr { @for (heading, text) in &table.columns { th class=[class(*text)] { (heading) } } }
+                @for row in &table.rows {
+                    tr {
+                        @for (value, (_, text)) in row.iter().zip(&table.columns) {
+                            td class=[class(*text)] { (value) }
+                        }
+                    }
                 }
-                let _ = writeln!(w, "</div>");
             }
         }
     }
+}
 
-    if !report.errors.is_empty() {
-        let _ = writeln!(w, "<h2>Error figures</h2>");
-        let _ = writeln!(
-            w,
-            "<p>Over the interpolated frames only (keyframes are exact). Joint angle: the angle of the rotation between interpolated and input rotation of each bone with dofs (root included), degrees. Joint position: distance between interpolated and input joint positions by forward kinematics, centimetres (one ASF unit = 2.54/length cm). Root: distance between root positions.</p>"
-        );
-        table(w, &report.error_table());
+fn inlines(content: &[Inline]) -> Markup {
+    html! {
+        @for inline in content {
+            @match inline {
+                Inline::Text(text) => (text),
+                Inline::Code(text) => code { (text) },
+                Inline::Strong(text) => b { (text) },
+                Inline::Link { text, href } => a href=(href) { (text) },
+                Inline::Swatch { colour, text } => span class=(swatch_class(*colour)) { (text) },
+            }
+        }
     }
-    if !report.timings.is_empty() {
-        let _ = writeln!(w, "<h2>Computation time</h2>");
-        let _ = writeln!(
-            w,
-            "<p>Each scheme run repeatedly in-process on the whole motion (all interpolated frames, all bones) on {} with {} cores: median, fastest and slowest run.</p>",
-            escape(&report.machine.cpu),
-            report.machine.cores
-        );
-        table(w, &report.timing_table());
+}
+
+fn swatch_class(colour: Swatch) -> &'static str {
+    match colour {
+        Swatch::Red => "red",
+        Swatch::Green => "green",
     }
-    if !report.stages.is_empty() {
-        let _ = writeln!(w, "<h2>This run</h2>");
-        table(w, &report.stage_table());
-    }
-    let _ = writeln!(
-        w,
-        "<p class=\"meta\">All figures are in <a href=\"summary.json\">summary.json</a>.</p>\n</body>\n</html>"
-    );
-    html
 }

@@ -1,10 +1,12 @@
 //! The written report: one data model ([`Report`]) built from this run's
 //! measurements, presented three ways — `report.html` (one page that opens
-//! from disk), `report.md` (renders on a code-hosting site) and
-//! `summary.json` (every figure, machine-readable). The writers only present;
+//! from disk) and `report.md` (renders on a code-hosting site), both from one
+//! [`document::Document`], and `summary.json` (every figure,
+//! machine-readable). The writers only present;
 //! every number comes from [`crate::analysis`], [`crate::timing`] or the
 //! pipeline's own measurements, and the findings are phrased from them.
 
+pub mod document;
 pub mod html;
 pub mod markdown;
 pub mod narrative;
@@ -342,9 +344,10 @@ impl Report {
     /// Writes `report.html`, `report.md` and `summary.json` into `out`.
     pub fn write(&self, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
         use anyhow::Context;
+        let document = document::Document::of(self);
         let outputs = [
-            (out.join("report.html"), html::render(self)),
-            (out.join("report.md"), markdown::render(self)),
+            (out.join("report.html"), html::render(&document)),
+            (out.join("report.md"), markdown::render(&document)),
             (
                 out.join("summary.json"),
                 serde_json::to_string_pretty(self).context("serialising the summary")? + "\n",
@@ -363,110 +366,4 @@ impl Report {
 /// Formats a number with `digits` decimals, for tables and prose alike.
 pub fn fixed(value: f64, digits: usize) -> String {
     format!("{value:.digits$}")
-}
-
-/// A table both writers present: the same cells, in their own syntax.
-pub struct Table {
-    /// Column headings, and whether the column holds text (left-aligned).
-    pub columns: Vec<(&'static str, bool)>,
-    pub rows: Vec<Vec<String>>,
-}
-
-impl Report {
-    /// The error figures, one row per motion × N × scheme.
-    pub fn error_table(&self) -> Table {
-        let columns = vec![
-            ("motion", true),
-            ("N", false),
-            ("scheme", true),
-            ("frames", false),
-            ("angle RMS °", false),
-            ("angle max °", false),
-            ("at (bone, frame)", true),
-            ("position RMS cm", false),
-            ("position max cm", false),
-            ("root RMS cm", false),
-            ("root max cm", false),
-            ("worst bone (RMS °)", true),
-        ];
-        let rows = self
-            .errors
-            .iter()
-            .map(|figures| {
-                let worst_bone = figures
-                    .bones
-                    .first()
-                    .map(|bone| format!("{} ({})", bone.bone, fixed(bone.rms_degrees, 2)))
-                    .unwrap_or_default();
-                vec![
-                    figures.motion.clone(),
-                    figures.dropped.to_string(),
-                    figures.scheme.name().to_string(),
-                    figures.frames.to_string(),
-                    fixed(figures.joint_angle_degrees.rms, 2),
-                    fixed(figures.joint_angle_degrees.max, 1),
-                    format!(
-                        "{}, {}",
-                        figures
-                            .joint_angle_degrees
-                            .max_bone
-                            .as_deref()
-                            .unwrap_or(""),
-                        figures.joint_angle_degrees.max_frame
-                    ),
-                    fixed(figures.joint_position_cm.rms, 2),
-                    fixed(figures.joint_position_cm.max, 1),
-                    fixed(figures.root_position_cm.rms, 2),
-                    fixed(figures.root_position_cm.max, 1),
-                    worst_bone,
-                ]
-            })
-            .collect();
-        Table { columns, rows }
-    }
-
-    /// The scheme timings.
-    pub fn timing_table(&self) -> Table {
-        let columns = vec![
-            ("motion", true),
-            ("N", false),
-            ("scheme", true),
-            ("frames", false),
-            ("runs", false),
-            ("median ms", false),
-            ("min ms", false),
-            ("max ms", false),
-            ("ns per frame", false),
-        ];
-        let rows = self
-            .timings
-            .iter()
-            .map(|timing| {
-                vec![
-                    timing.motion.clone(),
-                    timing.dropped.to_string(),
-                    timing.scheme.name().to_string(),
-                    timing.frames.to_string(),
-                    timing.runs.to_string(),
-                    fixed(timing.median_ms, 3),
-                    fixed(timing.min_ms, 3),
-                    fixed(timing.max_ms, 3),
-                    fixed(timing.median_ns_per_frame, 0),
-                ]
-            })
-            .collect();
-        Table { columns, rows }
-    }
-
-    /// The wall time of this run's stages.
-    pub fn stage_table(&self) -> Table {
-        Table {
-            columns: vec![("stage", true), ("seconds", false)],
-            rows: self
-                .stages
-                .iter()
-                .map(|stage| vec![stage.stage.clone(), fixed(stage.seconds, 2)])
-                .collect(),
-        }
-    }
 }

@@ -132,278 +132,402 @@ fn largest_input_jump(spec: &Spec, motion: &str, bone: &str) -> Option<(f64, usi
 }
 
 fn range_phrase(values: &[f64], unit: &str) -> String {
-    let low = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let high = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if (high - low).abs() < 0.5 {
+    let (low, high) = rounded_range(values);
+    if low == high {
         format!("{low:.0}{unit}")
     } else {
         format!("{low:.0} to {high:.0}{unit}")
     }
 }
 
+/// The smallest and largest value, rounded to whole numbers (−0 made 0).
+fn rounded_range(values: &[f64]) -> (f64, f64) {
+    let low = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let high = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (low.round() + 0.0, high.round() + 0.0)
+}
+
+/// What every finding reads from: this run's figures, grouped.
+struct Run<'a> {
+    errors: &'a [ErrorFigures],
+    timings: &'a [SchemeTiming],
+    spec: &'a Spec,
+    groups: Vec<((String, usize), Vec<&'a ErrorFigures>)>,
+}
+
+impl<'a> Run<'a> {
+    /// The error figures of `motion` at N = `n`, one per scheme measured.
+    fn group(&self, motion: &str, n: usize) -> Option<&[&'a ErrorFigures]> {
+        self.groups
+            .iter()
+            .find(|((name, dropped), _)| name == motion && *dropped == n)
+            .map(|(_, group)| group.as_slice())
+    }
+
+    /// For each N of `motion` where both schemes were measured, their figures.
+    fn pairs(
+        &self,
+        motion: &str,
+        first: Scheme,
+        second: Scheme,
+    ) -> Vec<(usize, &'a ErrorFigures, &'a ErrorFigures)> {
+        let mut pairs: Vec<_> = self
+            .groups
+            .iter()
+            .filter(|((name, _), _)| name == motion)
+            .filter_map(|((_, n), group)| Some((*n, find(group, first)?, find(group, second)?)))
+            .collect();
+        pairs.sort_by_key(|(n, _, _)| *n);
+        pairs
+    }
+
+    /// How many times as long `scheme` takes as `base` on `motion` (the first
+    /// N both were timed at).
+    fn time_ratio(&self, motion: &str, scheme: Scheme, base: Scheme) -> Option<f64> {
+        self.timings
+            .iter()
+            .filter(|timing| timing.motion == motion && timing.scheme == scheme)
+            .find_map(|timing| {
+                let other = self.timings.iter().find(|other| {
+                    other.motion == timing.motion
+                        && other.dropped == timing.dropped
+                        && other.scheme == base
+                })?;
+                Some(timing.median_ms / other.median_ms.max(1e-9))
+            })
+    }
+}
+
+/// Findings phrased from this run's numbers, one kind of finding per function.
 pub fn findings(
     errors: &[ErrorFigures],
     timings: &[SchemeTiming],
     spec: &Spec,
     machine: &Machine,
 ) -> Vec<String> {
-    let mut findings = Vec::new();
-    let groups = by_case(errors);
-    let motions: Vec<String> = spec
+    let run = Run {
+        errors,
+        timings,
+        spec,
+        groups: by_case(errors),
+    };
+    let motions: Vec<&str> = spec
         .motions
         .iter()
-        .map(|motion| motion.name.clone())
+        .map(|motion| motion.name.as_str())
         .filter(|name| errors.iter().any(|figures| figures.motion == *name))
         .collect();
+    let mut findings = Vec::new();
+    for &motion in &motions {
+        if let Some(n) = primary_n(spec, motion, errors)
+            && let Some(group) = run.group(motion, n)
+        {
+            findings.extend(closest_and_furthest(&run, motion, n, group));
+            findings.extend(euler_failures(&run, motion, n, group));
+        }
+    }
+    for &motion in &motions {
+        findings.extend(smooth_against_linear(&run, motion));
+    }
+    for &motion in &motions {
+        findings.extend(alternative_rotation_curves(&run, motion));
+    }
+    for &motion in &motions {
+        findings.extend(growth_with_n(&run, motion));
+    }
+    findings.extend(computation_times(timings, machine));
+    findings.into_iter().map(capitalised).collect()
+}
 
-    for motion in &motions {
-        let Some(n) = primary_n(spec, motion, errors) else {
+/// Which scheme keeps the joints closest, by position and by angle, and what
+/// dominates the angle error.
+fn closest_and_furthest(
+    run: &Run<'_>,
+    motion: &str,
+    n: usize,
+    group: &[&ErrorFigures],
+) -> Option<String> {
+    if group.len() < 2 {
+        return None;
+    }
+    let by_position = |x: &&&ErrorFigures, y: &&&ErrorFigures| {
+        x.joint_position_cm.rms.total_cmp(&y.joint_position_cm.rms)
+    };
+    let by_angle = |x: &&&ErrorFigures, y: &&&ErrorFigures| {
+        x.joint_angle_degrees
+            .rms
+            .total_cmp(&y.joint_angle_degrees.rms)
+    };
+    let best = group.iter().min_by(by_position)?;
+    let worst = group.iter().max_by(by_position)?;
+    let best_angle = group.iter().min_by(by_angle)?;
+    let worst_angle = group.iter().max_by(by_angle)?;
+    let mut sentence = format!(
+        "On {motion} at N = {n}, {} keeps the joints closest to the input ({:.2} cm RMS, {:.1} cm at worst) and {} furthest ({:.2} cm RMS, {:.1}× as far)",
+        best.scheme.title(),
+        best.joint_position_cm.rms,
+        best.joint_position_cm.max,
+        worst.scheme.title(),
+        worst.joint_position_cm.rms,
+        worst.joint_position_cm.rms / best.joint_position_cm.rms.max(1e-12)
+    );
+    let spread = percent_change(
+        best_angle.joint_angle_degrees.rms,
+        worst_angle.joint_angle_degrees.rms,
+    );
+    sentence += &format!(
+        "; by RMS joint angle {} is best ({:.2}°) and {} worst ({:.2}°, {spread:.0}% more)",
+        best_angle.scheme.title(),
+        best_angle.joint_angle_degrees.rms,
+        worst_angle.scheme.title(),
+        worst_angle.joint_angle_degrees.rms
+    );
+    sentence += &dominant_bone(run, motion, best_angle);
+    sentence += ".";
+    Some(sentence)
+}
+
+/// ". 45% of X's squared angle error is in rthumb alone, whose input …", or
+/// nothing when no bone stands out.
+fn dominant_bone(run: &Run<'_>, motion: &str, figures: &ErrorFigures) -> String {
+    let Some(top) = figures.bones.first() else {
+        return String::new();
+    };
+    let total: f64 = figures
+        .bones
+        .iter()
+        .map(|bone| bone.rms_degrees * bone.rms_degrees)
+        .sum();
+    let share = top.rms_degrees * top.rms_degrees / total.max(1e-12) * 100.0;
+    if share <= 25.0 {
+        return String::new();
+    }
+    let mut phrase = format!(
+        ". {share:.0}% of {}'s squared angle error is in {} alone",
+        figures.scheme.title(),
+        top.bone
+    );
+    if let Some((jump, frame)) = largest_input_jump(run.spec, motion, &top.bone)
+        && jump > 45.0
+    {
+        phrase += &format!(
+            ", whose input turns by up to {jump:.0}° from one frame to the next (frame {frame}): a jump no keyframe scheme can follow"
+        );
+    }
+    phrase
+}
+
+/// Where an Euler scheme fails and its quaternion counterpart (the same
+/// root-translation rule) does not: the bone with the largest gap between the
+/// two schemes' worst errors, and why.
+fn euler_failures(run: &Run<'_>, motion: &str, n: usize, group: &[&ErrorFigures]) -> Vec<String> {
+    let mut findings = Vec::new();
+    for euler in Scheme::ALL.into_iter().filter(|s| !s.uses_quaternions()) {
+        let Some(quaternion) = euler.quaternion_counterpart() else {
             continue;
         };
-        let Some((_, group)) = groups
+        let (Some(e), Some(q)) = (find(group, euler), find(group, quaternion)) else {
+            continue;
+        };
+        let gap = e
+            .bones
             .iter()
-            .find(|((name, dropped), _)| name == motion && *dropped == n)
-        else {
-            continue;
-        };
-        // Headline: which scheme is closest, by position and by angle.
-        if group.len() >= 2 {
-            let by_position = |x: &&&ErrorFigures, y: &&&ErrorFigures| {
-                x.joint_position_cm.rms.total_cmp(&y.joint_position_cm.rms)
-            };
-            let by_angle = |x: &&&ErrorFigures, y: &&&ErrorFigures| {
-                x.joint_angle_degrees
-                    .rms
-                    .total_cmp(&y.joint_angle_degrees.rms)
-            };
-            let best = group.iter().min_by(by_position).expect("not empty");
-            let worst = group.iter().max_by(by_position).expect("not empty");
-            let best_angle = group.iter().min_by(by_angle).expect("not empty");
-            let worst_angle = group.iter().max_by(by_angle).expect("not empty");
-            let mut sentence = format!(
-                "On {motion} at N = {n}, {} keeps the joints closest to the input ({:.2} cm RMS, {:.1} cm at worst) and {} furthest ({:.2} cm RMS, {:.1}× as far)",
-                best.scheme.title(),
-                best.joint_position_cm.rms,
-                best.joint_position_cm.max,
-                worst.scheme.title(),
-                worst.joint_position_cm.rms,
-                worst.joint_position_cm.rms / best.joint_position_cm.rms.max(1e-12)
-            );
-            let spread = percent_change(
-                best_angle.joint_angle_degrees.rms,
-                worst_angle.joint_angle_degrees.rms,
-            );
-            sentence += &format!(
-                "; by RMS joint angle {} is best ({:.2}°) and {} worst ({:.2}°, {spread:.0}% more)",
-                best_angle.scheme.title(),
-                best_angle.joint_angle_degrees.rms,
-                worst_angle.scheme.title(),
-                worst_angle.joint_angle_degrees.rms
-            );
-            // What dominates the angle error.
-            if let Some(top) = best_angle.bones.first() {
-                let total: f64 = best_angle
+            .filter_map(|bone| {
+                let other = q
                     .bones
                     .iter()
-                    .map(|bone| bone.rms_degrees * bone.rms_degrees)
-                    .sum();
-                let share = top.rms_degrees * top.rms_degrees / total.max(1e-12) * 100.0;
-                if share > 25.0 {
-                    sentence += &format!(
-                        ". {share:.0}% of {}'s squared angle error is in {} alone",
-                        best_angle.scheme.title(),
-                        top.bone
-                    );
-                    if let Some((jump, frame)) = largest_input_jump(spec, motion, &top.bone)
-                        && jump > 45.0
-                    {
-                        sentence += &format!(
-                            ", whose input turns by up to {jump:.0}° from one frame to the next (frame {frame}): a jump no keyframe scheme can follow"
-                        );
-                    }
-                }
-            }
-            sentence += ".";
-            findings.push(sentence);
+                    .find(|candidate| candidate.bone == bone.bone)?;
+                Some((bone.max_degrees - other.max_degrees, bone, other))
+            })
+            .max_by(|x, y| x.0.total_cmp(&y.0));
+        let Some((gap, bone, other)) = gap else {
+            continue;
+        };
+        if gap < 20.0 {
+            continue;
         }
-        // Where Euler interpolation fails and quaternions do not: the bone
-        // with the largest gap between the two schemes' worst errors.
-        for (euler, quaternion) in [
-            (Scheme::LinearEuler, Scheme::Slerp),
-            (Scheme::BezierEuler, Scheme::BezierSlerp),
-        ] {
-            let (Some(e), Some(q)) = (find(group, euler), find(group, quaternion)) else {
-                continue;
-            };
-            let gap = e
-                .bones
-                .iter()
-                .filter_map(|bone| {
-                    let other = q
-                        .bones
-                        .iter()
-                        .find(|candidate| candidate.bone == bone.bone)?;
-                    Some((bone.max_degrees - other.max_degrees, bone, other))
-                })
-                .max_by(|x, y| x.0.total_cmp(&y.0));
-            let Some((gap, bone, other)) = gap else {
-                continue;
-            };
-            if gap < 20.0 {
-                continue;
-            }
-            let mut sentence = format!(
-                "{} fails visibly on {motion} at N = {n}: at frame {} it turns {} {:.0}° away from the input, while {}'s worst for that bone is {:.0}°",
-                euler.title(),
-                bone.max_frame,
-                bone.bone,
-                bone.max_degrees,
-                quaternion.title(),
-                other.max_degrees
-            );
-            match euler_failure_cause(spec, motion, n, &bone.bone, bone.max_frame) {
-                Some(cause) => sentence += &format!("; {cause}."),
-                None => sentence += ".",
-            }
-            findings.push(sentence);
+        let mut sentence = format!(
+            "{} fails visibly on {motion} at N = {n}: at frame {} it turns {} {:.0}° away from the input, while {}'s worst for that bone is {:.0}°",
+            euler.title(),
+            bone.max_frame,
+            bone.bone,
+            bone.max_degrees,
+            quaternion.title(),
+            other.max_degrees
+        );
+        match euler_failure_cause(run.spec, motion, n, &bone.bone, bone.max_frame) {
+            Some(cause) => sentence += &format!("; {cause}."),
+            None => sentence += ".",
         }
+        findings.push(sentence);
     }
+    findings
+}
 
-    // What the Bezier schemes buy across N, and what they cost.
-    for motion in &motions {
-        let mut parts = Vec::new();
-        let mut ns: Vec<usize> = Vec::new();
-        for (linear, bezier, label) in [
-            (Scheme::LinearEuler, Scheme::BezierEuler, "Euler"),
-            (Scheme::Slerp, Scheme::BezierSlerp, "quaternion"),
-        ] {
-            let mut position = Vec::new();
-            let mut angle = Vec::new();
-            for ((name, dropped), group) in &groups {
-                if name != motion {
-                    continue;
-                }
-                if let (Some(l), Some(b)) = (find(group, linear), find(group, bezier)) {
-                    position.push(percent_change(
-                        l.joint_position_cm.rms,
-                        b.joint_position_cm.rms,
-                    ));
-                    angle.push(percent_change(
-                        l.joint_angle_degrees.rms,
-                        b.joint_angle_degrees.rms,
-                    ));
-                    if !ns.contains(dropped) {
-                        ns.push(*dropped);
-                    }
-                }
-            }
-            if position.is_empty() {
-                continue;
-            }
-            let mut part = format!(
-                "{label}: joint-position error {}, joint-angle error {}",
-                range_phrase(&position, "%"),
-                range_phrase(&angle, "%")
-            );
-            let cost: Vec<f64> = timings
-                .iter()
-                .filter(|timing| timing.motion == *motion && timing.scheme == bezier)
-                .filter_map(|timing| {
-                    let base = timings.iter().find(|other| {
-                        other.motion == timing.motion
-                            && other.dropped == timing.dropped
-                            && other.scheme == linear
-                    })?;
-                    Some(timing.median_ms / base.median_ms.max(1e-9))
-                })
-                .collect();
-            if let Some(ratio) = cost.first() {
-                part += &format!(", at {ratio:.1}× the computation time");
-            }
-            parts.push(part);
+/// What the smooth (cubic) schemes buy against the linear one of the same
+/// rotation representation, across N, and what they cost.
+fn smooth_against_linear(run: &Run<'_>, motion: &str) -> Option<String> {
+    let mut parts = Vec::new();
+    let mut ns: Vec<usize> = Vec::new();
+    for smooth in Scheme::ALL {
+        let Some(linear) = smooth.linear_counterpart() else {
+            continue;
+        };
+        let pairs = run.pairs(motion, linear, smooth);
+        if pairs.is_empty() {
+            continue;
         }
-        if !parts.is_empty() {
-            ns.sort_unstable();
-            let ns: Vec<String> = ns.iter().map(|n| n.to_string()).collect();
-            findings.push(format!(
-                "Bezier against linear interpolation on {motion}, change in RMS error over N = {} (negative: Bezier is closer to the input): {}.",
-                ns.join(", "),
-                parts.join("; ")
-            ));
+        let position: Vec<f64> = pairs
+            .iter()
+            .map(|(_, l, b)| percent_change(l.joint_position_cm.rms, b.joint_position_cm.rms))
+            .collect();
+        let angle: Vec<f64> = pairs
+            .iter()
+            .map(|(_, l, b)| percent_change(l.joint_angle_degrees.rms, b.joint_angle_degrees.rms))
+            .collect();
+        ns.extend(pairs.iter().map(|(n, _, _)| *n));
+        let mut part = format!(
+            "{} against {}: joint-position error {}, joint-angle error {}",
+            smooth.title(),
+            linear.title(),
+            range_phrase(&position, "%"),
+            range_phrase(&angle, "%")
+        );
+        if let Some(ratio) = run.time_ratio(motion, smooth, linear) {
+            part += &format!(", at {ratio:.1}× the computation time");
         }
+        parts.push(part);
     }
+    if parts.is_empty() {
+        return None;
+    }
+    ns.sort_unstable();
+    ns.dedup();
+    Some(format!(
+        "Smooth against linear interpolation on {motion}, change in RMS error over N = {} (negative: the smooth scheme is closer to the input): {}.",
+        join_numbers(&ns),
+        parts.join("; ")
+    ))
+}
 
-    // How error grows with N.
-    let mut series: BTreeMap<(String, Scheme), Vec<(usize, f64)>> = BTreeMap::new();
-    for figures in errors {
+/// Schemes that differ only in their rotation curve (say SQUAD and Bezier
+/// SLERP): how close their errors are, and their computation times.
+fn alternative_rotation_curves(run: &Run<'_>, motion: &str) -> Vec<String> {
+    let mut findings = Vec::new();
+    for scheme in Scheme::ALL {
+        let Some(base) = scheme.rotation_alternative_of() else {
+            continue;
+        };
+        let pairs = run.pairs(motion, base, scheme);
+        if pairs.is_empty() {
+            continue;
+        }
+        let position: Vec<f64> = pairs
+            .iter()
+            .map(|(_, b, s)| percent_change(b.joint_position_cm.rms, s.joint_position_cm.rms))
+            .collect();
+        let (n, at_base, at_scheme) = pairs[0];
+        let mut sentence = format!(
+            "{} against {} on {motion}: RMS joint-position error {} over N = {} ({:.2} cm against {:.2} cm at N = {n}; worst {:.1} cm against {:.1} cm)",
+            scheme.title(),
+            base.title(),
+            signed_range_phrase(&position, "%"),
+            join_numbers(&pairs.iter().map(|(n, _, _)| *n).collect::<Vec<_>>()),
+            at_scheme.joint_position_cm.rms,
+            at_base.joint_position_cm.rms,
+            at_scheme.joint_position_cm.max,
+            at_base.joint_position_cm.max,
+        );
+        if let Some(ratio) = run.time_ratio(motion, scheme, base) {
+            sentence += &format!(", at {ratio:.2}× {}'s computation time", base.title());
+        }
+        sentence += ".";
+        findings.push(sentence);
+    }
+    findings
+}
+
+/// How the RMS joint-position error grows with N, per scheme.
+fn growth_with_n(run: &Run<'_>, motion: &str) -> Option<String> {
+    let mut series: BTreeMap<Scheme, Vec<(usize, f64)>> = BTreeMap::new();
+    for figures in run.errors.iter().filter(|figures| figures.motion == motion) {
         series
-            .entry((figures.motion.clone(), figures.scheme))
+            .entry(figures.scheme)
             .or_default()
             .push((figures.dropped, figures.joint_position_cm.rms));
     }
-    for motion in &motions {
-        let mut parts = Vec::new();
-        for scheme in Scheme::ALL {
-            let Some(points) = series.get_mut(&(motion.clone(), scheme)) else {
-                continue;
-            };
-            if points.len() < 2 {
-                continue;
-            }
-            points.sort_by_key(|point| point.0);
-            let (first, last) = (points[0], *points.last().expect("two points"));
-            let factor = if first.1 > 0.0 {
-                format!(" (×{:.0})", last.1 / first.1)
-            } else {
-                String::new()
-            };
-            parts.push(format!(
-                "{} from {:.2} cm at N = {} to {:.2} cm at N = {}{factor}",
-                scheme.title(),
-                first.1,
-                first.0,
-                last.1,
-                last.0
-            ));
+    let mut parts = Vec::new();
+    for (scheme, points) in &mut series {
+        if points.len() < 2 {
+            continue;
         }
-        if !parts.is_empty() {
-            findings.push(format!(
-                "RMS joint-position error on {motion} grows with N: {}.",
-                parts.join("; ")
-            ));
-        }
+        points.sort_by_key(|point| point.0);
+        let (first, last) = (points[0], points[points.len() - 1]);
+        let factor = if first.1 > 0.0 {
+            format!(" (×{:.0})", last.1 / first.1)
+        } else {
+            String::new()
+        };
+        parts.push(format!(
+            "{} from {:.2} cm at N = {} to {:.2} cm at N = {}{factor}",
+            scheme.title(),
+            first.1,
+            first.0,
+            last.1,
+            last.0
+        ));
     }
+    (!parts.is_empty()).then(|| {
+        format!(
+            "RMS joint-position error on {motion} grows with N: {}.",
+            parts.join("; ")
+        )
+    })
+}
 
-    // Computation time.
-    let mut by_motion: BTreeMap<(String, usize), Vec<&SchemeTiming>> = BTreeMap::new();
+/// The fastest and slowest scheme for each timed motion and N.
+fn computation_times(timings: &[SchemeTiming], machine: &Machine) -> Vec<String> {
+    let mut by_case: BTreeMap<(String, usize), Vec<&SchemeTiming>> = BTreeMap::new();
     for timing in timings {
-        by_motion
+        by_case
             .entry((timing.motion.clone(), timing.dropped))
             .or_default()
             .push(timing);
     }
-    for ((motion, dropped), times) in by_motion {
-        let fastest = times
-            .iter()
-            .min_by(|x, y| x.median_ms.total_cmp(&y.median_ms))
-            .expect("not empty");
-        let slowest = times
-            .iter()
-            .max_by(|x, y| x.median_ms.total_cmp(&y.median_ms))
-            .expect("not empty");
-        findings.push(format!(
-            "Interpolating {motion} at N = {dropped} ({} frames, all bones) takes {:.2} ms with {} (fastest) up to {:.2} ms with {} (slowest, {:.1}× as long): the median of repeated runs on {} with {} cores.",
-            fastest.frames,
-            fastest.median_ms,
-            fastest.scheme.title(),
-            slowest.median_ms,
-            slowest.scheme.title(),
-            slowest.median_ms / fastest.median_ms.max(1e-9),
-            machine.cpu,
-            machine.cores
-        ));
+    by_case
+        .into_iter()
+        .filter_map(|((motion, dropped), times)| {
+            let by_median = |x: &&&SchemeTiming, y: &&&SchemeTiming| x.median_ms.total_cmp(&y.median_ms);
+            let fastest = times.iter().min_by(by_median)?;
+            let slowest = times.iter().max_by(by_median)?;
+            Some(format!(
+                "Interpolating {motion} at N = {dropped} ({} frames, all bones) takes {:.2} ms with {} (fastest) up to {:.2} ms with {} (slowest, {:.1}× as long): the median of repeated runs on {} with {} cores.",
+                fastest.frames,
+                fastest.median_ms,
+                fastest.scheme.title(),
+                slowest.median_ms,
+                slowest.scheme.title(),
+                slowest.median_ms / fastest.median_ms.max(1e-9),
+                machine.cpu,
+                machine.cores
+            ))
+        })
+        .collect()
+}
+
+fn join_numbers(numbers: &[usize]) -> String {
+    let texts: Vec<String> = numbers.iter().map(|n| n.to_string()).collect();
+    texts.join(", ")
+}
+
+/// Like [`range_phrase`], with an explicit sign: "+3%", "-2 to +4%".
+fn signed_range_phrase(values: &[f64], unit: &str) -> String {
+    let (low, high) = rounded_range(values);
+    if low == high {
+        format!("{low:+.0}{unit}")
+    } else {
+        format!("{low:+.0} to {high:+.0}{unit}")
     }
-    findings.into_iter().map(capitalised).collect()
 }
 
 /// The sentence with its first letter upper-case (scheme titles start lower-case).
