@@ -6,9 +6,9 @@ mod common;
 
 use common::*;
 use glam::{DQuat, DVec3};
-use mocap_interp::interpolation::euler::BezierCurve;
+use mocap_interp::interpolation::euler::{BezierCurve, LinearCurve};
 use mocap_interp::interpolation::quaternion::{BezierSlerpCurve, SlerpCurve, SquadCurve};
-use mocap_interp::interpolation::{ChannelCurve, Curve};
+use mocap_interp::interpolation::{ChannelCurve, Curve, KeySpacing, RotationCurve};
 use mocap_interp::rotation::{euler_to_quat, rotation_angle_between, slerp};
 use mocap_interp::{Keyframes, Motion, Scheme, interpolate};
 
@@ -663,6 +663,146 @@ fn quaternion_outputs_stay_continuous_with_the_input_angles() {
             assert!(
                 (rx - expected).abs() < 1e-9,
                 "{quaternion} frame {frame}: {rx} vs {expected}"
+            );
+        }
+    }
+}
+
+/// Uneven keys for the interval-aware rule: short intervals next to long ones.
+const UNEVEN_KEYS: [usize; 8] = [0, 3, 10, 12, 30, 31, 60, 64];
+
+/// Segment and t of frame `frame` on keys `keys` (inside the keyed range).
+fn segment_at(keys: &[usize], frame: f64) -> (usize, f64) {
+    let segment = keys
+        .windows(2)
+        .position(|pair| frame <= pair[1] as f64)
+        .unwrap();
+    let (start, end) = (keys[segment] as f64, keys[segment + 1] as f64);
+    (segment, (frame - start) / (end - start))
+}
+
+#[test]
+fn uneven_rule_gives_the_uniform_formulas_on_uniform_keys() {
+    let frames = [0, 7, 14, 21, 28, 35];
+    let spacing = KeySpacing::at_frames(&frames);
+    let values = [3.0, -1.5, 7.25, 40.0, 39.0, -12.0];
+    let rotations = random_rotations(frames.len(), 8);
+    let (uniform, timed) = (
+        BezierCurve::new(&values),
+        BezierCurve::timed(&values, &spacing),
+    );
+    let (uniform_q, timed_q) = (
+        BezierSlerpCurve::new(&rotations),
+        BezierSlerpCurve::timed(&rotations, &spacing),
+    );
+    let (squad, timed_squad) = (
+        SquadCurve::new(&rotations),
+        SquadCurve::timed(&rotations, &spacing),
+    );
+    for n in 0..frames.len() - 1 {
+        for i in 0..=8 {
+            let t = i as f64 / 8.0;
+            assert_eq!(uniform.evaluate(n, t), timed.evaluate(n, t), "bit for bit");
+            assert_eq!(uniform_q.evaluate(n, t), timed_q.evaluate(n, t));
+            assert_eq!(squad.evaluate(n, t), timed_squad.evaluate(n, t));
+        }
+    }
+}
+
+#[test]
+fn a_channel_linear_in_time_is_reproduced_on_uneven_keys() {
+    let spacing = KeySpacing::at_frames(&UNEVEN_KEYS);
+    let line = |frame: f64| 2.0 - 3.5 * frame;
+    let values: Vec<f64> = UNEVEN_KEYS.iter().map(|&k| line(k as f64)).collect();
+    let curve = BezierCurve::timed(&values, &spacing);
+    let linear = LinearCurve::through(&values, &spacing);
+    // Interior segments: between the second and the second-to-last key.
+    let (first, last) = (UNEVEN_KEYS[1], UNEVEN_KEYS[UNEVEN_KEYS.len() - 2]);
+    for frame in first..=last {
+        let (segment, t) = segment_at(&UNEVEN_KEYS, frame as f64);
+        let expected = line(frame as f64);
+        assert!(
+            (curve.evaluate(segment, t) - expected).abs() < 1e-9,
+            "frame {frame}"
+        );
+        assert!((linear.evaluate(segment, t) - expected).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_rotation_at_constant_angular_velocity_is_reproduced_on_uneven_keys() {
+    let axis = DVec3::new(-0.3, 1.0, 0.6).normalize();
+    let start = euler_to_quat(DVec3::new(-40.0, 25.0, 110.0));
+    // 2.5° of rotation per frame; q and −q mixed among the keys.
+    let at = |frame: f64| start * DQuat::from_axis_angle(axis, 2.5f64.to_radians() * frame);
+    let keys: Vec<DQuat> = UNEVEN_KEYS
+        .iter()
+        .enumerate()
+        .map(|(n, &k)| {
+            if n % 2 == 1 {
+                -at(k as f64)
+            } else {
+                at(k as f64)
+            }
+        })
+        .collect();
+    let spacing = KeySpacing::at_frames(&UNEVEN_KEYS);
+    let bezier = BezierSlerpCurve::timed(&keys, &spacing);
+    let squad = SquadCurve::timed(&keys, &spacing);
+    let slerped = SlerpCurve::through(&keys, &spacing);
+    let (first, last) = (UNEVEN_KEYS[1], UNEVEN_KEYS[UNEVEN_KEYS.len() - 2]);
+    for frame in 0..=*UNEVEN_KEYS.last().unwrap() {
+        let (segment, t) = segment_at(&UNEVEN_KEYS, frame as f64);
+        let expected = at(frame as f64);
+        let squad_off = rotation_angle_between(squad.evaluate(segment, t), expected);
+        assert!(squad_off < 1e-9, "SQUAD, frame {frame}: {squad_off}°");
+        let slerp_off = rotation_angle_between(slerped.evaluate(segment, t), expected);
+        assert!(slerp_off < 1e-9, "SLERP, frame {frame}: {slerp_off}°");
+        if (first..=last).contains(&frame) {
+            let off = rotation_angle_between(bezier.evaluate(segment, t), expected);
+            assert!(off < 1e-9, "Bezier SLERP, frame {frame}: {off}°");
+        }
+    }
+}
+
+#[test]
+fn the_smooth_schemes_are_c1_in_time_at_uneven_interior_keys() {
+    let spacing = KeySpacing::at_frames(&UNEVEN_KEYS);
+    let values = [10.0, -20.0, 35.0, 30.0, -5.0, 0.0, 60.0, 58.0];
+    let rotations = random_rotations(UNEVEN_KEYS.len(), 21);
+    let scalar = BezierCurve::timed(&values, &spacing);
+    let bezier = BezierSlerpCurve::timed(&rotations, &spacing);
+    let squad = SquadCurve::timed(&rotations, &spacing);
+    // Velocity per frame just before and just after each interior key.
+    let h = 1e-6;
+    for n in 1..UNEVEN_KEYS.len() - 1 {
+        let key = UNEVEN_KEYS[n] as f64;
+        let (before, t_before) = segment_at(&UNEVEN_KEYS, key - h);
+        let (after, t_after) = (n, h / (UNEVEN_KEYS[n + 1] as f64 - key));
+        let incoming = (values[n] - scalar.evaluate(before, t_before)) / h;
+        let outgoing = (scalar.evaluate(after, t_after) - values[n]) / h;
+        assert!(
+            (incoming - outgoing).abs() < 1e-4 * incoming.abs().max(1.0),
+            "Bezier Euler at key {n}: {incoming} vs {outgoing} per frame"
+        );
+        for (name, curve) in [
+            ("Bezier SLERP", &bezier as &dyn Curve<Value = DQuat>),
+            ("SQUAD", &squad),
+        ] {
+            let velocity = |q: DQuat, sign: f64| {
+                let relative = rotations[n].conjugate() * q;
+                let relative = if relative.w < 0.0 {
+                    -relative
+                } else {
+                    relative
+                };
+                relative.to_scaled_axis() * (sign / h)
+            };
+            let incoming = velocity(curve.evaluate(before, t_before), -1.0);
+            let outgoing = velocity(curve.evaluate(after, t_after), 1.0);
+            assert!(
+                (incoming - outgoing).length() < 1e-4 * incoming.length().max(1.0),
+                "{name} at key {n}: {incoming} vs {outgoing} rad per frame"
             );
         }
     }

@@ -26,8 +26,9 @@ pub trait ChannelCurve: Curve<Value = f64> + Sized {
     /// What the curve is, in a few words ("linear", "cubic Bezier").
     const NAME: &'static str;
 
-    /// The curve through `keys`, one value per keyframe (at least two).
-    fn through(keys: &[f64]) -> Self;
+    /// The curve through `keys`, one value per keyframe (at least two), at
+    /// the key times `spacing` gives.
+    fn through(keys: &[f64], spacing: &KeySpacing) -> Self;
 }
 
 /// A curve through the unit-quaternion keys of one bone's rotation.
@@ -35,8 +36,76 @@ pub trait RotationCurve: Curve<Value = DQuat> + Sized {
     /// What the curve is, in a few words ("slerp", "squad").
     const NAME: &'static str;
 
-    /// The curve through `keys`, one rotation per keyframe (at least two).
-    fn through(keys: &[DQuat]) -> Self;
+    /// The curve through `keys`, one rotation per keyframe (at least two),
+    /// at the key times `spacing` gives.
+    fn through(keys: &[DQuat], spacing: &KeySpacing) -> Self;
+}
+
+/// The times of the keys, for curves whose control points must take uneven
+/// intervals into account (MOCAP.md, "Keyframes that are not uniform in
+/// time"). With `h_n = k_{n+1} − k_n`:
+///
+/// - at an interior key n the tangent is stretched by
+///   `σ⁺_n = 2h_n/(h_{n−1} + h_n)` towards the next key and by
+///   `σ⁻_n = 2h_{n−1}/(h_{n−1} + h_n)` towards the previous one, so that the
+///   velocity in time is the same on both sides (C¹ in time) and equals the
+///   central difference `(p_{n+1} − p_{n−1})/(h_{n−1} + h_n)`: a channel
+///   linear in time, or a rotation at constant angular velocity, is
+///   reproduced exactly on interior segments;
+/// - at the end keys the reflected neighbour is scaled by the ratio of the
+///   two end intervals (`h_0/h_1`, `h_{m−1}/h_{m−2}`).
+///
+/// On uniform keys every factor is exactly 1 (and every ratio − 1 exactly 0),
+/// so the curves are bit for bit the uniform formulas.
+#[derive(Clone, Debug)]
+pub struct KeySpacing {
+    times: Vec<f64>,
+}
+
+impl KeySpacing {
+    /// The spacing of keys at these frames (increasing).
+    pub fn at_frames(frames: &[usize]) -> KeySpacing {
+        KeySpacing {
+            times: frames.iter().map(|&frame| frame as f64).collect(),
+        }
+    }
+
+    /// Keys one time unit apart (the uniform formulas).
+    pub fn uniform(count: usize) -> KeySpacing {
+        KeySpacing {
+            times: (0..count).map(|n| n as f64).collect(),
+        }
+    }
+
+    fn interval(&self, n: usize) -> f64 {
+        self.times[n + 1] - self.times[n]
+    }
+
+    /// `(σ⁻_n, σ⁺_n)` at interior key `n`: the tangent's stretch towards the
+    /// previous and towards the next key.
+    pub fn tangent_stretch(&self, n: usize) -> (f64, f64) {
+        let (before, after) = (self.interval(n - 1), self.interval(n));
+        let both = before + after;
+        (2.0 * before / both, 2.0 * after / both)
+    }
+
+    /// `h_n/(h_{n−1} + h_n) − 1/2` at interior key `n`: how far key n sits
+    /// off the middle of its neighbours in time (0 on uniform keys).
+    pub fn off_centre(&self, n: usize) -> f64 {
+        let (before, after) = (self.interval(n - 1), self.interval(n));
+        after / (before + after) - 0.5
+    }
+
+    /// `h_0/h_1`: the first interval against the second.
+    pub fn first_ratio(&self) -> f64 {
+        self.interval(0) / self.interval(1)
+    }
+
+    /// `h_{m−1}/h_{m−2}`: the last interval against the one before it.
+    pub fn last_ratio(&self) -> f64 {
+        let m = self.times.len() - 1;
+        self.interval(m - 1) / self.interval(m - 2)
+    }
 }
 
 /// Fills the given channels of every interpolated frame of `result`.

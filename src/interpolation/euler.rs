@@ -1,7 +1,7 @@
 //! Per-channel curves through scalar keys (Euler angles, root translation):
 //! linear, and the cubic Bezier of MOCAP.md with control points pulled to 1/3.
 
-use super::curve::{ChannelCurve, Curve};
+use super::curve::{ChannelCurve, Curve, KeySpacing};
 
 /// `from + (to − from)·t`: exact at t = 0.
 pub fn lerp(from: f64, to: f64, t: f64) -> f64 {
@@ -24,7 +24,7 @@ impl Curve for LinearCurve {
 impl ChannelCurve for LinearCurve {
     const NAME: &'static str = "linear";
 
-    fn through(keys: &[f64]) -> Self {
+    fn through(keys: &[f64], _spacing: &KeySpacing) -> Self {
         LinearCurve {
             keys: keys.to_vec(),
         }
@@ -53,8 +53,8 @@ pub struct BezierCurve {
 impl ChannelCurve for BezierCurve {
     const NAME: &'static str = "cubic Bezier";
 
-    fn through(keys: &[f64]) -> Self {
-        BezierCurve::new(keys)
+    fn through(keys: &[f64], spacing: &KeySpacing) -> Self {
+        BezierCurve::timed(keys, spacing)
     }
 }
 
@@ -67,7 +67,15 @@ impl Curve for BezierCurve {
 }
 
 impl BezierCurve {
+    /// The curve through keys one time unit apart (MOCAP.md's formulas).
     pub fn new(p: &[f64]) -> Self {
+        BezierCurve::timed(p, &KeySpacing::uniform(p.len()))
+    }
+
+    /// The curve through keys at the times `spacing` gives: the tangents are
+    /// stretched by the interval lengths ([`KeySpacing`]), which leaves the
+    /// uniform formulas unchanged on uniform keys.
+    pub fn timed(p: &[f64], spacing: &KeySpacing) -> Self {
         let key_count = p.len();
         if key_count < 2 {
             return BezierCurve {
@@ -84,11 +92,16 @@ impl BezierCurve {
         } else {
             for n in 1..m {
                 let a_bar = ((2.0 * p[n] - p[n - 1]) + p[n + 1]) / 2.0;
-                after[n] = p[n] + (a_bar - p[n]) / 3.0;
-                before[n] = p[n] - (a_bar - p[n]) / 3.0;
+                let (stretch_before, stretch_after) = spacing.tangent_stretch(n);
+                after[n] = p[n] + (a_bar - p[n]) * stretch_after / 3.0;
+                before[n] = p[n] - (a_bar - p[n]) * stretch_before / 3.0;
             }
-            after[0] = p[0] + ((2.0 * p[1] - p[2]) - p[0]) / 3.0;
-            before[m] = p[m] + ((2.0 * p[m - 1] - p[m - 2]) - p[m]) / 3.0;
+            // p_2 reflected through p_1, scaled to the first interval.
+            let first = (2.0 * p[1] - p[2]) + (p[1] - p[2]) * (spacing.first_ratio() - 1.0);
+            let last =
+                (2.0 * p[m - 1] - p[m - 2]) + (p[m - 1] - p[m - 2]) * (spacing.last_ratio() - 1.0);
+            after[0] = p[0] + (first - p[0]) / 3.0;
+            before[m] = p[m] + (last - p[m]) / 3.0;
         }
         let segments = (0..m)
             .map(|n| [p[n], after[n], before[n + 1], p[n + 1]])

@@ -13,7 +13,7 @@ pub mod scheme;
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 
-pub use curve::{ChannelCurve, Curve, RotationCurve, RotationRule};
+pub use curve::{ChannelCurve, Curve, KeySpacing, RotationCurve, RotationRule};
 pub use keyframes::{KeyframeError, Keyframes, SegmentPoint};
 pub use scheme::{Scheme, SchemeInfo, UnknownScheme};
 
@@ -60,12 +60,13 @@ pub(crate) fn fill_channels<C: ChannelCurve>(
     result: &mut Motion,
     channels: std::ops::Range<usize>,
 ) {
+    let spacing = KeySpacing::at_frames(keys.frames());
     let mut key_values = vec![0.0; keys.len()];
     for channel in channels {
         for (value, &frame) in key_values.iter_mut().zip(keys.frames()) {
             *value = motion.channel(frame, channel);
         }
-        let curve = C::through(&key_values);
+        let curve = C::through(&key_values, &spacing);
         for point in keys.interpolated_frames() {
             result.set_channel(point.frame, channel, curve.evaluate(point.segment, point.t));
         }
@@ -80,6 +81,7 @@ pub(crate) fn fill_rotations<C: RotationCurve>(
     keys: &Keyframes,
     result: &mut Motion,
 ) {
+    let spacing = KeySpacing::at_frames(keys.frames());
     // Bones are independent: compute them in parallel, then write in order.
     let per_bone: Vec<Vec<DVec3>> = (0..motion.bone_count())
         .into_par_iter()
@@ -89,7 +91,7 @@ pub(crate) fn fill_rotations<C: RotationCurve>(
                 .iter()
                 .map(|&frame| euler_to_quat(motion.pose(frame).rotation(bone)))
                 .collect();
-            let curve = C::through(&key_rotations);
+            let curve = C::through(&key_rotations, &spacing);
             bone_eulers(motion, keys, bone, |segment, t| curve.evaluate(segment, t))
         })
         .collect();

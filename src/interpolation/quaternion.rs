@@ -5,7 +5,7 @@
 
 use glam::DQuat;
 
-use super::curve::{Curve, RotationCurve};
+use super::curve::{Curve, KeySpacing, RotationCurve};
 use crate::rotation::{SlerpArc, bisect, double, quat_exp, quat_log, same_hemisphere, slerp};
 
 /// Makes each key lie in the same hemisphere as the one before it.
@@ -42,7 +42,7 @@ impl Curve for SlerpCurve {
 impl RotationCurve for SlerpCurve {
     const NAME: &'static str = "slerp";
 
-    fn through(keys: &[DQuat]) -> Self {
+    fn through(keys: &[DQuat], _spacing: &KeySpacing) -> Self {
         SlerpCurve::new(keys)
     }
 }
@@ -55,9 +55,16 @@ pub struct BezierSlerpCurve {
 }
 
 impl BezierSlerpCurve {
-    /// Builds the curve; `keys` are made sign-consistent first.
+    /// Builds the curve through keys one time unit apart; `keys` are made
+    /// sign-consistent first.
     pub fn new(keys: &[DQuat]) -> Self {
-        let controls = Self::control_points(keys);
+        BezierSlerpCurve::timed(keys, &KeySpacing::uniform(keys.len()))
+    }
+
+    /// The curve through keys at the times `spacing` gives (the tangents
+    /// stretched by the interval lengths, [`KeySpacing`]).
+    pub fn timed(keys: &[DQuat], spacing: &KeySpacing) -> Self {
+        let controls = Self::control_points(keys, spacing);
         let arcs = controls
             .iter()
             .map(|[q0, a, b, q1]| {
@@ -72,7 +79,7 @@ impl BezierSlerpCurve {
     }
 
     /// The control points of every segment, `[q_n, a_n, b_{n+1}, q_{n+1}]`.
-    pub fn control_points(keys: &[DQuat]) -> Vec<[DQuat; 4]> {
+    pub fn control_points(keys: &[DQuat], spacing: &KeySpacing) -> Vec<[DQuat; 4]> {
         let key_count = keys.len();
         if key_count < 2 {
             return Vec::new();
@@ -90,15 +97,29 @@ impl BezierSlerpCurve {
         } else {
             for n in 1..m {
                 let a_bar = bisect(double(q[n - 1], q[n]), q[n + 1]);
-                after[n] = slerp(q[n], a_bar, third);
-                before[n] = slerp(q[n], a_bar, -third);
+                let (stretch_before, stretch_after) = spacing.tangent_stretch(n);
+                after[n] = slerp(q[n], a_bar, third * stretch_after);
+                before[n] = slerp(q[n], a_bar, -third * stretch_before);
             }
-            after[0] = slerp(q[0], double(q[2], q[1]), third);
-            before[m] = slerp(q[m], double(q[m - 2], q[m - 1]), third);
+            let first = reflected_through(q[2], q[1], spacing.first_ratio());
+            let last = reflected_through(q[m - 2], q[m - 1], spacing.last_ratio());
+            after[0] = slerp(q[0], first, third);
+            before[m] = slerp(q[m], last, third);
         }
         (0..m)
             .map(|n| [q[n], after[n], before[n + 1], q[n + 1]])
             .collect()
+    }
+}
+
+/// `p` reflected through `q` (Shoemake's Double), then walked back from `q`
+/// to the fraction `ratio` of the way (1 on uniform keys: the reflection).
+fn reflected_through(p: DQuat, q: DQuat, ratio: f64) -> DQuat {
+    let reflected = double(p, q);
+    if ratio == 1.0 {
+        reflected
+    } else {
+        slerp(q, reflected, ratio)
     }
 }
 
@@ -116,8 +137,8 @@ impl Curve for BezierSlerpCurve {
 impl RotationCurve for BezierSlerpCurve {
     const NAME: &'static str = "spherical Bezier";
 
-    fn through(keys: &[DQuat]) -> Self {
-        BezierSlerpCurve::new(keys)
+    fn through(keys: &[DQuat], spacing: &KeySpacing) -> Self {
+        BezierSlerpCurve::timed(keys, spacing)
     }
 }
 
@@ -133,11 +154,19 @@ pub struct SquadCurve {
 }
 
 impl SquadCurve {
-    /// Builds the curve; `keys` are made sign-consistent first.
+    /// Builds the curve through keys one time unit apart; `keys` are made
+    /// sign-consistent first.
     pub fn new(keys: &[DQuat]) -> Self {
+        SquadCurve::timed(keys, &KeySpacing::uniform(keys.len()))
+    }
+
+    /// The curve through keys at the times `spacing` gives: each inner point
+    /// is moved so that the velocity in time is the same on both sides of
+    /// its key ([`SquadCurve::inner_points`]).
+    pub fn timed(keys: &[DQuat], spacing: &KeySpacing) -> Self {
         let mut q = keys.to_vec();
         sign_consistent(&mut q);
-        let inner = Self::inner_points(&q);
+        let inner = Self::inner_points(&q, spacing);
         let arcs = (0..q.len().saturating_sub(1))
             .map(|n| {
                 [
@@ -149,8 +178,16 @@ impl SquadCurve {
         SquadCurve { arcs }
     }
 
-    /// The inner points `s_n` of sign-consistent keys `q`.
-    pub fn inner_points(q: &[DQuat]) -> Vec<DQuat> {
+    /// The inner points `s_n` of sign-consistent keys `q`. With
+    /// `L⁺ = log(q_n⁻¹q_{n+1})`, `L⁻ = log(q_n⁻¹q_{n−1})`:
+    /// `s_n = q_n · exp(−(L⁺ + L⁻)/4 + (L⁺ − L⁻)·c_n/2)`, where `c_n` is how
+    /// far key n sits off the middle of its neighbours in time
+    /// ([`KeySpacing::off_centre`], 0 on uniform keys). Equivalently
+    /// `s_n = q_n · exp(−(h_{n−1}L⁺ + h_nL⁻)/(2(h_{n−1} + h_n)))`: the
+    /// tangents are then `h_n·ω_n` and `h_{n−1}·ω_n` with
+    /// `ω_n = (L⁺ − L⁻)/(h_{n−1} + h_n)`, the same velocity in time on both
+    /// sides.
+    pub fn inner_points(q: &[DQuat], spacing: &KeySpacing) -> Vec<DQuat> {
         let last = q.len().saturating_sub(1);
         (0..q.len())
             .map(|n| {
@@ -158,8 +195,11 @@ impl SquadCurve {
                     return q[n];
                 }
                 let inverse = q[n].conjugate();
-                let tangent = quat_log(inverse * q[n + 1]) + quat_log(inverse * q[n - 1]);
-                (q[n] * quat_exp(-tangent / 4.0)).normalize()
+                let (towards_next, towards_previous) =
+                    (quat_log(inverse * q[n + 1]), quat_log(inverse * q[n - 1]));
+                let tangent = towards_next + towards_previous;
+                let uneven = (towards_next - towards_previous) * (spacing.off_centre(n) / 2.0);
+                (q[n] * quat_exp(-tangent / 4.0 + uneven)).normalize()
             })
             .collect()
     }
@@ -177,7 +217,7 @@ impl Curve for SquadCurve {
 impl RotationCurve for SquadCurve {
     const NAME: &'static str = "squad";
 
-    fn through(keys: &[DQuat]) -> Self {
-        SquadCurve::new(keys)
+    fn through(keys: &[DQuat], spacing: &KeySpacing) -> Self {
+        SquadCurve::timed(keys, spacing)
     }
 }

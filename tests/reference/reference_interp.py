@@ -4,6 +4,7 @@
 Usage:
     python3 reference_interp.py <skeleton.asf> <motion.amc> <l|b> <e|q> <N> <out.amc>
     python3 reference_interp.py <skeleton.asf> <motion.amc> <scheme-name> <N> <out.amc>
+    python3 reference_interp.py <skeleton.asf> <motion.amc> <scheme-name> --keyframes K0,K1,...,Km <out.amc>
 
     l e  linear Euler          b e  Bezier Euler
     l q  SLERP quaternion      b q  Bezier SLERP quaternion (Shoemake)
@@ -36,6 +37,14 @@ Follows /work/shared/docs/MOCAP.md literally (standard library only, doubles):
     s_0 = q_0 and s_1 = q_1, so squad is the slerp of the two keys.  Root
     translation: Bezier Euler (scheme 2);
   * quaternion -> matrix -> Euler with the MOCAP.md formula (cy > 16*eps).
+  * explicit keyframes (--keyframes, scheme names only): K are 0-based frame
+    indices, strictly increasing, within the motion; frames before K0 and after
+    Km are copied, keys are copied verbatim, a single key copies everything; on
+    segment n (keys k_n < k_{n+1}, h_n = k_{n+1} - k_n) frame f gets
+    t = (f - k_n)/h_n.  Linear Euler and SLERP use only t.  The Bezier Euler,
+    Bezier SLERP and SQUAD control points take the interval lengths into
+    account (see "Explicit keyframes" below); on uniform keys they are exactly
+    the MOCAP.md formulas.  The uniform forms above do not go through this code.
 Output AMC: :FULLY-SPECIFIED, :DEGREES, :FORCE-ALL-JOINTS-BE-3DOF; every bone
 with dofs is written with 3 values: its own dofs in ASF order, then the missing
 ones in the order rx, ry, rz.  Numbers are written with repr().
@@ -489,6 +498,214 @@ def squad_eval(qa, qb, sa, sb, t):
 
 
 # --------------------------------------------------------------------------
+# Explicit (non-uniform) keyframes: interval-aware control points
+#
+# h_n = k_{n+1} - k_n (frames), m = last key index, keys p_0..p_m per channel,
+# q_0..q_m per bone.  For an interior key 0 < n < m:
+#     sigma+_n = 2 h_n / (h_{n-1} + h_n),   sigma-_n = 2 h_{n-1} / (h_{n-1} + h_n)
+# (both 1 on uniform keys).
+# --------------------------------------------------------------------------
+
+def keyed_controls_scalar(p, h):
+    """Bezier Euler control points (a_n, b_n) for keys p_0..p_m with intervals
+    h_0..h_{m-1}.  a[m] and b[0] unused.
+
+    interior: abar_n = ((2 p_n - p_{n-1}) + p_{n+1}) / 2,
+              a_n = p_n + (abar_n - p_n) sigma+_n / 3,
+              b_n = p_n - (abar_n - p_n) sigma-_n / 3
+              (= p_n +- v_n h / 3 with v_n = (p_{n+1} - p_{n-1}) / (h_{n-1} + h_n));
+    ends (m >= 2): R_0 = p_1 + (p_1 - p_2) h_0/h_1,  a_0 = p_0 + (R_0 - p_0)/3,
+                   R_m = p_{m-1} + (p_{m-1} - p_{m-2}) h_{m-1}/h_{m-2},
+                   b_m = p_m + (R_m - p_m)/3;
+    two keys: the straight line (a_0 at 1/3, b_1 at 2/3).
+    When an end ratio is exactly 1, R is MOCAP.md's 2 p_1 - p_2 (resp.
+    2 p_{m-1} - p_{m-2}) itself, so uniform keys give the uniform numbers."""
+    m = len(p) - 1
+    a = [None] * (m + 1)
+    b = [None] * (m + 1)
+    if m == 1:
+        a[0] = p[0] + (p[1] - p[0]) / 3.0
+        b[1] = p[0] + 2.0 * (p[1] - p[0]) / 3.0
+        return a, b
+    for n in range(1, m):
+        hsum = float(h[n - 1] + h[n])
+        sig_p = 2.0 * h[n] / hsum
+        sig_m = 2.0 * h[n - 1] / hsum
+        abar = ((2.0 * p[n] - p[n - 1]) + p[n + 1]) / 2.0
+        a[n] = p[n] + (abar - p[n]) * sig_p / 3.0
+        b[n] = p[n] - (abar - p[n]) * sig_m / 3.0
+    if h[0] == h[1]:
+        r0 = 2.0 * p[1] - p[2]
+    else:
+        r0 = p[1] + (p[1] - p[2]) * (h[0] / float(h[1]))
+    a[0] = p[0] + (r0 - p[0]) / 3.0
+    if h[m - 1] == h[m - 2]:
+        rm = 2.0 * p[m - 1] - p[m - 2]
+    else:
+        rm = p[m - 1] + (p[m - 1] - p[m - 2]) * (h[m - 1] / float(h[m - 2]))
+    b[m] = p[m] + (rm - p[m]) / 3.0
+    return a, b
+
+
+def keyed_controls_quat(q, h):
+    """Bezier SLERP control points for sign-consistent keys q_0..q_m.
+
+    interior: abar_n = Bisect(Double(q_{n-1}, q_n), q_{n+1}),
+              a_n = Slerp(q_n, abar_n, sigma+_n/3),  b_n = Slerp(q_n, abar_n, -sigma-_n/3);
+    ends (m >= 2): R_0 = Slerp(q_1, Double(q_2, q_1), h_0/h_1), a_0 = Slerp(q_0, R_0, 1/3),
+                   R_m = Slerp(q_{m-1}, Double(q_{m-2}, q_{m-1}), h_{m-1}/h_{m-2}),
+                   b_m = Slerp(q_m, R_m, 1/3);
+                   R is the Double itself when the ratio is exactly 1;
+    two keys: controls at 1/3 and 2/3 of the arc (the curve is the slerp).
+    All slerps are the shorter-arc slerp(); a u outside [0, 1] extrapolates
+    along the same great circle."""
+    m = len(q) - 1
+    a = [None] * (m + 1)
+    b = [None] * (m + 1)
+    if m == 1:
+        a[0] = slerp(q[0], q[1], 1.0 / 3.0)
+        b[1] = slerp(q[0], q[1], 2.0 / 3.0)
+        return a, b
+    for n in range(1, m):
+        hsum = float(h[n - 1] + h[n])
+        sig_p = 2.0 * h[n] / hsum
+        sig_m = 2.0 * h[n - 1] / hsum
+        abar = bisect(double(q[n - 1], q[n]), q[n + 1])
+        a[n] = slerp(q[n], abar, sig_p / 3.0)
+        b[n] = slerp(q[n], abar, -sig_m / 3.0)
+    d0 = double(q[2], q[1])
+    r0 = d0 if h[0] == h[1] else slerp(q[1], d0, h[0] / float(h[1]))
+    a[0] = slerp(q[0], r0, 1.0 / 3.0)
+    dm = double(q[m - 2], q[m - 1])
+    rm = dm if h[m - 1] == h[m - 2] else slerp(q[m - 1], dm, h[m - 1] / float(h[m - 2]))
+    b[m] = slerp(q[m], rm, 1.0 / 3.0)
+    return a, b
+
+
+def keyed_squad_controls(q, h):
+    """SQUAD inner points for sign-consistent keys q_0..q_m: s_0 = q_0, s_m = q_m,
+    for 0 < n < m, with L+ = log(q_n^-1 q_{n+1}), L- = log(q_n^-1 q_{n-1}):
+        s_n = q_n . exp(-(h_{n-1} L+ + h_n L-) / (2 (h_{n-1} + h_n))),
+    computed as -(w+ L+ + w- L-)/2 with w+ = h_{n-1}/(h_{n-1}+h_n),
+    w- = h_n/(h_{n-1}+h_n) (the same number; on uniform keys w+- = 1/2 exactly,
+    which gives MOCAP.md's -(L+ + L-)/4 bit for bit)."""
+    m = len(q) - 1
+    s = [None] * (m + 1)
+    s[0] = q[0]
+    s[m] = q[m]
+    for n in range(1, m):
+        hsum = float(h[n - 1] + h[n])
+        w_p = h[n - 1] / hsum
+        w_m = h[n] / hsum
+        inv = qconj(q[n])
+        l_p = qlog(qmul(inv, q[n + 1]))
+        l_m = qlog(qmul(inv, q[n - 1]))
+        e = qexp(tuple(-(w_p * x + w_m * y) / 2.0 for x, y in zip(l_p, l_m)))
+        s[n] = qnormalize(qmul(q[n], e))
+    return s
+
+
+class KeyedCurves:
+    """The curves of one scheme through explicit keys, evaluable at any t.
+
+    channel(c, n, t): value of Euler channel c (root translation, and every
+    angle under rep 'e') on segment n at t; quat(base, n, t): the quaternion of
+    the bone whose angles sit at frame[base:base+3] (rep 'q' only)."""
+
+    def __init__(self, frames, n_bones, kind, rep, keys):
+        if kind == "s" and rep != "q":
+            raise ValueError("SQUAD is a quaternion scheme (rep must be 'q')")
+        self.kind = kind
+        self.keys = list(keys)
+        self.h = [self.keys[n + 1] - self.keys[n] for n in range(len(self.keys) - 1)]
+        width = len(frames[0])
+        if rep == "e":
+            self.euler_channels = list(range(width))   # root translation included
+            self.quat_bones = []
+        else:
+            self.euler_channels = [0, 1, 2]            # root translation only
+            self.quat_bones = [3 + 3 * i for i in range(n_bones + 1)]
+        # SQUAD's and Bezier SLERP's root translation: Bezier Euler (scheme 2).
+        self.ekind = "b" if kind == "s" else kind
+        self.ep = {}
+        self.ectl = {}
+        for c in self.euler_channels:
+            p = [frames[k][c] for k in self.keys]
+            self.ep[c] = p
+            if self.ekind == "b":
+                self.ectl[c] = keyed_controls_scalar(p, self.h)
+        self.qk = {}
+        self.qctl = {}
+        m = len(self.keys) - 1
+        for base in self.quat_bones:
+            q = [euler_to_quat(*frames[k][base:base + 3]) for k in self.keys]
+            if kind in ("b", "s"):
+                for n in range(m):          # sign-consistent keys (schemes 4, 5)
+                    if qdot(q[n], q[n + 1]) < 0.0:
+                        q[n + 1] = qneg(q[n + 1])
+                if kind == "b":
+                    self.qctl[base] = keyed_controls_quat(q, self.h)
+                else:
+                    self.qctl[base] = keyed_squad_controls(q, self.h)
+            self.qk[base] = q
+
+    def channel(self, c, n, t):
+        p = self.ep[c]
+        if self.ekind == "l":
+            return lerp(p[n], p[n + 1], t)
+        a, b = self.ectl[c]
+        return de_casteljau_scalar(p[n], a[n], b[n + 1], p[n + 1], t)
+
+    def quat(self, base, n, t):
+        q = self.qk[base]
+        if self.kind == "l":
+            return slerp(q[n], q[n + 1], t)
+        if self.kind == "s":
+            s = self.qctl[base]
+            return squad_eval(q[n], q[n + 1], s[n], s[n + 1], t)
+        a, b = self.qctl[base]
+        return de_casteljau_quat(q[n], a[n], b[n + 1], q[n + 1], t)
+
+
+def interpolate_keys(frames, n_bones, kind, rep, keys):
+    """Like interpolate() but through explicit keys (0-based, strictly increasing,
+    within the motion).  Frames before keys[0] and after keys[-1] and the keys
+    themselves are copied verbatim; a single key copies everything."""
+    out = [list(f) for f in frames]
+    keys = list(keys)
+    if len(keys) < 2:
+        return out
+    cur = KeyedCurves(frames, n_bones, kind, rep, keys)
+    for n in range(len(keys) - 1):
+        k0, k1 = keys[n], keys[n + 1]
+        hn = float(k1 - k0)
+        for f in range(k0 + 1, k1):
+            t = (f - k0) / hn
+            row = out[f]
+            for c in cur.euler_channels:
+                row[c] = cur.channel(c, n, t)
+            for base in cur.quat_bones:
+                row[base:base + 3] = quat_to_euler(cur.quat(base, n, t))
+    return out
+
+
+def parse_keyframes(text):
+    """'K0,K1,...' -> list of ints, strictly increasing, >= 0.  Raises ValueError."""
+    parts = text.split(",")
+    keys = []
+    for part in parts:
+        s = part.strip()
+        if not s or not (s.isdigit() and s.isascii()):
+            raise ValueError("keyframe %r is not a non-negative integer" % part)
+        keys.append(int(s))
+    for i in range(len(keys) - 1):
+        if keys[i + 1] <= keys[i]:
+            raise ValueError("keyframes must be strictly increasing (%d then %d)"
+                             % (keys[i], keys[i + 1]))
+    return keys
+
+
+# --------------------------------------------------------------------------
 # Driver
 # --------------------------------------------------------------------------
 
@@ -560,11 +777,27 @@ def interpolate(frames, n_bones, kind, rep, N):
 def usage(prog):
     sys.stderr.write("usage: %s <skeleton.asf> <motion.amc> <l|b> <e|q> <N> <out.amc>\n"
                      "       %s <skeleton.asf> <motion.amc> <scheme-name> <N> <out.amc>\n"
-                     "       scheme-name: %s\n" % (prog, prog, ", ".join(SCHEMES)))
+                     "       %s <skeleton.asf> <motion.amc> <scheme-name> --keyframes K0,K1,...,Km"
+                     " <out.amc>\n"
+                     "       scheme-name: %s\n" % (prog, prog, prog, ", ".join(SCHEMES)))
 
 
 def main(argv):
-    if len(argv) == 7:
+    keys = None
+    if len(argv) == 7 and argv[4] == "--keyframes":
+        asf, amc, scheme, _flag, k_str, out_path = argv[1:]
+        if scheme not in SCHEMES:
+            sys.stderr.write("error: unknown scheme %r (one of %s)\n"
+                             % (scheme, ", ".join(SCHEMES)))
+            return 2
+        kind, rep = SCHEMES[scheme]
+        try:
+            keys = parse_keyframes(k_str)
+        except ValueError as e:
+            sys.stderr.write("error: --keyframes: %s\n" % e)
+            return 2
+        n_str = "0"
+    elif len(argv) == 7:
         asf, amc, kind, rep, n_str, out_path = argv[1:]
         if kind not in ("l", "b") or rep not in ("e", "q"):
             sys.stderr.write("error: interpolation type must be l|b and representation e|q\n")
@@ -592,7 +825,14 @@ def main(argv):
     except ParseError as e:
         sys.stderr.write("error: %s\n" % e)
         return 1
-    result = interpolate(frames, len(skel.dof_bones), kind, rep, N)
+    if keys is None:
+        result = interpolate(frames, len(skel.dof_bones), kind, rep, N)
+    else:
+        if keys[-1] > len(frames) - 1:
+            sys.stderr.write("error: --keyframes: keyframe %d is outside the motion "
+                             "(frames 0..%d)\n" % (keys[-1], len(frames) - 1))
+            return 2
+        result = interpolate_keys(frames, len(skel.dof_bones), kind, rep, keys)
     if ANTIPODAL_SLERPS[0]:
         sys.stderr.write("warning: %d plain slerp(s) met a near-antipodal pair; "
                          "the arc there is arbitrary\n" % ANTIPODAL_SLERPS[0])
