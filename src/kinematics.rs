@@ -56,14 +56,28 @@ impl Kinematics {
 
     /// Places every bone for `pose` into `placements` (indexed by bone).
     pub fn solve_into(&self, pose: Pose<'_>, placements: &mut Vec<BonePlacement>) {
+        self.solve_rotations_into(
+            pose.root_translation(),
+            |bone| euler_to_matrix(pose.rotation(bone)),
+            placements,
+        );
+    }
+
+    /// Places every bone for a pose given as the root translation and each
+    /// bone's AMC rotation matrix `M_b` (as [`euler_to_matrix`] makes it).
+    pub fn solve_rotations_into(
+        &self,
+        root_translation: DVec3,
+        rotation_of: impl Fn(usize) -> DMat3,
+        placements: &mut Vec<BonePlacement>,
+    ) {
         placements.clear();
         placements.resize(self.bone_count(), BonePlacement::default());
         for &bone in &self.parents_first {
-            let local =
-                self.axis[bone] * euler_to_matrix(pose.rotation(bone)) * self.axis_inverse[bone];
+            let local = self.axis[bone] * rotation_of(bone) * self.axis_inverse[bone];
             let (rotation, start) = match self.parent[bone] {
                 Some(parent) => (placements[parent].rotation * local, placements[parent].end),
-                None => (local, pose.root_translation()),
+                None => (local, root_translation),
             };
             placements[bone] = BonePlacement {
                 rotation,

@@ -2,14 +2,13 @@
 //! evaluated on a segment at a parameter t ∈ [0, 1]; scalar curves run
 //! through a channel's key values, rotation curves through a bone's key
 //! quaternions. A scheme (see [`super::scheme`]) picks one rule for rotations
-//! and one for the root translation, and the interpolation loop is generic
-//! over the curve types.
+//! and one for the root translation; a rule evaluates its curve type at any
+//! list of points, which serves the whole-motion loop and the key selector
+//! ([`crate::adaptive`]) alike.
 
 use glam::DQuat;
 
-use crate::motion::Motion;
-
-use super::Keyframes;
+use super::SegmentPoint;
 
 /// A piecewise curve through keys: segment `n` runs from key `n` (t = 0) to
 /// key `n + 1` (t = 1).
@@ -53,7 +52,9 @@ pub trait RotationCurve: Curve<Value = DQuat> + Sized {
 ///   linear in time, or a rotation at constant angular velocity, is
 ///   reproduced exactly on interior segments;
 /// - at the end keys the reflected neighbour is scaled by the ratio of the
-///   two end intervals (`h_0/h_1`, `h_{m−1}/h_{m−2}`).
+///   two end intervals (`h_0/h_1`, `h_{m−1}/h_{m−2}`), at most 1: a long end
+///   interval next to a short one would otherwise extrapolate far past the
+///   keys (and a rotation round the circle).
 ///
 /// On uniform keys every factor is exactly 1 (and every ratio − 1 exactly 0),
 /// so the curves are bit for bit the uniform formulas.
@@ -96,29 +97,54 @@ impl KeySpacing {
         after / (before + after) - 0.5
     }
 
-    /// `h_0/h_1`: the first interval against the second.
+    /// `min(h_0/h_1, 1)`: the first interval against the second.
     pub fn first_ratio(&self) -> f64 {
-        self.interval(0) / self.interval(1)
+        (self.interval(0) / self.interval(1)).min(1.0)
     }
 
-    /// `h_{m−1}/h_{m−2}`: the last interval against the one before it.
+    /// `min(h_{m−1}/h_{m−2}, 1)`: the last interval against the one before it.
     pub fn last_ratio(&self) -> f64 {
         let m = self.times.len() - 1;
-        self.interval(m - 1) / self.interval(m - 2)
+        (self.interval(m - 1) / self.interval(m - 2)).min(1.0)
     }
 }
 
-/// Fills the given channels of every interpolated frame of `result`.
-type ChannelFill = fn(&Motion, &Keyframes, &mut Motion, std::ops::Range<usize>);
-/// Fills every bone's rotation in every interpolated frame of `result`.
-type RotationFill = fn(&Motion, &Keyframes, &mut Motion);
+/// Evaluates a curve through `keys` at `points` (segment, t), into `out`.
+type Evaluate<T> = fn(&[T], &KeySpacing, &[SegmentPoint], &mut Vec<T>);
+
+fn evaluate_curve<C: Curve>(
+    curve: C,
+    points: &[SegmentPoint],
+    out: &mut Vec<C::Value>,
+) {
+    out.clear();
+    out.extend(points.iter().map(|point| curve.evaluate(point.segment, point.t)));
+}
+
+fn evaluate_channel<C: ChannelCurve>(
+    keys: &[f64],
+    spacing: &KeySpacing,
+    points: &[SegmentPoint],
+    out: &mut Vec<f64>,
+) {
+    evaluate_curve(C::through(keys, spacing), points, out)
+}
+
+fn evaluate_rotation<C: RotationCurve>(
+    keys: &[DQuat],
+    spacing: &KeySpacing,
+    points: &[SegmentPoint],
+    out: &mut Vec<DQuat>,
+) {
+    evaluate_curve(C::through(keys, spacing), points, out)
+}
 
 /// A scalar curve type, as a scheme's rule for channels.
 #[derive(Clone, Copy, Debug)]
 pub struct ChannelRule {
     /// The curve's name ([`ChannelCurve::NAME`]).
     pub curve: &'static str,
-    fill: ChannelFill,
+    evaluate: Evaluate<f64>,
 }
 
 impl ChannelRule {
@@ -126,19 +152,19 @@ impl ChannelRule {
     pub const fn of<C: ChannelCurve>() -> ChannelRule {
         ChannelRule {
             curve: C::NAME,
-            fill: super::fill_channels::<C>,
+            evaluate: evaluate_channel::<C>,
         }
     }
 
-    /// Interpolates `channels` of every non-key frame into `result`.
-    pub(crate) fn fill(
+    /// The values at `points` of the curve through one channel's `keys`.
+    pub fn evaluate(
         &self,
-        motion: &Motion,
-        keys: &Keyframes,
-        result: &mut Motion,
-        channels: std::ops::Range<usize>,
+        keys: &[f64],
+        spacing: &KeySpacing,
+        points: &[SegmentPoint],
+        out: &mut Vec<f64>,
     ) {
-        (self.fill)(motion, keys, result, channels)
+        (self.evaluate)(keys, spacing, points, out)
     }
 }
 
@@ -147,7 +173,7 @@ impl ChannelRule {
 pub struct QuaternionRule {
     /// The curve's name ([`RotationCurve::NAME`]).
     pub curve: &'static str,
-    fill: RotationFill,
+    evaluate: Evaluate<DQuat>,
 }
 
 impl QuaternionRule {
@@ -155,13 +181,19 @@ impl QuaternionRule {
     pub const fn of<C: RotationCurve>() -> QuaternionRule {
         QuaternionRule {
             curve: C::NAME,
-            fill: super::fill_rotations::<C>,
+            evaluate: evaluate_rotation::<C>,
         }
     }
 
-    /// Interpolates every bone's rotation of every non-key frame into `result`.
-    pub(crate) fn fill(&self, motion: &Motion, keys: &Keyframes, result: &mut Motion) {
-        (self.fill)(motion, keys, result)
+    /// The rotations at `points` of the curve through one bone's `keys`.
+    pub fn evaluate(
+        &self,
+        keys: &[DQuat],
+        spacing: &KeySpacing,
+        points: &[SegmentPoint],
+        out: &mut Vec<DQuat>,
+    ) {
+        (self.evaluate)(keys, spacing, points, out)
     }
 }
 

@@ -13,7 +13,9 @@ pub mod scheme;
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 
-pub use curve::{ChannelCurve, Curve, KeySpacing, RotationCurve, RotationRule};
+pub use curve::{
+    ChannelCurve, ChannelRule, Curve, KeySpacing, QuaternionRule, RotationCurve, RotationRule,
+};
 pub use keyframes::{KeyframeError, Keyframes, SegmentPoint};
 pub use scheme::{Scheme, SchemeInfo, UnknownScheme};
 
@@ -40,64 +42,75 @@ pub fn interpolate(motion: &Motion, keys: &Keyframes, scheme: Scheme) -> Motion 
         return result;
     }
     let info = scheme.info();
-    info.translation
-        .fill(motion, keys, &mut result, 0..TRANSLATION_CHANNELS);
+    let spacing = KeySpacing::at_frames(keys.frames());
+    let points: Vec<SegmentPoint> = keys.interpolated_frames().collect();
+    let channels = ChannelFill {
+        motion,
+        keys,
+        spacing: &spacing,
+        points: &points,
+    };
+    channels.fill(&info.translation, &mut result, 0..TRANSLATION_CHANNELS);
     match info.rotations {
         RotationRule::EulerChannels(rule) => {
             let rotation_channels = TRANSLATION_CHANNELS..motion.channels_per_frame();
-            rule.fill(motion, keys, &mut result, rotation_channels);
+            channels.fill(&rule, &mut result, rotation_channels);
         }
-        RotationRule::Quaternions(rule) => rule.fill(motion, keys, &mut result),
+        RotationRule::Quaternions(rule) => channels.fill_rotations(&rule, &mut result),
     }
     result
 }
 
-/// Puts each of `channels` on a curve of type `C` through its key values and
-/// writes the curve's values into every interpolated frame of `result`.
-pub(crate) fn fill_channels<C: ChannelCurve>(
-    motion: &Motion,
-    keys: &Keyframes,
-    result: &mut Motion,
-    channels: std::ops::Range<usize>,
-) {
-    let spacing = KeySpacing::at_frames(keys.frames());
-    let mut key_values = vec![0.0; keys.len()];
-    for channel in channels {
-        for (value, &frame) in key_values.iter_mut().zip(keys.frames()) {
-            *value = motion.channel(frame, channel);
-        }
-        let curve = C::through(&key_values, &spacing);
-        for point in keys.interpolated_frames() {
-            result.set_channel(point.frame, channel, curve.evaluate(point.segment, point.t));
-        }
-    }
+/// What filling a motion's interpolated frames reads from.
+struct ChannelFill<'a> {
+    motion: &'a Motion,
+    keys: &'a Keyframes,
+    spacing: &'a KeySpacing,
+    /// Every interpolated frame, in order.
+    points: &'a [SegmentPoint],
 }
 
-/// Puts each bone's rotation on a curve of type `C` through its key
-/// quaternions and writes the curve's rotations, as Euler triples, into every
-/// interpolated frame of `result`.
-pub(crate) fn fill_rotations<C: RotationCurve>(
-    motion: &Motion,
-    keys: &Keyframes,
-    result: &mut Motion,
-) {
-    let spacing = KeySpacing::at_frames(keys.frames());
-    // Bones are independent: compute them in parallel, then write in order.
-    let per_bone: Vec<Vec<DVec3>> = (0..motion.bone_count())
-        .into_par_iter()
-        .map(|bone| {
-            let key_rotations: Vec<DQuat> = keys
-                .frames()
-                .iter()
-                .map(|&frame| euler_to_quat(motion.pose(frame).rotation(bone)))
-                .collect();
-            let curve = C::through(&key_rotations, &spacing);
-            bone_eulers(motion, keys, bone, |segment, t| curve.evaluate(segment, t))
-        })
-        .collect();
-    for (bone, eulers) in per_bone.into_iter().enumerate() {
-        for (point, euler) in keys.interpolated_frames().zip(eulers) {
-            result.set_rotation(point.frame, bone, euler);
+impl ChannelFill<'_> {
+    /// Puts each of `channels` on the rule's curve through its key values and
+    /// writes the curve's values into every interpolated frame of `result`.
+    fn fill(&self, rule: &ChannelRule, result: &mut Motion, channels: std::ops::Range<usize>) {
+        let mut key_values = vec![0.0; self.keys.len()];
+        let mut values = Vec::with_capacity(self.points.len());
+        for channel in channels {
+            for (value, &frame) in key_values.iter_mut().zip(self.keys.frames()) {
+                *value = self.motion.channel(frame, channel);
+            }
+            rule.evaluate(&key_values, self.spacing, self.points, &mut values);
+            for (point, &value) in self.points.iter().zip(&values) {
+                result.set_channel(point.frame, channel, value);
+            }
+        }
+    }
+
+    /// Puts each bone's rotation on the rule's curve through its key
+    /// quaternions and writes the curve's rotations, as Euler triples, into
+    /// every interpolated frame of `result`.
+    fn fill_rotations(&self, rule: &QuaternionRule, result: &mut Motion) {
+        let motion = self.motion;
+        // Bones are independent: compute them in parallel, then write in order.
+        let per_bone: Vec<Vec<DVec3>> = (0..motion.bone_count())
+            .into_par_iter()
+            .map(|bone| {
+                let key_rotations: Vec<DQuat> = self
+                    .keys
+                    .frames()
+                    .iter()
+                    .map(|&frame| euler_to_quat(motion.pose(frame).rotation(bone)))
+                    .collect();
+                let mut rotations = Vec::with_capacity(self.points.len());
+                rule.evaluate(&key_rotations, self.spacing, self.points, &mut rotations);
+                bone_eulers(motion, self.keys, bone, &rotations)
+            })
+            .collect();
+        for (bone, eulers) in per_bone.into_iter().enumerate() {
+            for (point, euler) in self.points.iter().zip(eulers) {
+                result.set_rotation(point.frame, bone, euler);
+            }
         }
     }
 }
@@ -105,21 +118,15 @@ pub(crate) fn fill_rotations<C: RotationCurve>(
 /// A bone's interpolated rotations as Euler triples, in the order of
 /// [`Keyframes::interpolated_frames`]; each is the triple nearest the
 /// previous frame's (the segment's first key for its first frame).
-fn bone_eulers(
-    motion: &Motion,
-    keys: &Keyframes,
-    bone: usize,
-    rotation_at: impl Fn(usize, f64) -> DQuat,
-) -> Vec<DVec3> {
-    let mut eulers = Vec::with_capacity(keys.interpolated_count());
+fn bone_eulers(motion: &Motion, keys: &Keyframes, bone: usize, rotations: &[DQuat]) -> Vec<DVec3> {
+    let mut eulers = Vec::with_capacity(rotations.len());
     let mut previous = DVec3::ZERO;
-    for point in keys.interpolated_frames() {
+    for (point, &rotation) in keys.interpolated_frames().zip(rotations) {
         let segment_start = keys.frames()[point.segment];
         if point.frame == segment_start + 1 {
             previous = motion.pose(segment_start).rotation(bone);
         }
-        let euler =
-            nearest_equivalent_euler(quat_to_euler(rotation_at(point.segment, point.t)), previous);
+        let euler = nearest_equivalent_euler(quat_to_euler(rotation), previous);
         eulers.push(euler);
         previous = euler;
     }
