@@ -5,6 +5,7 @@
 //! interpolated motions → [`kinematics`] for positions. [`rotation`] holds
 //! the f64 rotation math every stage shares.
 
+pub mod adaptive;
 pub mod analysis;
 pub mod camera;
 pub mod formats;

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+use mocap_interp::adaptive::{Budget, select_keys};
 use mocap_interp::formats::{read_amc, read_asf, write_amc_file};
 use mocap_interp::{Keyframes, Scheme, interpolate};
 
@@ -40,6 +41,17 @@ pub struct Args {
         conflicts_with = "dropped"
     )]
     pub keyframes: Vec<usize>,
+    /// Adaptive keys: choose K keyframes (the first and last frame included)
+    /// where they leave the least joint-position error for the scheme.
+    #[arg(long, value_name = "K", conflicts_with_all = ["dropped", "keyframes", "max_error"])]
+    pub keys: Option<usize>,
+    /// Adaptive keys: the fewest keyframes that keep every joint of every
+    /// frame within CM centimetres of the input.
+    #[arg(long, value_name = "CM", conflicts_with_all = ["dropped", "keyframes"])]
+    pub max_error: Option<f64>,
+    /// Write the keyframes used as one comma-separated line (for --keyframes).
+    #[arg(long, value_name = "FILE")]
+    pub keyframes_out: Option<PathBuf>,
     /// Output motion file (.amc).
     #[arg(long, short = 'o')]
     pub output: Option<PathBuf>,
@@ -52,6 +64,8 @@ pub enum Schedule {
     Uniform(usize),
     /// These frames.
     Explicit(Vec<usize>),
+    /// Chosen from the error.
+    Adaptive(Budget),
 }
 
 /// What to do, once the two argument forms are reconciled.
@@ -69,6 +83,8 @@ pub fn request(args: &Args) -> Result<Request> {
                 || args.dropped.is_some()
                 || args.output.is_some()
                 || !args.keyframes.is_empty()
+                || args.keys.is_some()
+                || args.max_error.is_some()
             {
                 bail!(
                     "give either the course form `<l|b> <e|q> <N> <out.amc>` or --method/-n/--output, not both"
@@ -105,11 +121,15 @@ pub fn request(args: &Args) -> Result<Request> {
                     Scheme::names_in_words()
                 )
             })?;
-            let schedule = match (args.dropped, args.keyframes.is_empty()) {
-                (Some(dropped), _) => Schedule::Uniform(dropped),
-                (None, false) => Schedule::Explicit(args.keyframes.clone()),
-                (None, true) => bail!(
-                    "no N: give -n <N> (frames dropped between keyframes) or --keyframes <FRAMES>"
+            let schedule = match (args.dropped, args.keys, args.max_error) {
+                (Some(dropped), _, _) => Schedule::Uniform(dropped),
+                (None, Some(keys), _) => Schedule::Adaptive(Budget::Keys(keys)),
+                (None, None, Some(bound)) => Schedule::Adaptive(Budget::MaxErrorCm(bound)),
+                (None, None, None) if !args.keyframes.is_empty() => {
+                    Schedule::Explicit(args.keyframes.clone())
+                }
+                (None, None, None) => bail!(
+                    "no N: give -n <N> (frames dropped between keyframes), --keyframes <FRAMES>, --keys <K> or --max-error <CM>"
                 ),
             };
             Ok(Request {
@@ -143,6 +163,19 @@ fn ensure_not_an_input(output: &Path, inputs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
+/// Writes the keyframes as one comma-separated line, as `--keyframes` takes them.
+fn write_keyframes(path: &Path, keys: &Keyframes) -> Result<()> {
+    let line: Vec<String> = keys
+        .frames()
+        .iter()
+        .map(|frame| frame.to_string())
+        .collect();
+    mocap_interp::output::write_bytes_atomically(path, format!("{}\n", line.join(",")).as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
+    say!("wrote the {} keyframes to {}", keys.len(), path.display());
+    Ok(())
+}
+
 pub fn run(args: Args) -> Result<()> {
     let request = request(&args)?;
     ensure_not_an_input(&request.output, &[&args.skeleton, &args.motion])?;
@@ -170,7 +203,28 @@ pub fn run(args: Args) -> Result<()> {
             Keyframes::explicit(motion.frame_count(), frames.clone()).context("--keyframes")?,
             "explicit keyframes".to_string(),
         ),
+        Schedule::Adaptive(budget) => {
+            let selection_started = Instant::now();
+            let selection = select_keys(&skeleton, &motion, request.scheme, *budget)?;
+            say!(
+                "chose {} keyframes ({:.1}% of the frames) in {:.0} ms: joint-position error {:.3} cm RMS, {:.2} cm at worst",
+                selection.keys.len(),
+                100.0 * selection.keys.len() as f64 / motion.frame_count() as f64,
+                millis(selection_started.elapsed()),
+                selection.rms_cm,
+                selection.max_cm
+            );
+            let setting = match budget {
+                Budget::Keys(count) => format!("{count} adaptive keys"),
+                Budget::MaxErrorCm(bound) => format!("adaptive keys within {bound} cm"),
+            };
+            (selection.keys, setting)
+        }
     };
+    if let Some(path) = &args.keyframes_out {
+        ensure_not_an_input(path, &[&args.skeleton, &args.motion])?;
+        write_keyframes(path, &keys)?;
+    }
     let interpolation_started = Instant::now();
     let result = interpolate(&motion, &keys, request.scheme);
     let interpolation_time = interpolation_started.elapsed();

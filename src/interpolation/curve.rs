@@ -24,6 +24,8 @@ pub trait Curve {
 pub trait ChannelCurve: Curve<Value = f64> + Sized {
     /// What the curve is, in a few words ("linear", "cubic Bezier").
     const NAME: &'static str;
+    /// How many keys beyond its own two a segment depends on, each side.
+    const REACH: usize;
 
     /// The curve through `keys`, one value per keyframe (at least two), at
     /// the key times `spacing` gives.
@@ -34,6 +36,8 @@ pub trait ChannelCurve: Curve<Value = f64> + Sized {
 pub trait RotationCurve: Curve<Value = DQuat> + Sized {
     /// What the curve is, in a few words ("slerp", "squad").
     const NAME: &'static str;
+    /// How many keys beyond its own two a segment depends on, each side.
+    const REACH: usize;
 
     /// The curve through `keys`, one rotation per keyframe (at least two),
     /// at the key times `spacing` gives.
@@ -112,13 +116,13 @@ impl KeySpacing {
 /// Evaluates a curve through `keys` at `points` (segment, t), into `out`.
 type Evaluate<T> = fn(&[T], &KeySpacing, &[SegmentPoint], &mut Vec<T>);
 
-fn evaluate_curve<C: Curve>(
-    curve: C,
-    points: &[SegmentPoint],
-    out: &mut Vec<C::Value>,
-) {
+fn evaluate_curve<C: Curve>(curve: C, points: &[SegmentPoint], out: &mut Vec<C::Value>) {
     out.clear();
-    out.extend(points.iter().map(|point| curve.evaluate(point.segment, point.t)));
+    out.extend(
+        points
+            .iter()
+            .map(|point| curve.evaluate(point.segment, point.t)),
+    );
 }
 
 fn evaluate_channel<C: ChannelCurve>(
@@ -144,6 +148,8 @@ fn evaluate_rotation<C: RotationCurve>(
 pub struct ChannelRule {
     /// The curve's name ([`ChannelCurve::NAME`]).
     pub curve: &'static str,
+    /// [`ChannelCurve::REACH`].
+    pub reach: usize,
     evaluate: Evaluate<f64>,
 }
 
@@ -152,6 +158,7 @@ impl ChannelRule {
     pub const fn of<C: ChannelCurve>() -> ChannelRule {
         ChannelRule {
             curve: C::NAME,
+            reach: C::REACH,
             evaluate: evaluate_channel::<C>,
         }
     }
@@ -173,6 +180,8 @@ impl ChannelRule {
 pub struct QuaternionRule {
     /// The curve's name ([`RotationCurve::NAME`]).
     pub curve: &'static str,
+    /// [`RotationCurve::REACH`].
+    pub reach: usize,
     evaluate: Evaluate<DQuat>,
 }
 
@@ -181,6 +190,7 @@ impl QuaternionRule {
     pub const fn of<C: RotationCurve>() -> QuaternionRule {
         QuaternionRule {
             curve: C::NAME,
+            reach: C::REACH,
             evaluate: evaluate_rotation::<C>,
         }
     }

@@ -23,6 +23,7 @@ impl Curve for LinearCurve {
 
 impl ChannelCurve for LinearCurve {
     const NAME: &'static str = "linear";
+    const REACH: usize = 0;
 
     fn through(keys: &[f64], _spacing: &KeySpacing) -> Self {
         LinearCurve {
@@ -52,6 +53,7 @@ pub struct BezierCurve {
 
 impl ChannelCurve for BezierCurve {
     const NAME: &'static str = "cubic Bezier";
+    const REACH: usize = 1;
 
     fn through(keys: &[f64], spacing: &KeySpacing) -> Self {
         BezierCurve::timed(keys, spacing)

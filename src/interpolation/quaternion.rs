@@ -41,6 +41,7 @@ impl Curve for SlerpCurve {
 
 impl RotationCurve for SlerpCurve {
     const NAME: &'static str = "slerp";
+    const REACH: usize = 0;
 
     fn through(keys: &[DQuat], _spacing: &KeySpacing) -> Self {
         SlerpCurve::new(keys)
@@ -136,6 +137,7 @@ impl Curve for BezierSlerpCurve {
 
 impl RotationCurve for BezierSlerpCurve {
     const NAME: &'static str = "spherical Bezier";
+    const REACH: usize = 1;
 
     fn through(keys: &[DQuat], spacing: &KeySpacing) -> Self {
         BezierSlerpCurve::timed(keys, spacing)
@@ -216,6 +218,7 @@ impl Curve for SquadCurve {
 
 impl RotationCurve for SquadCurve {
     const NAME: &'static str = "squad";
+    const REACH: usize = 1;
 
     fn through(keys: &[DQuat], spacing: &KeySpacing) -> Self {
         SquadCurve::timed(keys, spacing)

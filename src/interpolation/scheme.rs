@@ -141,6 +141,17 @@ impl Scheme {
         self.info().course_flags
     }
 
+    /// How many keys beyond its own two a segment depends on, each side (0
+    /// for the linear schemes, 1 for the Bezier ones and SQUAD): moving a key
+    /// changes the segments within this reach of it.
+    pub fn reach(self) -> usize {
+        let rotations = match self.info().rotations {
+            RotationRule::EulerChannels(rule) => rule.reach,
+            RotationRule::Quaternions(rule) => rule.reach,
+        };
+        rotations.max(self.info().translation.reach)
+    }
+
     /// Whether rotations are interpolated as quaternions.
     pub fn uses_quaternions(self) -> bool {
         matches!(self.info().rotations, RotationRule::Quaternions(_))

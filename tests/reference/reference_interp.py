@@ -43,8 +43,10 @@ Follows /work/shared/docs/MOCAP.md literally (standard library only, doubles):
     segment n (keys k_n < k_{n+1}, h_n = k_{n+1} - k_n) frame f gets
     t = (f - k_n)/h_n.  Linear Euler and SLERP use only t.  The Bezier Euler,
     Bezier SLERP and SQUAD control points take the interval lengths into
-    account (see "Explicit keyframes" below); on uniform keys they are exactly
-    the MOCAP.md formulas.  The uniform forms above do not go through this code.
+    account (see "Explicit keyframes" below; the Bezier end keys use the
+    interval ratios h_0/h_1 and h_{m-1}/h_{m-2} capped at 1); on uniform keys
+    they are exactly the MOCAP.md formulas.  The uniform forms above do not go
+    through this code.
 Output AMC: :FULLY-SPECIFIED, :DEGREES, :FORCE-ALL-JOINTS-BE-3DOF; every bone
 with dofs is written with 3 values: its own dofs in ASF order, then the missing
 ones in the order rx, ry, rz.  Numbers are written with repr().
@@ -503,7 +505,10 @@ def squad_eval(qa, qb, sa, sb, t):
 # h_n = k_{n+1} - k_n (frames), m = last key index, keys p_0..p_m per channel,
 # q_0..q_m per bone.  For an interior key 0 < n < m:
 #     sigma+_n = 2 h_n / (h_{n-1} + h_n),   sigma-_n = 2 h_{n-1} / (h_{n-1} + h_n)
-# (both 1 on uniform keys).
+# (both 1 on uniform keys).  For the end keys of the Bezier schemes the ratios
+#     r_0 = min(h_0/h_1, 1),   r_m = min(h_{m-1}/h_{m-2}, 1)
+# are capped at 1 (1 on uniform keys), so a long end interval next to a short
+# one does not extrapolate far past the keys; SQUAD's ends are s_0 = q_0, s_m = q_m.
 # --------------------------------------------------------------------------
 
 def keyed_controls_scalar(p, h):
@@ -514,12 +519,17 @@ def keyed_controls_scalar(p, h):
               a_n = p_n + (abar_n - p_n) sigma+_n / 3,
               b_n = p_n - (abar_n - p_n) sigma-_n / 3
               (= p_n +- v_n h / 3 with v_n = (p_{n+1} - p_{n-1}) / (h_{n-1} + h_n));
-    ends (m >= 2): R_0 = p_1 + (p_1 - p_2) h_0/h_1,  a_0 = p_0 + (R_0 - p_0)/3,
-                   R_m = p_{m-1} + (p_{m-1} - p_{m-2}) h_{m-1}/h_{m-2},
-                   b_m = p_m + (R_m - p_m)/3;
+    ends (m >= 2): with the end ratios capped at 1,
+                       r_0 = min(h_0/h_1, 1),  r_m = min(h_{m-1}/h_{m-2}, 1),
+                   R_0 = p_1 + (p_1 - p_2) r_0,  a_0 = p_0 + (R_0 - p_0)/3,
+                   R_m = p_{m-1} + (p_{m-1} - p_{m-2}) r_m,
+                   b_m = p_m + (R_m - p_m)/3
+                   (the cap: a long end interval next to a short one must not
+                   extrapolate the short interval's slope far past the keys);
     two keys: the straight line (a_0 at 1/3, b_1 at 2/3).
-    When an end ratio is exactly 1, R is MOCAP.md's 2 p_1 - p_2 (resp.
-    2 p_{m-1} - p_{m-2}) itself, so uniform keys give the uniform numbers."""
+    When an end ratio is 1 (h_0 >= h_1, resp. h_{m-1} >= h_{m-2}), R is
+    MOCAP.md's 2 p_1 - p_2 (resp. 2 p_{m-1} - p_{m-2}) itself, so uniform keys
+    give the uniform numbers."""
     m = len(p) - 1
     a = [None] * (m + 1)
     b = [None] * (m + 1)
@@ -534,12 +544,12 @@ def keyed_controls_scalar(p, h):
         abar = ((2.0 * p[n] - p[n - 1]) + p[n + 1]) / 2.0
         a[n] = p[n] + (abar - p[n]) * sig_p / 3.0
         b[n] = p[n] - (abar - p[n]) * sig_m / 3.0
-    if h[0] == h[1]:
+    if h[0] >= h[1]:                       # r_0 = min(h_0/h_1, 1) = 1
         r0 = 2.0 * p[1] - p[2]
     else:
         r0 = p[1] + (p[1] - p[2]) * (h[0] / float(h[1]))
     a[0] = p[0] + (r0 - p[0]) / 3.0
-    if h[m - 1] == h[m - 2]:
+    if h[m - 1] >= h[m - 2]:               # r_m = min(h_{m-1}/h_{m-2}, 1) = 1
         rm = 2.0 * p[m - 1] - p[m - 2]
     else:
         rm = p[m - 1] + (p[m - 1] - p[m - 2]) * (h[m - 1] / float(h[m - 2]))
@@ -552,10 +562,12 @@ def keyed_controls_quat(q, h):
 
     interior: abar_n = Bisect(Double(q_{n-1}, q_n), q_{n+1}),
               a_n = Slerp(q_n, abar_n, sigma+_n/3),  b_n = Slerp(q_n, abar_n, -sigma-_n/3);
-    ends (m >= 2): R_0 = Slerp(q_1, Double(q_2, q_1), h_0/h_1), a_0 = Slerp(q_0, R_0, 1/3),
-                   R_m = Slerp(q_{m-1}, Double(q_{m-2}, q_{m-1}), h_{m-1}/h_{m-2}),
+    ends (m >= 2): with r_0 = min(h_0/h_1, 1), r_m = min(h_{m-1}/h_{m-2}, 1)
+                   (the end ratios capped at 1, as for Bezier Euler),
+                   R_0 = Slerp(q_1, Double(q_2, q_1), r_0), a_0 = Slerp(q_0, R_0, 1/3),
+                   R_m = Slerp(q_{m-1}, Double(q_{m-2}, q_{m-1}), r_m),
                    b_m = Slerp(q_m, R_m, 1/3);
-                   R is the Double itself when the ratio is exactly 1;
+                   R is the Double itself when the (capped) ratio is 1;
     two keys: controls at 1/3 and 2/3 of the arc (the curve is the slerp).
     All slerps are the shorter-arc slerp(); a u outside [0, 1] extrapolates
     along the same great circle."""
@@ -574,10 +586,11 @@ def keyed_controls_quat(q, h):
         a[n] = slerp(q[n], abar, sig_p / 3.0)
         b[n] = slerp(q[n], abar, -sig_m / 3.0)
     d0 = double(q[2], q[1])
-    r0 = d0 if h[0] == h[1] else slerp(q[1], d0, h[0] / float(h[1]))
+    # r_0 = min(h_0/h_1, 1), r_m = min(h_{m-1}/h_{m-2}, 1); ratio 1 -> the Double.
+    r0 = d0 if h[0] >= h[1] else slerp(q[1], d0, h[0] / float(h[1]))
     a[0] = slerp(q[0], r0, 1.0 / 3.0)
     dm = double(q[m - 2], q[m - 1])
-    rm = dm if h[m - 1] == h[m - 2] else slerp(q[m - 1], dm, h[m - 1] / float(h[m - 2]))
+    rm = dm if h[m - 1] >= h[m - 2] else slerp(q[m - 1], dm, h[m - 1] / float(h[m - 2]))
     b[m] = slerp(q[m], rm, 1.0 / 3.0)
     return a, b
 

@@ -1,0 +1,212 @@
+//! The joint-position error of a segment under a candidate schedule,
+//! computed without building whole motions: each segment is interpolated on
+//! the window of keys it depends on (its two keys and the scheme's reach
+//! either side, which gives exactly the values of the whole curve), posed by
+//! forward kinematics from rotation matrices, and compared with the input's
+//! joint positions.
+
+use glam::{DMat3, DQuat, DVec3};
+
+use crate::interpolation::{KeySpacing, RotationRule, Scheme, SchemeInfo, SegmentPoint};
+use crate::kinematics::{BonePlacement, Kinematics};
+use crate::motion::{Motion, TRANSLATION_CHANNELS, channel_of_rotation};
+use crate::rotation::{euler_to_matrix, euler_to_quat};
+use crate::skeleton::Skeleton;
+
+/// A frame's joint-position error: every joint (each bone's end point, the
+/// root's being the root position) against the input's, in centimetres.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameError {
+    /// Sum over the joints of the squared distance, cm².
+    pub squared: f64,
+    /// The largest distance, cm.
+    pub max: f64,
+}
+
+/// What every segment evaluation reads: the input, posed once.
+pub struct Problem<'a> {
+    pub motion: &'a Motion,
+    pub scheme: Scheme,
+    info: &'static SchemeInfo,
+    kinematics: Kinematics,
+    centimetres: f64,
+    /// Bones that have dofs (the others never turn).
+    moving: Vec<usize>,
+    /// Input joint positions, frame-major (`frame * bones + bone`).
+    input_positions: Vec<DVec3>,
+    /// Input rotations as quaternions, frame-major over `moving` (quaternion
+    /// schemes only).
+    input_rotations: Vec<DQuat>,
+}
+
+impl<'a> Problem<'a> {
+    pub fn new(skeleton: &Skeleton, motion: &'a Motion, scheme: Scheme) -> Problem<'a> {
+        let kinematics = Kinematics::new(skeleton);
+        let bones = motion.bone_count();
+        let mut input_positions = Vec::with_capacity(motion.frame_count() * bones);
+        let mut placements = Vec::new();
+        for frame in 0..motion.frame_count() {
+            kinematics.solve_into(motion.pose(frame), &mut placements);
+            input_positions.extend(placements.iter().map(|placement| placement.end));
+        }
+        let moving: Vec<usize> = (0..bones)
+            .filter(|&bone| skeleton.bone(bone).has_dofs())
+            .collect();
+        let input_rotations = if scheme.uses_quaternions() {
+            (0..motion.frame_count())
+                .flat_map(|frame| {
+                    moving
+                        .iter()
+                        .map(move |&bone| euler_to_quat(motion.pose(frame).rotation(bone)))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Problem {
+            motion,
+            scheme,
+            info: scheme.info(),
+            kinematics,
+            centimetres: skeleton.units.centimetres_per_unit(),
+            moving,
+            input_positions,
+            input_rotations,
+        }
+    }
+
+    pub fn frame_count(&self) -> usize {
+        self.motion.frame_count()
+    }
+
+    /// The errors of the frames strictly inside segment `segment` of `keys`
+    /// (increasing key frames), in frame order.
+    pub fn segment_errors(&self, keys: &[usize], segment: usize) -> Vec<FrameError> {
+        let (start, end) = (keys[segment], keys[segment + 1]);
+        if end - start < 2 {
+            return Vec::new();
+        }
+        let reach = self.scheme.reach();
+        let first = segment.saturating_sub(reach);
+        let last = (segment + 1 + reach).min(keys.len() - 1);
+        let window = &keys[first..=last];
+        let spacing = KeySpacing::at_frames(window);
+        let span = (end - start) as f64;
+        let points: Vec<SegmentPoint> = (start + 1..end)
+            .map(|frame| SegmentPoint {
+                frame,
+                segment: segment - first,
+                t: (frame - start) as f64 / span,
+            })
+            .collect();
+        let translations = self.translations(window, &spacing, &points);
+        let rotations = self.rotations(window, &spacing, &points);
+        let moving_count = self.moving.len();
+        let mut placements = Vec::with_capacity(self.motion.bone_count());
+        let mut local = vec![DMat3::IDENTITY; self.motion.bone_count()];
+        points
+            .iter()
+            .enumerate()
+            .map(|(index, point)| {
+                for (slot, &bone) in self.moving.iter().enumerate() {
+                    local[bone] = rotations[index * moving_count + slot];
+                }
+                self.kinematics.solve_rotations_into(
+                    translations[index],
+                    |bone| local[bone],
+                    &mut placements,
+                );
+                self.compare(point.frame, &placements)
+            })
+            .collect()
+    }
+
+    /// The root translation at each point.
+    fn translations(
+        &self,
+        window: &[usize],
+        spacing: &KeySpacing,
+        points: &[SegmentPoint],
+    ) -> Vec<DVec3> {
+        let mut result = vec![DVec3::ZERO; points.len()];
+        let mut values = Vec::with_capacity(points.len());
+        for channel in 0..TRANSLATION_CHANNELS {
+            let keys = self.channel_keys(window, channel);
+            self.info
+                .translation
+                .evaluate(&keys, spacing, points, &mut values);
+            for (translation, &value) in result.iter_mut().zip(&values) {
+                translation[channel] = value;
+            }
+        }
+        result
+    }
+
+    /// Each moving bone's rotation matrix `M_b` at each point, point-major.
+    fn rotations(
+        &self,
+        window: &[usize],
+        spacing: &KeySpacing,
+        points: &[SegmentPoint],
+    ) -> Vec<DMat3> {
+        let moving_count = self.moving.len();
+        let mut result = vec![DMat3::IDENTITY; points.len() * moving_count];
+        match self.info.rotations {
+            RotationRule::EulerChannels(rule) => {
+                let mut eulers = vec![DVec3::ZERO; points.len()];
+                let mut values = Vec::with_capacity(points.len());
+                for (slot, &bone) in self.moving.iter().enumerate() {
+                    for axis in 0..3 {
+                        let keys = self.channel_keys(window, channel_of_rotation(bone) + axis);
+                        rule.evaluate(&keys, spacing, points, &mut values);
+                        for (euler, &value) in eulers.iter_mut().zip(&values) {
+                            euler[axis] = value;
+                        }
+                    }
+                    for (index, euler) in eulers.iter().enumerate() {
+                        result[index * moving_count + slot] = euler_to_matrix(*euler);
+                    }
+                }
+            }
+            RotationRule::Quaternions(rule) => {
+                let mut quaternions = Vec::with_capacity(points.len());
+                for slot in 0..moving_count {
+                    let keys: Vec<DQuat> = window
+                        .iter()
+                        .map(|&frame| self.input_rotations[frame * moving_count + slot])
+                        .collect();
+                    rule.evaluate(&keys, spacing, points, &mut quaternions);
+                    for (index, quaternion) in quaternions.iter().enumerate() {
+                        result[index * moving_count + slot] = DMat3::from_quat(*quaternion);
+                    }
+                }
+            }
+        }
+        result
+    }
+
+    fn channel_keys(&self, window: &[usize], channel: usize) -> Vec<f64> {
+        window
+            .iter()
+            .map(|&frame| self.motion.channel(frame, channel))
+            .collect()
+    }
+
+    /// The frame's error, from its interpolated placements.
+    fn compare(&self, frame: usize, placements: &[BonePlacement]) -> FrameError {
+        let bones = placements.len();
+        let input = &self.input_positions[frame * bones..(frame + 1) * bones];
+        let mut error = FrameError::default();
+        for (placement, expected) in placements.iter().zip(input) {
+            let distance = (placement.end - *expected).length() * self.centimetres;
+            error.squared += distance * distance;
+            error.max = error.max.max(distance);
+        }
+        error
+    }
+
+    /// Joints per frame (for RMS over joints and frames).
+    pub fn joints_per_frame(&self) -> usize {
+        self.motion.bone_count()
+    }
+}

@@ -1,0 +1,379 @@
+//! Adaptive keyframes: choosing which frames to keep from the error they
+//! leave (MOCAP.md, "Adaptive keyframes"). The error is the joint-position
+//! error the report measures — every joint of every frame against the input,
+//! by forward kinematics, in centimetres — for the scheme that will
+//! interpolate. A budget of keys always keeps the first and the last frame,
+//! so nothing is copied.
+//!
+//! The search, for either budget:
+//! 1. *Insertion*: from the two end frames, insert a key at the frame whose
+//!    worst joint is furthest off, until the budget is met (K keys, or every
+//!    joint within the bound).
+//! 2. *Moves*: move each key to where it lowers the error most among nearby
+//!    frames between its neighbours (offsets ±1, ±2, ±4, …); a move must
+//!    lower the summed squared error without raising the worst joint (and,
+//!    for a bound, keep every joint within it).
+//! 3. *Removal* (bound only): drop every key whose removal keeps all joints
+//!    within the bound, cheapest first, then moves and removals again until
+//!    nothing changes.
+//!
+//! A change only re-evaluates the segments within the scheme's reach of the
+//! key (see [`Scheme::reach`]); per-frame errors are cached, and candidate
+//! changes are evaluated in parallel.
+
+mod evaluate;
+
+use rayon::prelude::*;
+
+pub use evaluate::{FrameError, Problem};
+
+use crate::interpolation::{KeyframeError, Keyframes, Scheme};
+use crate::motion::Motion;
+use crate::skeleton::Skeleton;
+
+/// How many keys to keep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Budget {
+    /// Exactly this many keys (first and last frame included).
+    Keys(usize),
+    /// The fewest keys that keep every joint of every frame within this many
+    /// centimetres of the input.
+    MaxErrorCm(f64),
+}
+
+/// The chosen keys and the error they leave (over all frames).
+#[derive(Clone, Debug)]
+pub struct Selection {
+    pub keys: Keyframes,
+    /// RMS joint-position error over every joint of every frame, cm.
+    pub rms_cm: f64,
+    /// The largest joint-position error of any joint in any frame, cm.
+    pub max_cm: f64,
+}
+
+/// A budget that cannot be met or makes no sense.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SelectionError {
+    #[error("a motion needs at least 2 frames for adaptive keys, this one has {0}")]
+    TooShort(usize),
+    #[error("--keys must be at least 2 (the first and the last frame), found {0}")]
+    TooFewKeys(usize),
+    #[error("--keys {keys} is more than the motion's {frames} frames")]
+    TooManyKeys { keys: usize, frames: usize },
+    #[error("the error bound must be a positive number of centimetres, found {0}")]
+    BadBound(f64),
+    #[error(transparent)]
+    Keyframes(#[from] KeyframeError),
+}
+
+/// Passes of moves (and of removals) at most.
+const MAX_PASSES: usize = 6;
+/// Moves stop when a pass lowers the summed squared error by less than this
+/// fraction.
+const SETTLED: f64 = 0.03;
+
+/// Chooses keys for `scheme` on `motion` within `budget`.
+pub fn select_keys(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    scheme: Scheme,
+    budget: Budget,
+) -> Result<Selection, SelectionError> {
+    let frames = motion.frame_count();
+    if frames < 2 {
+        return Err(SelectionError::TooShort(frames));
+    }
+    match budget {
+        Budget::Keys(count) if count < 2 => return Err(SelectionError::TooFewKeys(count)),
+        Budget::Keys(count) if count > frames => {
+            return Err(SelectionError::TooManyKeys {
+                keys: count,
+                frames,
+            });
+        }
+        Budget::MaxErrorCm(bound) if !(bound.is_finite() && bound > 0.0) => {
+            return Err(SelectionError::BadBound(bound));
+        }
+        _ => {}
+    }
+    let problem = Problem::new(skeleton, motion, scheme);
+    let mut schedule = Schedule::new(&problem, vec![0, frames - 1]);
+    match budget {
+        Budget::Keys(count) => {
+            schedule.insert_until(|schedule| schedule.keys.len() >= count);
+            schedule.settle(Goal::LessSquared);
+        }
+        Budget::MaxErrorCm(bound) => {
+            schedule.insert_until(|schedule| schedule.worst().1 <= bound);
+            for _ in 0..MAX_PASSES {
+                schedule.settle(Goal::WithinBound { bound });
+                if !schedule.remove_pass(bound) {
+                    break;
+                }
+            }
+        }
+    }
+    schedule.selection()
+}
+
+/// The joint-position error `keys` leave for `scheme` on `motion`, over all
+/// frames (frames outside the keys are copied, so exact), as a
+/// [`Selection`] would report it.
+pub fn schedule_error(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    scheme: Scheme,
+    keys: &Keyframes,
+) -> Result<Selection, SelectionError> {
+    let problem = Problem::new(skeleton, motion, scheme);
+    Schedule::new(&problem, keys.frames().to_vec()).selection()
+}
+
+/// What a move must keep besides lowering the summed squared error without
+/// raising the worst joint.
+#[derive(Clone, Copy)]
+enum Goal {
+    LessSquared,
+    /// Every joint within `bound`.
+    WithinBound {
+        bound: f64,
+    },
+}
+
+/// A schedule under search: its keys and every frame's error.
+struct Schedule<'p> {
+    problem: &'p Problem<'p>,
+    keys: Vec<usize>,
+    /// Per frame; keys have no error.
+    errors: Vec<FrameError>,
+}
+
+/// The errors a changed schedule gives over a range of frames.
+struct Change {
+    keys: Vec<usize>,
+    /// First frame of `errors`.
+    first_frame: usize,
+    errors: Vec<FrameError>,
+}
+
+impl<'p> Schedule<'p> {
+    fn new(problem: &'p Problem<'p>, keys: Vec<usize>) -> Schedule<'p> {
+        let mut schedule = Schedule {
+            problem,
+            keys,
+            errors: vec![FrameError::default(); problem.frame_count()],
+        };
+        if schedule.keys.len() >= 2 {
+            let all = schedule.evaluate(&schedule.keys.clone(), 0..schedule.keys.len() - 1);
+            schedule.apply(all);
+        }
+        schedule
+    }
+
+    /// The errors of segments `segments` under `keys`, as a change.
+    fn evaluate(&self, keys: &[usize], segments: std::ops::Range<usize>) -> Change {
+        let first_frame = keys[segments.start];
+        let pieces: Vec<Vec<FrameError>> = segments
+            .clone()
+            .into_par_iter()
+            .map(|segment| {
+                let mut piece = vec![FrameError::default()];
+                piece.extend(self.problem.segment_errors(keys, segment));
+                piece
+            })
+            .collect();
+        let mut errors: Vec<FrameError> = pieces.into_iter().flatten().collect();
+        errors.push(FrameError::default()); // the last key of the range
+        Change {
+            keys: keys.to_vec(),
+            first_frame,
+            errors,
+        }
+    }
+
+    /// The schedule with `keys` instead, re-evaluating the segments within
+    /// reach of the keys `changed_from..changed_to` (indices in `keys`).
+    fn propose(&self, keys: Vec<usize>, changed: std::ops::Range<usize>) -> Change {
+        let reach = self.problem.scheme.reach();
+        let first_segment = changed.start.saturating_sub(reach + 1);
+        let last_segment = (changed.end + reach).min(keys.len() - 1);
+        self.evaluate(&keys, first_segment..last_segment)
+    }
+
+    fn apply(&mut self, change: Change) {
+        let end = change.first_frame + change.errors.len();
+        self.errors[change.first_frame..end].copy_from_slice(&change.errors);
+        self.keys = change.keys;
+    }
+
+    /// Summed squared error and worst joint if `change` were applied.
+    fn score_with(&self, change: &Change) -> (f64, f64) {
+        let range = change.first_frame..change.first_frame + change.errors.len();
+        let outside = self.errors[..range.start]
+            .iter()
+            .chain(&self.errors[range.end..]);
+        let (mut squared, mut worst) = (0.0, 0.0f64);
+        for error in outside.chain(&change.errors) {
+            squared += error.squared;
+            worst = worst.max(error.max);
+        }
+        (squared, worst)
+    }
+
+    fn score(&self) -> (f64, f64) {
+        self.errors
+            .iter()
+            .fold((0.0, 0.0f64), |(squared, worst), error| {
+                (squared + error.squared, worst.max(error.max))
+            })
+    }
+
+    /// The frame with the worst joint, and that joint's error.
+    fn worst(&self) -> (usize, f64) {
+        self.errors
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |best, (frame, error)| {
+                if error.max > best.1 {
+                    (frame, error.max)
+                } else {
+                    best
+                }
+            })
+    }
+
+    /// Inserts keys at the worst frame until `done` says the budget is met.
+    fn insert_until(&mut self, done: impl Fn(&Schedule<'_>) -> bool) {
+        while !done(self) {
+            let Some(frame) = self.next_key() else {
+                break; // every frame is a key
+            };
+            let at = self.keys.partition_point(|&key| key < frame);
+            let mut keys = self.keys.clone();
+            keys.insert(at, frame);
+            let change = self.propose(keys, at..at + 1);
+            self.apply(change);
+        }
+    }
+
+    /// Where the next key goes: the frame with the worst joint, or where
+    /// every frame is exact, the middle of the widest gap between keys.
+    fn next_key(&self) -> Option<usize> {
+        let (frame, error) = self.worst();
+        if error > 0.0 {
+            return Some(frame);
+        }
+        let widest = self.keys.windows(2).max_by_key(|pair| pair[1] - pair[0])?;
+        (widest[1] - widest[0] >= 2).then(|| (widest[0] + widest[1]) / 2)
+    }
+
+    /// Passes of moves until a pass gains less than [`SETTLED`] of the
+    /// summed squared error; after the first pass only keys within reach of
+    /// a key that moved are tried again.
+    fn settle(&mut self, goal: Goal) {
+        let mut dirty = vec![true; self.keys.len()];
+        for _ in 0..MAX_PASSES {
+            let before = self.score().0;
+            let moved = self.move_pass(goal, &dirty);
+            if moved.is_empty() || before - self.score().0 < SETTLED * before {
+                break;
+            }
+            let reach = self.problem.scheme.reach() + 1;
+            dirty = vec![false; self.keys.len()];
+            for index in moved {
+                let around = index.saturating_sub(reach)..(index + reach + 1).min(dirty.len());
+                dirty[around].fill(true);
+            }
+        }
+    }
+
+    /// One pass of moves over the interior keys marked in `dirty`; the
+    /// indices of the keys that moved.
+    fn move_pass(&mut self, goal: Goal, dirty: &[bool]) -> Vec<usize> {
+        let mut moved = Vec::new();
+        for index in (1..self.keys.len() - 1).filter(|&index| dirty[index]) {
+            if let Some(change) = self.best_move(index, goal) {
+                self.apply(change);
+                moved.push(index);
+            }
+        }
+        moved
+    }
+
+    /// The best move of key `index` that `goal` allows, if any: offsets ±1,
+    /// ±2 and ±4 first, then on along the ladder (±8, ±16, …) for as long as
+    /// its far end is the best.
+    fn best_move(&self, index: usize, goal: Goal) -> Option<Change> {
+        let (previous, key, next) = (self.keys[index - 1], self.keys[index], self.keys[index + 1]);
+        let (squared, worst) = self.score();
+        let allowed = |&(new_squared, new_worst): &(f64, f64)| {
+            let within = match goal {
+                Goal::LessSquared => true,
+                Goal::WithinBound { bound } => new_worst <= bound,
+            };
+            within && new_squared < squared && new_worst <= worst
+        };
+        let target = |offset: isize| {
+            let frame = key.checked_add_signed(offset)?;
+            (frame > previous && frame < next).then_some(frame)
+        };
+        let mut best: Option<(Change, (f64, f64), isize)> = None;
+        let mut rungs: Vec<isize> = vec![-4, -2, -1, 1, 2, 4];
+        loop {
+            let tried: Vec<(Change, (f64, f64), isize)> = rungs
+                .par_iter()
+                .filter_map(|&offset| {
+                    let mut keys = self.keys.clone();
+                    keys[index] = target(offset)?;
+                    let change = self.propose(keys, index..index + 1);
+                    let score = self.score_with(&change);
+                    Some((change, score, offset))
+                })
+                .collect();
+            let improved = tried
+                .into_iter()
+                .filter(|(_, score, _)| allowed(score))
+                .filter(|(_, score, _)| best.as_ref().is_none_or(|b| score.0 < b.1.0))
+                .min_by(|x, y| x.1.0.total_cmp(&y.1.0));
+            let Some(found) = improved else { break };
+            let offset = found.2;
+            best = Some(found);
+            // Only the ladder's far end leads further: double it twice more.
+            if offset.unsigned_abs() < rungs.iter().map(|rung| rung.unsigned_abs()).max()? {
+                break;
+            }
+            rungs = vec![offset * 2, offset * 4];
+        }
+        best.map(|(change, _, _)| change)
+    }
+
+    /// Drops every key whose removal keeps every joint within `bound`,
+    /// cheapest first; whether any key was dropped.
+    fn remove_pass(&mut self, bound: f64) -> bool {
+        let mut removed = false;
+        let mut index = 1;
+        while index + 1 < self.keys.len() {
+            let mut keys = self.keys.clone();
+            keys.remove(index);
+            let change = self.propose(keys, index..index);
+            let (_, worst) = self.score_with(&change);
+            if worst <= bound {
+                self.apply(change);
+                removed = true;
+            } else {
+                index += 1;
+            }
+        }
+        removed
+    }
+
+    fn selection(self) -> Result<Selection, SelectionError> {
+        let (squared, worst) = self.score();
+        let joints = self.problem.frame_count() * self.problem.joints_per_frame();
+        Ok(Selection {
+            keys: Keyframes::explicit(self.problem.frame_count(), self.keys)?,
+            rms_cm: (squared / joints as f64).sqrt(),
+            max_cm: worst.max(0.0),
+        })
+    }
+}
