@@ -1,33 +1,44 @@
 mod mp4_common;
 
-use mocap_interp::video::mp4::{
-    EncoderOptions, Mp4Encoder, VideoError, read_h264_access_units, read_mp4_info,
-};
-use mp4_common::{encode_scene, render_frame};
+use mocap_interp::video::mp4::{EncoderOptions, Mp4Encoder, VideoError};
+use mp4_common::{encode_scene, read_video, render_frame, top_level_boxes};
+use mp4parse::CodecType;
 use openh264::decoder::Decoder;
 use openh264::formats::{RgbSliceU8, YUVBuffer, YUVSource};
 
 #[test]
 fn encodes_240_frames_640x480_at_120fps() {
     let mp4 = encode_scene(640, 480, 120, 240);
-    let info = read_mp4_info(&mp4).expect("valid mp4");
-    println!("240 frames -> {} bytes, {info:?}", mp4.len());
-    assert_eq!(info.video_frames, 240);
-    assert_eq!((info.width, info.height), (640, 480));
-    assert_eq!(info.codec, "avc1");
-    assert_eq!(info.timescale, 90_000);
-    assert_eq!(info.duration, 180_000); // 240 * 750 ticks
-    assert_eq!(info.duration as f64 / info.timescale as f64, 2.0);
-    assert_eq!(info.avc_profile, Some(66), "Baseline");
-    assert_eq!(info.avc_level, Some(32), "level 3.2 covers 640x480@120");
+    let video = read_video(&mp4).expect("valid mp4");
+    println!(
+        "240 frames -> {} bytes, {}x{} {:?}, {} ticks at {}/s, keyframes {:?}",
+        mp4.len(),
+        video.width,
+        video.height,
+        video.codec,
+        video.duration,
+        video.timescale,
+        video.sync_samples
+    );
+    assert_eq!(video.frames(), 240);
+    assert_eq!((video.width, video.height), (640, 480));
+    assert_eq!(video.codec, CodecType::H264);
+    assert_eq!(video.timescale, 90_000);
+    assert_eq!(video.duration, 180_000); // 240 * 750 ticks
+    assert_eq!(video.duration_secs(), 2.0);
+    // 120 fps: frame i is shown from i/120 s to (i+1)/120 s.
+    for (i, &time) in video.sample_times.iter().enumerate() {
+        assert_eq!(time, (i as i64 * 750, (i as i64 + 1) * 750), "frame {i}");
+    }
+    assert_eq!(video.avc_profile, 66, "Baseline");
+    assert_eq!(video.avc_level, 32, "level 3.2 covers 640x480@120");
     // One IDR per second by default.
-    assert_eq!(info.sync_samples, Some(vec![1, 121]));
-    // File starts with ftyp, and moov comes before mdat (fast start).
-    assert_eq!(&mp4[4..8], b"ftyp");
-    let moov = mp4.windows(4).position(|w| w == b"moov").unwrap();
-    let mdat = mp4.windows(4).position(|w| w == b"mdat").unwrap();
-    assert!(
-        moov < mdat,
+    assert_eq!(video.sync_samples, [1, 121]);
+    // ftyp first, and moov before mdat (fast start: playback starts before
+    // the whole file has arrived).
+    assert_eq!(
+        top_level_boxes(&mp4).unwrap(),
+        [*b"ftyp", *b"moov", *b"mdat"],
         "moov must precede mdat for progressive playback"
     );
 }
@@ -61,7 +72,7 @@ fn round_trip_psnr(hard: bool) -> (f64, f64, usize) {
         enc.push_rgb(&rgb).unwrap();
     }
     let mp4 = enc.finish().unwrap();
-    let aus = read_h264_access_units(&mp4).expect("samples");
+    let aus = read_video(&mp4).expect("samples").access_units;
     assert_eq!(aus.len(), n as usize);
     let mut dec = Decoder::new().unwrap();
     let mut rgb = Vec::new();
@@ -123,15 +134,28 @@ fn round_trip_decode_quality_hard_scene() {
 fn timing_at_other_frame_rates() {
     for (fps, frames) in [(30u32, 45u32), (25, 50), (60, 30), (7, 14)] {
         let mp4 = encode_scene(320, 240, fps, frames);
-        let info = read_mp4_info(&mp4).unwrap();
-        assert_eq!(info.video_frames, frames);
-        let secs = info.duration_secs();
+        let video = read_video(&mp4).unwrap();
+        assert_eq!(video.frames(), frames as usize);
+        let secs = video.duration_secs();
         let want = frames as f64 / fps as f64;
         assert!(
-            (secs - want).abs() < 2.0 / info.timescale as f64,
+            (secs - want).abs() < 2.0 / video.timescale as f64,
             "{fps} fps: {secs} vs {want}"
         );
-        assert_eq!(info.sync_samples.as_ref().unwrap()[0], 1);
+        // Each frame starts within a tick of i / fps and lasts 1 / fps.
+        let tick = 1.0 / video.timescale as f64;
+        for (i, &(start, end)) in video.sample_times.iter().enumerate() {
+            let (start, end) = (start as f64 * tick, end as f64 * tick);
+            assert!(
+                (start - i as f64 / fps as f64).abs() <= tick,
+                "{fps} fps, frame {i}"
+            );
+            assert!(
+                (end - start - 1.0 / fps as f64).abs() <= tick,
+                "{fps} fps, frame {i}"
+            );
+        }
+        assert_eq!(video.sync_samples[0], 1);
     }
 }
 
@@ -147,8 +171,8 @@ fn custom_keyframe_interval() {
         render_frame(320, 240, t, &mut buf);
         enc.push_rgb(&buf).unwrap();
     }
-    let info = read_mp4_info(&enc.finish().unwrap()).unwrap();
-    assert_eq!(info.sync_samples, Some(vec![1, 51, 101, 151]));
+    let video = read_video(&enc.finish().unwrap()).unwrap();
+    assert_eq!(video.sync_samples, [1, 51, 101, 151]);
 }
 
 #[test]
@@ -168,16 +192,16 @@ fn single_frame_and_small_sizes() {
             enc.push_rgb(&buf)
                 .unwrap_or_else(|e| panic!("{w}x{h}: {e}"));
         }
-        let info = read_mp4_info(&enc.finish().unwrap()).unwrap();
-        assert_eq!((info.width, info.height, info.video_frames), (w, h, 3));
-        assert_eq!(info.duration, 3 * 750);
+        let video = read_video(&enc.finish().unwrap()).unwrap();
+        assert_eq!((video.width, video.height, video.frames()), (w, h, 3));
+        assert_eq!(video.duration, 3 * 750);
     }
     // One frame: valid file, but muxide gives the lone sample a 1-tick duration.
     let mut enc = Mp4Encoder::new(64, 48, 120).unwrap();
     enc.push_rgb(&vec![255; 64 * 48 * 3]).unwrap();
-    let info = read_mp4_info(&enc.finish().unwrap()).unwrap();
-    assert_eq!(info.video_frames, 1);
-    assert_eq!(info.duration, 1);
+    let video = read_video(&enc.finish().unwrap()).unwrap();
+    assert_eq!(video.frames(), 1);
+    assert_eq!(video.duration, 1);
 }
 
 #[test]
@@ -244,8 +268,8 @@ fn wrong_buffer_length_is_an_error_and_recoverable() {
     // Rejected frames leave the encoder usable.
     enc.push_rgb(&vec![128u8; good]).unwrap();
     enc.push_rgb(&vec![200u8; good]).unwrap();
-    let info = read_mp4_info(&enc.finish().unwrap()).unwrap();
-    assert_eq!(info.video_frames, 2);
+    let video = read_video(&enc.finish().unwrap()).unwrap();
+    assert_eq!(video.frames(), 2);
 }
 
 #[test]
@@ -275,22 +299,22 @@ fn size_budget_3261_frames() {
     let t0 = std::time::Instant::now();
     let mp4 = enc.finish().unwrap();
     encode_time += t0.elapsed();
-    let info = read_mp4_info(&mp4).unwrap();
+    let video = read_video(&mp4).unwrap();
     println!(
         "3261 frames: {} bytes ({:.2} MB), {:.3} s, {} keyframes, encode {:.1} frames/s",
         mp4.len(),
         mp4.len() as f64 / 1e6,
-        info.duration_secs(),
-        info.sync_samples.as_ref().map_or(0, |s| s.len()),
+        video.duration_secs(),
+        video.sync_samples.len(),
         n as f64 / encode_time.as_secs_f64()
     );
-    assert_eq!(info.video_frames, n);
-    assert_eq!(info.duration, n as u64 * 750);
+    assert_eq!(video.frames(), n as usize);
+    assert_eq!(video.duration, n as u64 * 750);
     assert!(mp4.len() <= 5_000_000, "{} bytes > 5 MB", mp4.len());
     // Seekable: no gap between sync samples longer than 2 s (240 frames).
-    let sync = info.sync_samples.unwrap();
     let mut prev = 1;
-    for &s in sync.iter().skip(1).chain([n + 1].iter()) {
+    assert_eq!(video.sync_samples[0], prev);
+    for &s in video.sync_samples.iter().skip(1).chain([n + 1].iter()) {
         assert!(s - prev <= 240, "keyframe gap {prev}->{s}");
         prev = s;
     }

@@ -6,6 +6,7 @@
 //! so and pass, so a machine without Vulkan can still run the rest.
 
 mod common;
+mod mp4_common;
 
 use std::path::{Path, PathBuf};
 
@@ -14,9 +15,9 @@ use mocap_interp::kinematics::BonePlacement;
 use mocap_interp::render::{
     INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer, SkeletonStyle,
 };
-use mocap_interp::video::mp4::read_mp4_info;
 use mocap_interp::video::{Overlay, VideoRequest, frame_file_name, make_video, mp4_path};
 use mocap_interp::{Keyframes, Kinematics, Motion, Scheme, Skeleton, interpolate};
+use mp4_common::read_video;
 
 const WIDTH: u32 = 640;
 const HEIGHT: u32 = 480;
@@ -360,12 +361,12 @@ fn a_video_writes_named_pngs_and_a_playable_mp4() {
 
     let mp4 = std::fs::read(mp4_path(&folder)).unwrap();
     assert_eq!(mp4_path(&folder), dir.path().join("videos/run-slerp.mp4"));
-    let info = read_mp4_info(&mp4).unwrap();
-    assert_eq!(info.video_frames as usize, frames.len());
-    assert_eq!((info.width, info.height), (WIDTH, HEIGHT));
-    assert_eq!(info.codec, "avc1");
+    let video = read_video(&mp4).unwrap();
+    assert_eq!(video.frames(), frames.len());
+    assert_eq!((video.width, video.height), (WIDTH, HEIGHT));
+    assert_eq!(video.codec, mp4parse::CodecType::H264);
     // Every second frame of 120 fps: 60 fps, real time.
-    let seconds = info.duration as f64 / info.timescale as f64;
+    let seconds = video.duration_secs();
     assert!(
         (seconds - frames.len() as f64 / 60.0).abs() < 1e-6,
         "{seconds} s"
