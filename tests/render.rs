@@ -532,6 +532,9 @@ fn without_an_adapter_the_error_says_what_to_install() {
         stderr.contains("apt-get install -y mesa-vulkan-drivers libvulkan1"),
         "{stderr}"
     );
+    // One line: the message, then the Vulkan loader's cause, each said once.
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert_eq!(stderr.matches("no graphics adapter found").count(), 1);
 }
 
 #[test]

@@ -23,7 +23,7 @@ use crate::interpolation::{Keyframes, Scheme};
 use crate::kinematics::Kinematics;
 use crate::motion::Motion;
 use crate::output::write_bytes_atomically;
-use crate::render::{INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, RenderError, Renderer};
+use crate::render::{INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer};
 use crate::skeleton::Skeleton;
 use caption::{Span, TEXT, draw_caption, input_colour, interpolated_colour};
 use palette::ScenePalette;
@@ -291,7 +291,7 @@ pub fn make_video(
         let render_result = renderer.render_all(frames, |index, rgba| {
             to_png
                 .send((index, rgba))
-                .map_err(|_| RenderError::Readback("the PNG writer stopped".to_string()))
+                .map_err(|_| anyhow!("the PNG writer stopped"))
         });
         drop(to_png);
         let png_result = png_workers
