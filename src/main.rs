@@ -36,7 +36,22 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => {
+            // Help and version go to stdout and succeed; usage errors exit 1.
+            let _ = error.print();
+            return match error.use_stderr() {
+                true => ExitCode::FAILURE,
+                false => ExitCode::SUCCESS,
+            };
+        }
+    };
+    if let Err(error) = mocap_interp::output::remove_temporaries_on_signals() {
+        eprintln!(
+            "warning: cannot watch for Ctrl-C ({error}); an interrupted run may leave temporary files"
+        );
+    }
     let result = match cli.command {
         Some(Command::Interpolate(args)) => cli::interpolate::run(args),
         Some(Command::Info(args)) => cli::info::run(args),
@@ -48,7 +63,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            eprintln!("error: {}", cli::error_message(&error));
             ExitCode::FAILURE
         }
     }

@@ -15,12 +15,12 @@ use crate::formats::file_label;
 use crate::graphs::{GraphSeries, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
 use crate::motion::Motion;
-use crate::output::write_bytes_atomically;
+use crate::output::{check_file, write_bytes_atomically};
 use crate::plot::{GraphLabels, joint_angle_figure, line_chart_png, line_chart_svg};
 use crate::render::Renderer;
-use crate::spec::{AnalysisCase, GraphSpec, Spec};
+use crate::spec::{AnalysisCase, GraphSpec, Spec, VideoSpec};
 use crate::timing::{SchemeTiming, time_scheme};
-use crate::video::{Overlay, VideoOutput, VideoRequest, make_video};
+use crate::video::{Overlay, VideoOutput, VideoRequest, check_video_outputs, make_video};
 
 /// Interpolated motions, computed once per (motion, scheme, N) and shared by
 /// every graph (and later video and figure) that uses them.
@@ -60,6 +60,9 @@ impl Interpolations {
 pub fn graphs_folder(out: &Path) -> PathBuf {
     out.join("graphs")
 }
+
+/// The files of a graph: `<name>.png`, `<name>.svg`, `<name>.csv`.
+pub const GRAPH_EXTENSIONS: [&str; 3] = ["png", "svg", "csv"];
 
 /// Where a graph's files go: `<out>/graphs/<name>.<extension>` (as
 /// [`write_graph`] names them in [`graphs_folder`]).
@@ -115,9 +118,8 @@ pub fn write_graph(
     labels: &GraphLabels<'_>,
 ) -> Result<GraphOutput> {
     let (layout, chart) = joint_angle_figure(&series, labels);
-    let png = folder.join(format!("{name}.png"));
-    let svg = folder.join(format!("{name}.svg"));
-    let csv = folder.join(format!("{name}.csv"));
+    let [png, svg, csv] =
+        GRAPH_EXTENSIONS.map(|extension| folder.join(format!("{name}.{extension}")));
     let png_bytes = line_chart_png(&layout, &chart)?;
     let svg_text = line_chart_svg(&layout, &chart)?;
     for (path, bytes) in [
@@ -125,8 +127,7 @@ pub fn write_graph(
         (&svg, svg_text.as_bytes()),
         (&csv, series.to_csv().as_bytes()),
     ] {
-        write_bytes_atomically(path, bytes)
-            .with_context(|| format!("writing {}", path.display()))?;
+        write_bytes_atomically(path, bytes)?;
     }
     Ok(GraphOutput {
         name: name.to_string(),
@@ -204,11 +205,7 @@ pub fn make_videos(
             }
             None => None,
         };
-        let frames: Vec<usize> = video
-            .frames
-            .clone()
-            .step_by(video.stride * extra_stride.max(1))
-            .collect();
+        let frames = video_frames(video, extra_stride)?;
         let bar = progress.add(video_progress_bar(&video.name, frames.len()));
         let input_label = motion
             .motion_path
@@ -234,6 +231,53 @@ pub fn make_videos(
         videos: outputs,
         adapter: Some(renderer.adapter().to_string()),
     })
+}
+
+/// The frames a video shows with `extra_stride` (`--preview-stride`) on
+/// top of its own stride.
+pub fn video_frames(video: &VideoSpec, extra_stride: usize) -> Result<Vec<usize>> {
+    let stride = video.stride.checked_mul(extra_stride.max(1)).with_context(|| {
+        format!(
+            "video '{}': its stride {} times --preview-stride {extra_stride} is beyond any frame count; give a smaller --preview-stride",
+            video.name, video.stride
+        )
+    })?;
+    Ok(video.frames.clone().step_by(stride).collect())
+}
+
+/// The stages of a run that write files.
+#[derive(Clone, Copy, Debug)]
+pub struct Writing {
+    pub graphs: bool,
+    pub videos: bool,
+    pub report: bool,
+}
+
+/// Checks every output the chosen stages will write, before any is
+/// written: none is (or would replace) an input, no frame folder holds
+/// anything but frame PNGs, and every video's strides fit.
+pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: usize) -> Result<()> {
+    if writing.graphs {
+        for graph in &spec.graphs {
+            for extension in GRAPH_EXTENSIONS {
+                check_file(&graph_path(out, &graph.name, extension))
+                    .with_context(|| format!("graph '{}'", graph.name))?;
+            }
+        }
+    }
+    if writing.videos {
+        for video in &spec.videos {
+            video_frames(video, extra_stride)?;
+            check_video_outputs(&video_folder(out, &video.name), video.mp4)
+                .with_context(|| format!("video '{}'", video.name))?;
+        }
+    }
+    if writing.report {
+        for name in crate::report::REPORT_FILES {
+            check_file(&out.join(name))?;
+        }
+    }
+    Ok(())
 }
 
 /// Error figures for every analysis case of the spec (in parallel).

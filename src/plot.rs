@@ -263,6 +263,9 @@ pub fn joint_angle_figure(
             labels.motion
         )
     });
+    // Text from files (joint names, file names) may hold control
+    // characters, which XML forbids: the SVG must stay well-formed.
+    let title: String = title.chars().filter(|c| !c.is_control()).collect();
     let quaternion_note = if series
         .schemes
         .iter()

@@ -31,6 +31,7 @@ use toml::Spanned;
 use crate::formats::{FormatError, read_amc, read_asf};
 use crate::interpolation::Scheme;
 use crate::motion::Motion;
+use crate::output::{check_output_name, register_input};
 use crate::rotation::Axis;
 use crate::skeleton::{Dof, ROOT, Skeleton};
 
@@ -95,14 +96,14 @@ struct GraphEntry {
     /// `x`, `y` or `z`: the rotation axis, which must be a dof of the joint.
     axis: Spanned<AxisName>,
     /// Inclusive 0-based frame range `[first, last]`.
-    frames: Spanned<[usize; 2]>,
+    frames: Spanned<Vec<usize>>,
     /// N, the frames dropped between keyframes.
     n: Spanned<usize>,
     /// The schemes to compare with the input (the input is always drawn).
     schemes: Spanned<Vec<Spanned<String>>>,
     /// A title to use instead of the generated one.
     #[serde(default)]
-    title: Option<String>,
+    title: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -121,7 +122,7 @@ struct VideoEntry {
     n: Option<Spanned<usize>>,
     /// Inclusive 0-based frame range (default: the whole motion).
     #[serde(default)]
-    frames: Option<Spanned<[usize; 2]>>,
+    frames: Option<Spanned<Vec<usize>>>,
     /// Render every `stride`-th frame of the range (default 1: all).
     #[serde(default)]
     stride: Option<Spanned<usize>>,
@@ -312,38 +313,69 @@ impl Locator<'_> {
     }
 }
 
-/// Names become file names: keep them to letters, digits, `-`, `_` and `.`.
-/// A new `what` name: valid as a file name and not among `taken`.
+/// A new `what` name: valid for the files `<name><suffix>` it names (see
+/// [`check_output_name`]) and not among `taken`, whose files it would
+/// overwrite (names that differ only in case are the same file on a
+/// case-insensitive file system).
 fn check_new_name<'n>(
     locator: &Locator<'_>,
     name: &Spanned<String>,
     what: &str,
+    suffix: &str,
     mut taken: impl Iterator<Item = &'n str>,
 ) -> Result<(), SpecError> {
-    check_name(locator, name, what)?;
     let text = name.get_ref();
-    if taken.any(|existing| existing == text) {
-        return Err(locator.at(name, format_args!("{what} '{text}' is declared twice")));
+    check_output_name(text, suffix)
+        .map_err(|problem| locator.at(name, format_args!("{what} name {problem}")))?;
+    match taken.find(|existing| existing.eq_ignore_ascii_case(text)) {
+        Some(existing) if existing == text => {
+            Err(locator.at(name, format_args!("{what} '{text}' is declared twice")))
+        }
+        Some(existing) => Err(locator.at(
+            name,
+            format_args!(
+                "{what} '{text}' differs from {what} '{existing}' only in case: on a case-insensitive file system their files are the same"
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// A video whose folder name is another video's MP4 name (`v` and `v.mp4`).
+fn check_mp4_clash(
+    locator: &Locator<'_>,
+    name: &Spanned<String>,
+    videos: &[VideoSpec],
+) -> Result<(), SpecError> {
+    let text = name.get_ref();
+    let same = |a: &str, b: &str| a.eq_ignore_ascii_case(b);
+    for video in videos {
+        let (theirs, ours) = (format!("{}.mp4", video.name), format!("{text}.mp4"));
+        if same(&theirs, text) || same(&ours, &video.name) {
+            return Err(locator.at(
+                name,
+                format_args!(
+                    "video '{text}' and video '{}' collide: videos/{} is both a frame folder and an MP4",
+                    video.name,
+                    if same(&theirs, text) { theirs.as_str() } else { ours.as_str() }
+                ),
+            ));
+        }
     }
     Ok(())
 }
 
-fn check_name(locator: &Locator<'_>, name: &Spanned<String>, what: &str) -> Result<(), SpecError> {
-    let text = name.get_ref();
-    let fine = !text.is_empty()
-        && !text.starts_with('.')
-        && text
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
-    if fine {
-        Ok(())
-    } else {
-        Err(locator.at(
-            name,
+/// A title is drawn into PNG and SVG: no control characters (XML forbids them).
+fn check_title(locator: &Locator<'_>, title: &Spanned<String>) -> Result<String, SpecError> {
+    match title.get_ref().chars().find(|c| c.is_control()) {
+        Some(c) => Err(locator.at(
+            title,
             format_args!(
-                "{what} name '{text}' must be letters, digits, '-', '_' or '.' (it names files)"
+                "the title holds the control character {}; a title is plain text",
+                c.escape_default()
             ),
-        ))
+        )),
+        None => Ok(title.get_ref().clone()),
     }
 }
 
@@ -374,10 +406,18 @@ fn find_motion(
 
 fn check_frames(
     locator: &Locator<'_>,
-    frames: &Spanned<[usize; 2]>,
+    frames: &Spanned<Vec<usize>>,
     motion: &SpecMotion,
 ) -> Result<RangeInclusive<usize>, SpecError> {
-    let [first, last] = *frames.get_ref();
+    let &[first, last] = frames.get_ref().as_slice() else {
+        return Err(locator.at(
+            frames,
+            format_args!(
+                "frames must be two numbers [first, last], found {} number(s)",
+                frames.get_ref().len()
+            ),
+        ));
+    };
     let frame_count = motion.motion.frame_count();
     if first > last {
         return Err(locator.at(
@@ -419,9 +459,21 @@ fn check_dropped(
 impl Spec {
     /// Reads and checks a spec; `data_override` replaces its `data` folder.
     pub fn load(path: &Path, data_override: Option<&Path>) -> Result<Spec, SpecError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SpecError::Io {
+        let bytes = std::fs::read(path).map_err(|source| SpecError::Io {
             path: path.to_path_buf(),
             source,
+        })?;
+        register_input(path);
+        let text = String::from_utf8(bytes).map_err(|error| {
+            let valid = &error.as_bytes()[..error.utf8_error().valid_up_to()];
+            let text = std::str::from_utf8(valid).expect("valid up to here");
+            let (line, column) = line_and_column(text, text.len());
+            SpecError::At {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message: "the spec is not text (invalid UTF-8 byte)".to_string(),
+            }
         })?;
         Spec::parse(path, &text, data_override)
     }
@@ -446,6 +498,7 @@ impl Spec {
                 &locator,
                 &entry.name,
                 "motion",
+                "",
                 motions.iter().map(|motion| motion.name.as_str()),
             )?;
             let data_error = |spanned: &Spanned<String>, source: FormatError| {
@@ -493,6 +546,7 @@ impl Spec {
                 &locator,
                 &entry.name,
                 "graph",
+                ".png",
                 graphs.iter().map(|graph| graph.name.as_str()),
             )?;
             let name = entry.name.get_ref();
@@ -563,7 +617,11 @@ impl Spec {
                 frames,
                 dropped,
                 schemes,
-                title: entry.title.clone(),
+                title: entry
+                    .title
+                    .as_ref()
+                    .map(|title| check_title(&locator, title))
+                    .transpose()?,
             });
         }
 
@@ -574,8 +632,10 @@ impl Spec {
                 &locator,
                 &entry.name,
                 "video",
+                ".mp4",
                 videos.iter().map(|video| video.name.as_str()),
             )?;
+            check_mp4_clash(&locator, &entry.name, &videos)?;
             let name = entry.name.get_ref();
             let motion_index = find_motion(&locator, &motions, &entry.motion)?;
             let motion = &motions[motion_index];

@@ -123,20 +123,13 @@ pub fn request(args: &Args) -> Result<Request> {
     }
 }
 
-/// Refuses an output path that names one of the inputs: inputs are never modified.
+/// Refuses an output path that is, or would replace, one of the inputs
+/// (under any spelling), before anything is read or written.
 fn ensure_not_an_input(output: &Path, inputs: &[&Path]) -> Result<()> {
-    let Ok(output_canonical) = output.canonicalize() else {
-        return Ok(()); // does not exist yet, so it is no input
-    };
     for input in inputs {
-        if input.canonicalize().ok().as_deref() == Some(output_canonical.as_path()) {
-            bail!(
-                "the output {} is the input {}; inputs are never overwritten",
-                output.display(),
-                input.display()
-            );
-        }
+        mocap_interp::output::register_input(input);
     }
+    mocap_interp::output::check_file(output)?;
     Ok(())
 }
 

@@ -30,3 +30,31 @@ pub fn write_line(text: std::fmt::Arguments<'_>) {
 pub fn millis(duration: std::time::Duration) -> f64 {
     duration.as_secs_f64() * 1e3
 }
+
+/// An error and its causes, each said once (a cause that its error's own
+/// message already quotes is not repeated), with control characters from
+/// user text (file contents, paths) escaped so they cannot reach the terminal.
+pub fn error_message(error: &anyhow::Error) -> String {
+    let mut message = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if message.contains(&text) {
+            continue;
+        }
+        if !message.is_empty() {
+            message.push_str(": ");
+        }
+        message.push_str(&text);
+    }
+    escape_controls(&message)
+}
+
+/// `text` with every control character written as an escape (`\u{1b}`).
+pub fn escape_controls(text: &str) -> String {
+    text.chars()
+        .map(|c| match c.is_control() {
+            true => c.escape_default().to_string(),
+            false => c.to_string(),
+        })
+        .collect()
+}

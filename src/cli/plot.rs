@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use mocap_interp::formats::{file_label, read_amc, read_asf};
 use mocap_interp::graphs::graph_series;
-use mocap_interp::pipeline::write_graph;
+use mocap_interp::output::{check_file, check_output_name, register_input};
+use mocap_interp::pipeline::{GRAPH_EXTENSIONS, write_graph};
 use mocap_interp::plot::GraphLabels;
 use mocap_interp::rotation::Axis;
 use mocap_interp::skeleton::{Dof, ROOT};
@@ -69,7 +70,23 @@ pub fn parse_range(text: &str) -> Result<RangeInclusive<usize>, String> {
     Ok(first..=last)
 }
 
+/// Checks `--name` (the spec's rule for names) and `--methods` (no repeats).
+fn check_arguments(args: &Args) -> Result<()> {
+    if let Some(name) = &args.name {
+        check_output_name(name, ".png").map_err(|problem| anyhow::anyhow!("--name {problem}"))?;
+    }
+    for (index, scheme) in args.methods.iter().enumerate() {
+        if args.methods[..index].contains(scheme) {
+            bail!("--methods lists '{scheme}' twice");
+        }
+    }
+    Ok(())
+}
+
 pub fn run(args: Args) -> Result<()> {
+    check_arguments(&args)?;
+    register_input(&args.skeleton);
+    register_input(&args.motion);
     let skeleton = read_asf(&args.skeleton)?;
     let motion = read_amc(&args.motion, &skeleton)?;
     let joint = skeleton.bone_index(&args.joint).with_context(|| {
@@ -111,6 +128,9 @@ pub fn run(args: Args) -> Result<()> {
         .name
         .clone()
         .unwrap_or_else(|| format!("{stem}-{}-{axis_name}-N{}", args.joint, args.dropped));
+    for extension in GRAPH_EXTENSIONS {
+        check_file(&args.out.join(format!("{name}.{extension}")))?;
+    }
     let labels = GraphLabels {
         motion: &stem,
         joint: &args.joint,

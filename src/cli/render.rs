@@ -8,7 +8,7 @@ use anyhow::{Result, bail};
 use mocap_interp::formats::{read_amc, read_asf};
 use mocap_interp::pipeline::{VIDEO_SIZE, video_progress_bar};
 use mocap_interp::render::Renderer;
-use mocap_interp::video::{Overlay, VideoRequest, make_video};
+use mocap_interp::video::{Overlay, VideoRequest, check_video_outputs, make_video};
 
 use super::say;
 
@@ -45,6 +45,15 @@ fn label(path: &std::path::Path) -> String {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    let inputs = [
+        Some(&args.skeleton),
+        Some(&args.motion),
+        args.overlay.as_ref(),
+    ];
+    for input in inputs.into_iter().flatten() {
+        mocap_interp::output::register_input(input);
+    }
+    check_video_outputs(&args.out, !args.no_mp4)?;
     let skeleton = read_asf(&args.skeleton)?;
     let motion = read_amc(&args.motion, &skeleton)?;
     let overlay = args

@@ -5,7 +5,8 @@ use std::time::Instant;
 
 use anyhow::Result;
 use mocap_interp::pipeline::{
-    Interpolations, StageTime, analyse, make_graphs, make_videos, time_schemes, timed,
+    Interpolations, StageTime, Writing, analyse, check_outputs, make_graphs, make_videos,
+    time_schemes, timed,
 };
 use mocap_interp::report::{Report, RunResults};
 use mocap_interp::spec::Spec;
@@ -70,6 +71,12 @@ pub fn run(args: Args) -> Result<()> {
         spec.videos.len(),
         spec.data_dir.display()
     );
+    let writing = Writing {
+        graphs: wants(Stage::Graphs),
+        videos: wants(Stage::Videos),
+        report: wants(Stage::Report),
+    };
+    check_outputs(&spec, &args.out, writing, args.preview_stride as usize)?;
     // Interpolate what the chosen stages show (the report measures all).
     let cases = if wants(Stage::Report) {
         spec.analysis_cases()

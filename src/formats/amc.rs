@@ -508,8 +508,5 @@ pub fn write_amc_file(
             write_amc(out, skeleton, motion)
         }
     })
-    .map_err(|source| FormatError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    .map_err(FormatError::from)
 }

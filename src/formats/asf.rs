@@ -28,7 +28,12 @@ enum Section {
     SingleLine,
 }
 
+/// The smallest unit factor (and 1 / the largest) a skeleton may state.
+const LEAST_UNIT: f64 = 1e-6;
+
 const SECTIONS: &str = ":version, :name, :units, :documentation, :root, :bonedata or :hierarchy";
+/// The fields a bone may give once each.
+const BONE_KEYS: [&str; 7] = ["id", "name", "direction", "length", "axis", "dof", "limits"];
 const BONE_FIELDS: &str = "id, name, direction, length, axis, dof, limits or end";
 
 /// A bone being read between `begin` and `end`.
@@ -47,6 +52,21 @@ struct BoneDraft {
     /// The line that unfinished pair began on.
     pending_limit_line: usize,
     in_limits: bool,
+    /// The fields given so far, with their lines.
+    given: Vec<(&'static str, usize)>,
+}
+
+impl BoneDraft {
+    /// Notes that `field` is given on `line`; an error if it was before.
+    fn give(&mut self, field: &'static str, line: &SourceLine<'_>) -> Result<(), FormatError> {
+        if let Some((_, first)) = self.given.iter().find(|(given, _)| *given == field) {
+            return Err(line.error(format_args!(
+                "'{field}' is given twice in this bone (first on line {first})"
+            )));
+        }
+        self.given.push((field, line.number));
+        Ok(())
+    }
 }
 
 struct Parser<'a> {
@@ -138,11 +158,35 @@ fn expect_values<'t>(
     }
 }
 
-fn vector(line: &SourceLine<'_>, tokens: &[&str]) -> Result<DVec3, FormatError> {
+/// The largest distance (ASF length units) a skeleton may state: far more
+/// than any capture volume, far less than what overflows when squared.
+pub const LARGEST_DISTANCE: f64 = 1e6;
+/// The largest angle (degrees) a skeleton may state: ten turns.
+pub const LARGEST_ANGLE: f64 = 3600.0;
+
+/// A number of this line within ±`largest`; `what` names it in the error.
+fn plausible(
+    line: &SourceLine<'_>,
+    token: &str,
+    what: impl std::fmt::Display,
+    largest: f64,
+) -> Result<f64, FormatError> {
+    let value = line.number(token, &what)?;
+    if value.abs() > largest {
+        return Err(line.error(format_args!(
+            "{what} must be within ±{largest}, found '{token}'"
+        )));
+    }
+    Ok(value)
+}
+
+/// Three numbers, each within ±`largest`.
+fn vector(line: &SourceLine<'_>, tokens: &[&str], largest: f64) -> Result<DVec3, FormatError> {
     let values = expect_values(line, tokens, 3, "numbers")?;
     let mut v = [0.0; 3];
     for (slot, (index, token)) in v.iter_mut().zip(values.iter().enumerate()) {
-        *slot = line.number(token, format_args!("'{}' value {}", tokens[0], index + 1))?;
+        let what = format!("'{}' value {}", tokens[0], index + 1);
+        *slot = plausible(line, token, what, largest)?;
     }
     Ok(DVec3::from_array(v))
 }
@@ -233,6 +277,13 @@ impl Parser<'_> {
                         tokens[0]
                     )));
                 }
+                if !(LEAST_UNIT..=1.0 / LEAST_UNIT).contains(&value) {
+                    return Err(line.error(format_args!(
+                        "units '{}' must be between {LEAST_UNIT} and {}, found {value}",
+                        tokens[0],
+                        1.0 / LEAST_UNIT
+                    )));
+                }
                 if tokens[0] == "mass" {
                     self.units.mass = value;
                 } else {
@@ -291,8 +342,8 @@ impl Parser<'_> {
                 let value = expect_values(line, &tokens, 1, "axis order")?;
                 self.root.axis_order = axis_order(line, value[0])?;
             }
-            "position" => self.root.position = vector(line, &tokens)?,
-            "orientation" => self.root.orientation = vector(line, &tokens)?,
+            "position" => self.root.position = vector(line, &tokens, LARGEST_DISTANCE)?,
+            "orientation" => self.root.orientation = vector(line, &tokens, LARGEST_ANGLE)?,
             other => {
                 return Err(line.error(format_args!(
                     "unknown root field '{other}' (expected order, axis, position or orientation)"
@@ -323,6 +374,9 @@ impl Parser<'_> {
         if draft.in_limits {
             finish_limits(line, draft)?;
         }
+        if let Some(field) = BONE_KEYS.iter().find(|field| **field == tokens[0]) {
+            draft.give(field, line)?;
+        }
         match tokens[0] {
             "begin" => {
                 return Err(line.error(format_args!(
@@ -344,10 +398,16 @@ impl Parser<'_> {
                 let value = expect_values(line, &tokens, 1, "word")?;
                 draft.name = Some(value[0].to_string());
             }
-            "direction" => draft.direction = Some(vector(line, &tokens)?),
+            "direction" => {
+                let direction = vector(line, &tokens, LARGEST_DISTANCE)?;
+                if direction == DVec3::ZERO {
+                    return Err(line.error("a bone's direction must not be 0 0 0"));
+                }
+                draft.direction = Some(direction);
+            }
             "length" => {
                 let value = expect_values(line, &tokens, 1, "number")?;
-                let length = line.number(value[0], "bone length")?;
+                let length = plausible(line, value[0], "bone length", LARGEST_DISTANCE)?;
                 if length < 0.0 {
                     return Err(line.error(format_args!(
                         "bone length must not be negative, found {length}"
@@ -357,7 +417,7 @@ impl Parser<'_> {
             }
             "axis" => {
                 let values = expect_values(line, &tokens, 4, "values (three angles and an order)")?;
-                let angles = vector(line, &tokens[..4])?;
+                let angles = vector(line, &tokens[..4], LARGEST_ANGLE)?;
                 draft.axis = Some((angles, axis_order(line, values[3])?));
             }
             "dof" => {
@@ -568,6 +628,11 @@ fn limit_tokens(
             }
             ")" if draft.pending_limit.len() == 3 => {
                 let (min, max) = (draft.pending_limit[1], draft.pending_limit[2]);
+                if min > max {
+                    return Err(line.error(format_args!(
+                        "limit ({min} {max}) runs backwards: the smaller number comes first"
+                    )));
+                }
                 draft.limits.push((min, max));
                 draft.pending_limit.clear();
             }
@@ -575,12 +640,7 @@ fn limit_tokens(
                 return Err(line.error("limits must be written as (min max) pairs"));
             }
             number if !draft.pending_limit.is_empty() && draft.pending_limit.len() < 3 => {
-                let value = number.parse::<f64>().map_err(|_| {
-                    line.error(format_args!("limit must be a number, found '{number}'"))
-                })?;
-                if value.is_nan() {
-                    return Err(line.error("limit must be a number, found NaN"));
-                }
+                let value = plausible(line, number, "limit", LARGEST_ANGLE)?;
                 draft.pending_limit.push(value);
             }
             other => {

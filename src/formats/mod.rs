@@ -40,6 +40,9 @@ pub enum FormatError {
     /// The file as a whole is wrong (for example it holds no frames).
     #[error("{}: {message}", path.display())]
     File { path: PathBuf, message: String },
+    /// An output that may not be written, or whose writing failed.
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
 }
 
 impl FormatError {
@@ -49,6 +52,7 @@ impl FormatError {
             FormatError::Io { path, .. }
             | FormatError::Line { path, .. }
             | FormatError::File { path, .. } => path,
+            FormatError::Output(error) => error.path(),
         }
     }
 
@@ -78,6 +82,7 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, FormatError> {
         source,
     };
     let mut file = std::fs::File::open(path).map_err(io_error)?;
+    crate::output::register_input(path);
     let size_hint = file.metadata().map(|m| m.len() as usize).unwrap_or(0);
     let mut head = [0u8; GZIP_MAGIC.len()];
     let head_len = read_up_to(&mut file, &mut head).map_err(io_error)?;

@@ -20,6 +20,9 @@ use crate::spec::Spec;
 use crate::timing::{Machine, SchemeTiming};
 use crate::video::{VideoOutput, frame_file_name, mp4_path};
 
+/// The report's own files in the output folder.
+pub const REPORT_FILES: [&str; 3] = ["report.html", "report.md", "summary.json"];
+
 #[derive(Clone, Debug, Serialize)]
 pub struct MotionSummary {
     pub name: String,
@@ -342,18 +345,18 @@ impl Report {
     /// Writes `report.html`, `report.md` and `summary.json` into `out`.
     pub fn write(&self, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
         use anyhow::Context;
+        let [html_name, markdown_name, summary_name] = REPORT_FILES;
         let outputs = [
-            (out.join("report.html"), html::render(self)),
-            (out.join("report.md"), markdown::render(self)),
+            (out.join(html_name), html::render(self)),
+            (out.join(markdown_name), markdown::render(self)),
             (
-                out.join("summary.json"),
+                out.join(summary_name),
                 serde_json::to_string_pretty(self).context("serialising the summary")? + "\n",
             ),
         ];
         let mut written = Vec::new();
         for (path, text) in outputs {
-            crate::output::write_bytes_atomically(&path, text.as_bytes())
-                .with_context(|| format!("writing {}", path.display()))?;
+            crate::output::write_bytes_atomically(&path, text.as_bytes())?;
             written.push(path);
         }
         Ok(written)

@@ -22,7 +22,9 @@ use anyhow::{Context, Result, anyhow};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::kinematics::Kinematics;
 use crate::motion::Motion;
-use crate::output::write_bytes_atomically;
+use crate::output::{
+    OutputError, PartialFolder, check_file, check_replaceable_folder, write_bytes_atomically,
+};
 use crate::render::{INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, RenderError, Renderer};
 use crate::skeleton::Skeleton;
 use caption::{Span, TEXT, draw_caption, input_colour, interpolated_colour};
@@ -180,8 +182,7 @@ fn png_stage(
             .encode_png(&rgb, size.0, size.1)
             .context("encoding a frame PNG")?;
         let path = folder.join(frame_file_name(frame));
-        write_bytes_atomically(&path, &png)
-            .with_context(|| format!("writing {}", path.display()))?;
+        write_bytes_atomically(&path, &png)?;
         bytes += png.len() as u64;
         if let Some(to_mp4) = &to_mp4 {
             to_mp4
@@ -225,21 +226,11 @@ pub fn make_video(
 ) -> Result<VideoOutput> {
     let started = Instant::now();
     anyhow::ensure!(!request.frames.is_empty(), "no frames to render");
-    ensure_replaceable(&request.folder)?;
+    check_video_outputs(&request.folder, request.write_mp4)?;
     let size = renderer.size();
     let kinematics = Kinematics::new(request.skeleton);
     let head = request.skeleton.bone_index("head");
-    let parent = request.folder.parent().unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
-    let folder_name = request
-        .folder
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "video".to_string());
-    let partial = tempfile::Builder::new()
-        .prefix(&format!(".{folder_name}.partial-"))
-        .tempdir_in(parent)
-        .with_context(|| format!("creating a folder in {}", parent.display()))?;
+    let partial = PartialFolder::create(&request.folder, is_frame_file_name, FRAME_FILES)?;
     let mp4_fps = (request.motion_fps / step_of(&request.frames) as f64)
         .round()
         .max(1.0) as u32;
@@ -309,18 +300,11 @@ pub fn make_video(
     render_result?;
 
     // Replace the old outputs only now that the new ones are complete.
-    let partial_path = partial.keep();
-    if request.folder.exists() {
-        std::fs::remove_dir_all(&request.folder)
-            .with_context(|| format!("removing the old {}", request.folder.display()))?;
-    }
-    std::fs::rename(&partial_path, &request.folder)
-        .with_context(|| format!("moving the frames into {}", request.folder.display()))?;
+    partial.commit()?;
     let mp4 = match mp4_bytes {
         Some(bytes) => {
             let path = mp4_path(&request.folder);
-            write_bytes_atomically(&path, &bytes)
-                .with_context(|| format!("writing {}", path.display()))?;
+            write_bytes_atomically(&path, &bytes)?;
             Some((path, bytes.len() as u64))
         }
         None => None,
@@ -335,29 +319,23 @@ pub fn make_video(
     })
 }
 
-/// An existing output folder is replaced only if it holds nothing but frame
-/// PNGs (an earlier run's output): anything else might be the user's files.
-fn ensure_replaceable(folder: &Path) -> Result<()> {
-    if !folder.exists() {
-        return Ok(());
-    }
-    anyhow::ensure!(
-        folder.is_dir(),
-        "{} exists and is not a folder",
-        folder.display()
-    );
-    let entries =
-        std::fs::read_dir(folder).with_context(|| format!("reading {}", folder.display()))?;
-    for entry in entries {
-        let entry = entry.with_context(|| format!("reading {}", folder.display()))?;
-        let name = entry.file_name().to_string_lossy().into_owned();
-        let is_frame =
-            name.starts_with("frame-") && name.ends_with(".png") && entry.path().is_file();
-        anyhow::ensure!(
-            is_frame,
-            "{} holds '{name}', which is not a frame PNG; choose an output folder for frames only (it is replaced)",
-            folder.display()
-        );
+/// What a frame folder holds, for messages.
+const FRAME_FILES: &str = "the frame PNGs (frame-00000.png …)";
+
+/// Whether a file name is a frame PNG's, as [`frame_file_name`] writes it.
+fn is_frame_file_name(name: &str) -> bool {
+    name.strip_prefix("frame-")
+        .and_then(|rest| rest.strip_suffix(".png"))
+        .is_some_and(|digits| !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Checks, before anything is rendered or written, that a video's outputs
+/// may be written: the frame folder is no input and holds only frame PNGs
+/// (it is replaced as a whole), and `<folder>.mp4` is no input.
+pub fn check_video_outputs(folder: &Path, write_mp4: bool) -> Result<(), OutputError> {
+    check_replaceable_folder(folder, is_frame_file_name, FRAME_FILES)?;
+    if write_mp4 {
+        check_file(&mp4_path(folder))?;
     }
     Ok(())
 }
