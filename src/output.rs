@@ -399,11 +399,11 @@ pub fn check_output_name(name: &str, longest_suffix: &str) -> Result<(), String>
 
 /// Checks that `folder` may be replaced as a whole by a new one: it is no
 /// input and holds none; if it exists it is a folder holding only files
-/// `is_own` accepts (an earlier run's output), described by `own_files`.
+/// `is_own` accepts (an earlier run's output), such as `own_file` says.
 pub fn check_replaceable_folder(
     folder: &Path,
     is_own: impl Fn(&str) -> bool,
-    own_files: &str,
+    own_file: &str,
 ) -> Result<PathBuf, OutputError> {
     let resolved = resolve(folder)?;
     let metadata = std::fs::metadata(&resolved).ok();
@@ -429,7 +429,7 @@ pub fn check_replaceable_folder(
         let kind = entry.file_type().map_err(io_error(folder))?;
         if !(kind.is_file() && is_own(&name)) {
             return Err(refuse(format!(
-                "holds '{name}', which is not one of {own_files}; mocap-interp replaces this folder \
+                "holds '{name}', which is not {own_file}; mocap-interp replaces this folder \
                  as a whole and never deletes your files, so choose another output folder or move it"
             )));
         }
@@ -458,9 +458,9 @@ impl PartialFolder {
     pub fn create(
         folder: &Path,
         is_own: impl Fn(&str) -> bool,
-        own_files: &str,
+        own_file: &str,
     ) -> Result<PartialFolder, OutputError> {
-        let destination = check_replaceable_folder(folder, is_own, own_files)?;
+        let destination = check_replaceable_folder(folder, is_own, own_file)?;
         let parent = destination.parent().unwrap_or(Path::new("/"));
         let mut live = live();
         if live.stopping {

@@ -119,7 +119,7 @@ fn bad_arguments_are_explained() {
         "-o",
         "x.amc",
     ]);
-    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(output.status.code(), Some(1));
     assert!(
         stderr(&output).contains("unknown scheme 'bezier_slerp'"),
         "{}",

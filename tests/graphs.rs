@@ -119,7 +119,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
         ),
         (
             graph(&GRAPH1.replace("[600, 800]", "[600]")),
-            "spec.toml:11:10: invalid length 1, expected an array of length 2",
+            "spec.toml:11:10: frames must be two numbers [first, last], found 1 number(s)",
         ),
         (
             graph(&GRAPH1.replace("n = 20", "n = -1")),
@@ -147,7 +147,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
         ),
         (
             graph(&GRAPH1.replace("name = \"g\"", "name = \"../g\"")),
-            "spec.toml:7:8: graph name '../g' must be letters, digits, '-', '_' or '.' (it names files)",
+            "spec.toml:7:8: graph name '../g' must be letters, digits, '-', '_' or '.', and not start with '.' (it names files)",
         ),
         (
             format!("{}\n[[graph]]\n{GRAPH1}\n", graph(GRAPH1)),

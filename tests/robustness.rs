@@ -96,8 +96,33 @@ fn apply(original: &[u8], mutations: &[Mutation]) -> Vec<u8> {
     bytes
 }
 
+/// Cases per property: 400 locally, 1,000 under `CI=true` (5,000 in all).
+fn cases() -> u32 {
+    match std::env::var("CI").as_deref() {
+        Ok("true") => 1000,
+        _ => 400,
+    }
+}
+
+/// A spec over the run clip, whose text the spec test mutates.
+const SPEC: &str = "data = \"data\"\n\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
+[[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [10, 100]\nn = 5\nschemes = [\"slerp\", \"linear-euler\"]\ntitle = \"A title\"\n\n\
+[[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"bezier-slerp\"\nn = 4\nframes = [0, 60]\nstride = 2\n\n\
+[[analysis]]\nmotion = \"run\"\nn = [2, 4]\n";
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_specs_never_panic(mutations in prop::collection::vec(mutation(), 1..4)) {
+        let bytes = apply(SPEC.as_bytes(), &mutations);
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("mutated.toml");
+        let Ok(text) = String::from_utf8(bytes) else { return Ok(()) };
+        if let Err(error) = mocap_interp::spec::Spec::parse(&path, &text, None) {
+            let message = error.to_string();
+            prop_assert!(message.starts_with(&format!("{}:", path.display())), "{message}");
+        }
+    }
 
     #[test]
     fn mutated_skeletons_never_panic(mutations in prop::collection::vec(mutation(), 1..4)) {
@@ -159,4 +184,11 @@ proptest! {
             prop_assert!(motion.frame_count() >= 1);
         }
     }
+}
+
+#[test]
+fn the_spec_before_mutation_is_valid() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("mutated.toml");
+    let spec = mocap_interp::spec::Spec::parse(&path, SPEC, None).unwrap();
+    assert_eq!((spec.graphs.len(), spec.videos.len()), (1, 1));
 }

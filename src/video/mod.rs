@@ -319,8 +319,8 @@ pub fn make_video(
     })
 }
 
-/// What a frame folder holds, for messages.
-const FRAME_FILES: &str = "the frame PNGs (frame-00000.png …)";
+/// What a frame folder may hold, for messages.
+const FRAME_FILES: &str = "a frame PNG (frame-00000.png …)";
 
 /// Whether a file name is a frame PNG's, as [`frame_file_name`] writes it.
 fn is_frame_file_name(name: &str) -> bool {
