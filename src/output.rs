@@ -222,7 +222,11 @@ pub struct Destination {
 /// Checks that `path` may be written, before anything is created.
 pub fn check_file(path: &Path) -> Result<Destination, OutputError> {
     let resolved = resolve(path)?;
-    let metadata = std::fs::metadata(&resolved).ok();
+    // What the OS opens: also where a "magic" link such as /dev/stdout
+    // points at a pipe that has no path.
+    let metadata = std::fs::metadata(&resolved)
+        .or_else(|_| std::fs::metadata(path))
+        .ok();
     if let Some(input) = input_at(&resolved, metadata.as_ref(), false) {
         return Err(OutputError::IsInput {
             output: path.to_path_buf(),
@@ -291,7 +295,7 @@ impl Destination {
         if let Existing::Special = self.existing {
             let mut file = OpenOptions::new()
                 .write(true)
-                .open(&self.resolved)
+                .open(&self.requested)
                 .map_err(io_error(&self.requested))?;
             return fill_and_flush(&mut file, fill).map_err(io_error(&self.requested));
         }

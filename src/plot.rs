@@ -277,7 +277,7 @@ pub fn joint_angle_figure(
     };
     let caption = format!(
         "Dots: keyframes, one every {} frames from frame 0 (frames are 0-based){quaternion_note}.",
-        labels.dropped + 1
+        labels.dropped.saturating_add(1)
     );
     let points = |values: &[f64]| -> Vec<(f64, f64)> {
         series

@@ -561,6 +561,32 @@ fn plot_names_and_methods_follow_the_spec_rules() {
     assert!(output.status.success(), "{}", stderr(&output));
 }
 
+#[test]
+fn plot_refuses_an_n_that_leaves_nothing_to_interpolate() {
+    let tiny = tiny_files();
+    let out = tiny.dir.path().join("graphs");
+    let mut args = vec![
+        "plot",
+        text(&tiny.asf),
+        text(&tiny.amc),
+        "--joint",
+        "arm",
+        "--axis",
+        "x",
+        "--frames",
+        "0..4",
+        "--methods",
+        "slerp",
+        "--out",
+        text(&out),
+    ];
+    let huge = usize::MAX.to_string();
+    args.extend(["-n", &huge]);
+    let output = mocap_interp(&args);
+    assert_refused(&output, "nothing is interpolated");
+    assert!(!out.exists());
+}
+
 fn asf_error(replace: &str, with: &str) -> String {
     let tiny = tiny_files();
     let asf = TINY_ASF.replacen(replace, with, 1);

@@ -112,6 +112,14 @@ pub fn run(args: Args) -> Result<()> {
             motion.frame_count() - 1
         );
     }
+    let most = motion.frame_count().saturating_sub(2);
+    if args.dropped > most {
+        bail!(
+            "-n {} leaves only keyframe 0 in {} frames, so nothing is interpolated (N must be at most {most})",
+            args.dropped,
+            motion.frame_count()
+        );
+    }
     let keys = Keyframes::uniform(motion.frame_count(), args.dropped)?;
     let results: Vec<(Scheme, mocap_interp::Motion)> = args
         .methods
