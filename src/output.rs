@@ -568,6 +568,7 @@ fn remove_live_temporaries(live: &mut Live) {
 /// On SIGINT or SIGTERM: removes this process's temporary files and
 /// folders and exits with 128 + the signal (130, 143). Outputs already
 /// renamed into place are complete; nothing partial is left.
+#[cfg(unix)]
 pub fn remove_temporaries_on_signals() -> std::io::Result<()> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
@@ -587,6 +588,13 @@ pub fn remove_temporaries_on_signals() -> std::io::Result<()> {
                 std::process::exit(128 + signal);
             }
         })?;
+    Ok(())
+}
+
+/// Elsewhere signals are not watched (temporaries are still removed on
+/// error, and stale ones by the next run).
+#[cfg(not(unix))]
+pub fn remove_temporaries_on_signals() -> std::io::Result<()> {
     Ok(())
 }
 
@@ -667,6 +675,16 @@ mod tests {
         ] {
             assert_eq!(temporary_owner(name), None, "{name}");
         }
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symlink_loop_is_an_error_not_a_hang() {
+        let dir = tempfile::tempdir().unwrap();
+        std::os::unix::fs::symlink("b", dir.path().join("a")).unwrap();
+        std::os::unix::fs::symlink("a", dir.path().join("b")).unwrap();
+        let error = resolve(&dir.path().join("a")).unwrap_err();
+        assert!(error.to_string().contains("symbolic links"), "{error}");
     }
 
     #[test]
