@@ -306,9 +306,14 @@ impl Destination {
             .to_path_buf();
         let mut temporary = self.temporary_file(&folder)?;
         let filled = fill_and_flush(temporary.as_file_mut(), fill);
+        // Under the lock, so that a signal finds the file either registered
+        // or gone (removed here, or renamed into place complete).
         let mut live = live();
         live.files.remove(temporary.path());
-        filled.map_err(io_error(&self.requested))?;
+        if let Err(error) = filled {
+            drop(temporary);
+            return Err(io_error(&self.requested)(error));
+        }
         temporary
             .persist(&self.resolved)
             .map_err(|error| io_error(&self.requested)(error.error))?;

@@ -2,6 +2,8 @@
 //! writing its outputs under the output folder: the graphs
 //! (`out/graphs/<name>.{png,svg,csv}`) and the videos
 //! (`out/videos/<name>/frame-00000.png` …, `out/videos/<name>.mp4`).
+//! [`check_outputs`] checks every output of the chosen stages before any
+//! stage writes (the rules are [`crate::output`]'s).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
