@@ -756,3 +756,24 @@ fn usage_errors_exit_with_1() {
     assert_eq!(mocap_interp(&["--help"]).status.code(), Some(0));
     assert_eq!(mocap_interp(&["--version"]).status.code(), Some(0));
 }
+
+#[test]
+fn a_failed_write_leaves_neither_temporary_file_nor_partial_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("out").join("x.amc");
+    let failed = mocap_interp::output::write_atomically(&path, |out| {
+        use std::io::Write;
+        out.write_all(&[b'x'; 100_000])?;
+        Err(std::io::Error::other("the fill failed"))
+    });
+    assert!(failed.unwrap_err().to_string().contains("the fill failed"));
+    assert_eq!(entries(&dir.path().join("out")), Vec::<String>::new());
+    let folder = dir.path().join("frames");
+    {
+        let partial =
+            mocap_interp::output::PartialFolder::create(&folder, |_| true, "a frame").unwrap();
+        std::fs::write(partial.path().join("frame-00000.png"), "x").unwrap();
+        // Dropped without commit: the run failed.
+    }
+    assert_eq!(entries(dir.path()), vec!["out".to_string()]);
+}
