@@ -259,6 +259,9 @@ pub fn joint_angle_figure(
             labels.motion
         )
     });
+    // Text from files (joint names, file names) may hold control
+    // characters, which XML forbids: the SVG must stay well-formed.
+    let title: String = title.chars().filter(|c| !c.is_control()).collect();
     let quaternion_note = if series
         .schemes
         .iter()
@@ -270,7 +273,7 @@ pub fn joint_angle_figure(
     };
     let caption = format!(
         "Dots: keyframes, one every {} frames from frame 0 (frames are 0-based){quaternion_note}.",
-        labels.dropped + 1
+        labels.dropped.saturating_add(1)
     );
     let points = |values: &[f64]| -> Vec<(f64, f64)> {
         series

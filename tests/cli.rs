@@ -93,7 +93,7 @@ fn bad_arguments_are_explained() {
         ),
         (
             &["out.amc", "--method", "slerp"],
-            "error: no N: give -n <N> (frames dropped between keyframes) or --keyframes <FRAMES>",
+            "error: no N: give -n <N> (frames dropped between keyframes), --keyframes <FRAMES>, --keys <K> or --max-error <CM>",
         ),
         (
             &["b", "q", "20"],
@@ -119,7 +119,7 @@ fn bad_arguments_are_explained() {
         "-o",
         "x.amc",
     ]);
-    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(output.status.code(), Some(1));
     // clap names the bad value and lists the registry's names.
     let message = stderr(&output);
     assert!(
