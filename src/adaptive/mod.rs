@@ -8,7 +8,9 @@
 //! The search, for either budget:
 //! 1. *Insertion*: from the two end frames, insert a key at the frame whose
 //!    worst joint is furthest off, until the budget is met (K keys, or every
-//!    joint within the bound).
+//!    joint within the bound). For K keys, K evenly spread keys replace the
+//!    greedy ones if they leave less error, so the result is never worse
+//!    than evenly spread keys.
 //! 2. *Moves*: move each key to where it lowers the error most among nearby
 //!    frames between its neighbours (offsets ±1, ±2, ±4, …); a move must
 //!    lower the summed squared error without raising the worst joint (and,
@@ -101,6 +103,13 @@ pub fn select_keys(
     match budget {
         Budget::Keys(count) => {
             schedule.insert_until(|schedule| schedule.keys.len() >= count);
+            // Moves only ever lower the error: starting from the better of
+            // the greedy keys and evenly spread ones, the result is never
+            // worse than evenly spread keys.
+            let even = Schedule::new(&problem, evenly_spread(frames, count).frames().to_vec());
+            if even.score().0 < schedule.score().0 {
+                schedule = even;
+            }
             schedule.settle(Goal::LessSquared);
         }
         Budget::MaxErrorCm(bound) => {
@@ -114,6 +123,16 @@ pub fn select_keys(
         }
     }
     schedule.selection()
+}
+
+/// `count` keys spread as evenly as whole frames allow over `frame_count`
+/// frames, the first and the last frame included (`count` ≥ 2 and at most
+/// `frame_count`).
+pub fn evenly_spread(frame_count: usize, count: usize) -> Keyframes {
+    let last = frame_count - 1;
+    let steps = count - 1;
+    let frames = (0..count).map(|n| (n * last + steps / 2) / steps).collect();
+    Keyframes::explicit(frame_count, frames).expect("a step of at least one frame")
 }
 
 /// The joint-position error `keys` leave for `scheme` on `motion`, over all

@@ -1,0 +1,234 @@
+//! Adaptive keyframes: `--keys K` gives K sorted keys with both ends,
+//! `--max-error CM` keeps every joint within CM (checked by a forward
+//! kinematics written here from MOCAP.md, not the selector's bookkeeping),
+//! `--keyframes-out` reproduces the output exactly, and adaptive keys are
+//! never worse than the same number of evenly spread keys.
+
+mod common;
+
+use std::path::Path;
+
+use common::*;
+use glam::{DMat3, DVec3};
+use mocap_interp::adaptive::{Budget, SelectionError, evenly_spread, select_keys};
+use mocap_interp::formats::read_amc;
+use mocap_interp::{Keyframes, Motion, Scheme, Skeleton, interpolate};
+use proptest::prelude::*;
+
+/// Joint positions (each bone's end, the root's at the root translation) by
+/// MOCAP.md: `G_b = G_p · C_b · M_b · C_b⁻¹`, `M = Rz·Ry·Rx`.
+fn joint_positions(skeleton: &Skeleton, motion: &Motion, frame: usize) -> Vec<DVec3> {
+    let pose = motion.pose(frame);
+    let bones = skeleton.bones();
+    let mut world = vec![DMat3::IDENTITY; bones.len()];
+    let mut end = vec![DVec3::ZERO; bones.len()];
+    for &bone in skeleton.parents_first() {
+        let [rx, ry, rz] = pose.rotation(bone).to_array().map(f64::to_radians);
+        let m =
+            DMat3::from_rotation_z(rz) * DMat3::from_rotation_y(ry) * DMat3::from_rotation_x(rx);
+        let c = bones[bone].axis_matrix();
+        let local = c * m * c.transpose();
+        let (rotation, start) = match bones[bone].parent {
+            Some(parent) => (world[parent] * local, end[parent]),
+            None => (local, pose.root_translation()),
+        };
+        world[bone] = rotation;
+        end[bone] = start + rotation * (bones[bone].direction * bones[bone].length);
+    }
+    end
+}
+
+/// RMS and max joint-position error of `result` against `input`, all frames, cm.
+fn position_error(skeleton: &Skeleton, input: &Motion, result: &Motion) -> (f64, f64) {
+    let centimetres = 2.54 / skeleton.units.length;
+    let (mut squared, mut count, mut worst) = (0.0, 0usize, 0.0f64);
+    for frame in 0..input.frame_count() {
+        let (a, b) = (
+            joint_positions(skeleton, input, frame),
+            joint_positions(skeleton, result, frame),
+        );
+        for (p, q) in a.iter().zip(&b) {
+            let distance = (*p - *q).length() * centimetres;
+            squared += distance * distance;
+            count += 1;
+            worst = worst.max(distance);
+        }
+    }
+    ((squared / count as f64).sqrt(), worst)
+}
+
+#[test]
+fn keys_k_gives_k_sorted_keys_with_both_ends_for_every_scheme() {
+    let (skeleton, motion) = read_cmu(3);
+    for scheme in Scheme::ALL {
+        for count in [2, 3, 10, 40] {
+            let selection = select_keys(&skeleton, &motion, scheme, Budget::Keys(count)).unwrap();
+            let frames = selection.keys.frames();
+            assert_eq!(frames.len(), count, "{scheme}");
+            assert_eq!(frames[0], 0);
+            assert_eq!(*frames.last().unwrap(), motion.frame_count() - 1);
+            assert!(frames.windows(2).all(|pair| pair[0] < pair[1]));
+            // What it reports is what the keys give.
+            let result = interpolate(&motion, &selection.keys, scheme);
+            let (rms, max) = position_error(&skeleton, &motion, &result);
+            assert!(
+                (rms - selection.rms_cm).abs() < 1e-6,
+                "{scheme} K={count}: {rms} vs {}",
+                selection.rms_cm
+            );
+            assert!((max - selection.max_cm).abs() < 1e-6);
+        }
+    }
+}
+
+#[test]
+fn max_error_keeps_every_joint_of_every_frame_within_the_bound() {
+    let (skeleton, motion) = read_cmu(3);
+    for scheme in Scheme::ALL {
+        for bound in [1.0, 3.0, 8.0] {
+            let selection =
+                select_keys(&skeleton, &motion, scheme, Budget::MaxErrorCm(bound)).unwrap();
+            let result = interpolate(&motion, &selection.keys, scheme);
+            let (_, max) = position_error(&skeleton, &motion, &result);
+            assert!(max <= bound + 1e-9, "{scheme} within {bound} cm: {max}");
+            assert!(
+                selection.keys.len() < motion.frame_count(),
+                "{scheme} {bound}"
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_budgets_are_errors() {
+    let (skeleton, motion) = read_cmu(3);
+    let scheme = Scheme::LinearEuler;
+    let error = |budget| select_keys(&skeleton, &motion, scheme, budget).unwrap_err();
+    assert_eq!(error(Budget::Keys(1)), SelectionError::TooFewKeys(1));
+    assert_eq!(
+        error(Budget::Keys(142)),
+        SelectionError::TooManyKeys {
+            keys: 142,
+            frames: 141
+        }
+    );
+    for bound in [0.0, -2.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            error(Budget::MaxErrorCm(bound)),
+            SelectionError::BadBound(_)
+        ));
+    }
+}
+
+#[test]
+fn keyframes_out_reproduces_the_output_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let (asf, amc) = (data_file("09-run.asf.gz"), data_file("09_06-run.amc.gz"));
+    let (adaptive, again, keys) = (
+        dir.path().join("adaptive.amc"),
+        dir.path().join("again.amc"),
+        dir.path().join("keys.txt"),
+    );
+    let path = |p: &Path| p.to_str().unwrap().to_string();
+    for (budget, value) in [("--keys", "12"), ("--max-error", "4")] {
+        let output = mocap_interp(&[
+            "interpolate",
+            &path(&asf),
+            &path(&amc),
+            "-m",
+            "squad",
+            budget,
+            value,
+            "--keyframes-out",
+            &path(&keys),
+            "-o",
+            &path(&adaptive),
+        ]);
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        assert!(stdout.contains("chose "), "{stdout}");
+        let line = std::fs::read_to_string(&keys).unwrap();
+        assert!(
+            line.ends_with('\n') && !line.trim().contains(char::is_whitespace),
+            "{line:?}"
+        );
+        let frames: Vec<usize> = line
+            .trim()
+            .split(',')
+            .map(|key| key.parse().unwrap())
+            .collect();
+        if budget == "--keys" {
+            assert_eq!(frames.len(), 12);
+        }
+        assert_eq!((frames[0], *frames.last().unwrap()), (0, 140));
+        let output = mocap_interp(&[
+            "interpolate",
+            &path(&asf),
+            &path(&amc),
+            "-m",
+            "squad",
+            "--keyframes",
+            line.trim(),
+            "-o",
+            &path(&again),
+        ]);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        assert_eq!(
+            std::fs::read(&adaptive).unwrap(),
+            std::fs::read(&again).unwrap()
+        );
+    }
+    // And the file holds what the library computes.
+    let (skeleton, motion) = read_cmu(3);
+    let written = read_amc(&again, &skeleton).unwrap();
+    let frames: Vec<usize> = std::fs::read_to_string(&keys)
+        .unwrap()
+        .trim()
+        .split(',')
+        .map(|key| key.parse().unwrap())
+        .collect();
+    let keys = Keyframes::explicit(motion.frame_count(), frames).unwrap();
+    assert_eq!(written, interpolate(&motion, &keys, Scheme::Squad));
+}
+
+fn random_frames(values: Vec<[f64; 11]>) -> Vec<TinyFrame> {
+    values
+        .into_iter()
+        .map(|v| TinyFrame {
+            root: [v[0], v[1], v[2], v[3], v[4], v[5]],
+            arm: [v[6], v[7], v[8]],
+            hand: [v[9], v[10]],
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(if std::env::var("CI").as_deref() == Ok("true") { 200 } else { 48 }))]
+
+    /// On random short motions, adaptive keys for linear Euler are never
+    /// worse (RMS, all frames) than the same number of evenly spread keys.
+    #[test]
+    fn adaptive_keys_are_never_worse_than_evenly_spread_ones(
+        values in prop::collection::vec(prop::array::uniform11(-90.0f64..90.0), 4..30),
+        fraction in 0.0f64..1.0,
+    ) {
+        let frames = random_frames(values);
+        let motion = tiny_motion(&frames);
+        let skeleton = tiny_skeleton();
+        let count = 2 + ((motion.frame_count() - 2) as f64 * fraction) as usize;
+        let selection = select_keys(&skeleton, &motion, Scheme::LinearEuler, Budget::Keys(count)).unwrap();
+        let adaptive = interpolate(&motion, &selection.keys, Scheme::LinearEuler);
+        let even = interpolate(&motion, &evenly_spread(motion.frame_count(), count), Scheme::LinearEuler);
+        let (adaptive_rms, _) = position_error(&skeleton, &motion, &adaptive);
+        let (even_rms, _) = position_error(&skeleton, &motion, &even);
+        prop_assert!(adaptive_rms <= even_rms + 1e-9, "{count} keys: adaptive {adaptive_rms} > even {even_rms}");
+    }
+}
