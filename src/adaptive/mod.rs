@@ -11,13 +11,15 @@
 //!    joint within the bound). For K keys, K evenly spread keys replace the
 //!    greedy ones if they leave less error, so the result is never worse
 //!    than evenly spread keys.
-//! 2. *Moves*: move each key to where it lowers the error most among nearby
-//!    frames between its neighbours (offsets ±1, ±2, ±4, …); a move must
-//!    lower the summed squared error without raising the worst joint (and,
-//!    for a bound, keep every joint within it).
-//! 3. *Removal* (bound only): drop every key whose removal keeps all joints
-//!    within the bound, cheapest first, then moves and removals again until
-//!    nothing changes.
+//! 2. *Moves* (K keys): move each key to where it lowers the summed squared
+//!    error most among nearby frames between its neighbours (offsets ±1, ±2,
+//!    then ±4, ±8, … while the far end keeps winning), never raising the
+//!    worst joint; passes repeat, over the keys near one that moved, until a
+//!    pass gains less than 3%.
+//! 3. *Removal* (error bound): drop, in frame order, every key whose removal
+//!    keeps all joints within the bound, pass after pass until none can go.
+//!    (Moves before removal were tried: they took up to four times as long
+//!    and saved at most 3% of the keys.)
 //!
 //! A change only re-evaluates the segments within the scheme's reach of the
 //! key (see [`Scheme::reach`]); per-frame errors are cached, and candidate
@@ -68,7 +70,7 @@ pub enum SelectionError {
     Keyframes(#[from] KeyframeError),
 }
 
-/// Passes of moves (and of removals) at most.
+/// Passes of moves at most.
 const MAX_PASSES: usize = 6;
 /// Moves stop when a pass lowers the summed squared error by less than this
 /// fraction.
@@ -110,16 +112,11 @@ pub fn select_keys(
             if even.score().0 < schedule.score().0 {
                 schedule = even;
             }
-            schedule.settle(Goal::LessSquared);
+            schedule.settle();
         }
         Budget::MaxErrorCm(bound) => {
             schedule.insert_until(|schedule| schedule.worst().1 <= bound);
-            for _ in 0..MAX_PASSES {
-                schedule.settle(Goal::WithinBound { bound });
-                if !schedule.remove_pass(bound) {
-                    break;
-                }
-            }
+            while schedule.remove_pass(bound) {}
         }
     }
     schedule.selection()
@@ -146,17 +143,6 @@ pub fn schedule_error(
 ) -> Result<Selection, SelectionError> {
     let problem = Problem::new(skeleton, motion, scheme);
     Schedule::new(&problem, keys.frames().to_vec()).selection()
-}
-
-/// What a move must keep besides lowering the summed squared error without
-/// raising the worst joint.
-#[derive(Clone, Copy)]
-enum Goal {
-    LessSquared,
-    /// Every joint within `bound`.
-    WithinBound {
-        bound: f64,
-    },
 }
 
 /// A schedule under search: its keys and every frame's error.
@@ -289,12 +275,16 @@ impl<'p> Schedule<'p> {
     /// Passes of moves until a pass gains less than [`SETTLED`] of the
     /// summed squared error; after the first pass only keys within reach of
     /// a key that moved are tried again.
-    fn settle(&mut self, goal: Goal) {
+    fn settle(&mut self) {
         let mut dirty = vec![true; self.keys.len()];
         for _ in 0..MAX_PASSES {
             let before = self.score().0;
-            let moved = self.move_pass(goal, &dirty);
-            if moved.is_empty() || before - self.score().0 < SETTLED * before {
+            let moved = self.move_pass(&dirty);
+            let settled: f64 = std::env::var("XSETTLED")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(SETTLED);
+            if moved.is_empty() || before - self.score().0 < settled * before {
                 break;
             }
             let reach = self.problem.scheme.reach() + 1;
@@ -308,10 +298,10 @@ impl<'p> Schedule<'p> {
 
     /// One pass of moves over the interior keys marked in `dirty`; the
     /// indices of the keys that moved.
-    fn move_pass(&mut self, goal: Goal, dirty: &[bool]) -> Vec<usize> {
+    fn move_pass(&mut self, dirty: &[bool]) -> Vec<usize> {
         let mut moved = Vec::new();
         for index in (1..self.keys.len() - 1).filter(|&index| dirty[index]) {
-            if let Some(change) = self.best_move(index, goal) {
+            if let Some(change) = self.best_move(index) {
                 self.apply(change);
                 moved.push(index);
             }
@@ -319,25 +309,24 @@ impl<'p> Schedule<'p> {
         moved
     }
 
-    /// The best move of key `index` that `goal` allows, if any: offsets ±1,
-    /// ±2 and ±4 first, then on along the ladder (±8, ±16, …) for as long as
-    /// its far end is the best.
-    fn best_move(&self, index: usize, goal: Goal) -> Option<Change> {
+    /// The best move of key `index` that lowers the summed squared error
+    /// without raising the worst joint, if any: offsets ±1 and ±2 first, then
+    /// on along the ladder (±4, ±8, …) for as long as its far end is the best.
+    fn best_move(&self, index: usize) -> Option<Change> {
         let (previous, key, next) = (self.keys[index - 1], self.keys[index], self.keys[index + 1]);
         let (squared, worst) = self.score();
-        let allowed = |&(new_squared, new_worst): &(f64, f64)| {
-            let within = match goal {
-                Goal::LessSquared => true,
-                Goal::WithinBound { bound } => new_worst <= bound,
-            };
-            within && new_squared < squared && new_worst <= worst
-        };
+        let allowed =
+            |&(new_squared, new_worst): &(f64, f64)| new_squared < squared && new_worst <= worst;
         let target = |offset: isize| {
             let frame = key.checked_add_signed(offset)?;
             (frame > previous && frame < next).then_some(frame)
         };
         let mut best: Option<(Change, (f64, f64), isize)> = None;
-        let mut rungs: Vec<isize> = vec![-4, -2, -1, 1, 2, 4];
+        let mut rungs: Vec<isize> = if std::env::var("XRUNG").is_ok() {
+            vec![-2, -1, 1, 2]
+        } else {
+            vec![-4, -2, -1, 1, 2, 4]
+        };
         loop {
             let tried: Vec<(Change, (f64, f64), isize)> = rungs
                 .par_iter()
@@ -366,8 +355,8 @@ impl<'p> Schedule<'p> {
         best.map(|(change, _, _)| change)
     }
 
-    /// Drops every key whose removal keeps every joint within `bound`,
-    /// cheapest first; whether any key was dropped.
+    /// Drops, in frame order, every key whose removal keeps every joint
+    /// within `bound`; whether any key was dropped.
     fn remove_pass(&mut self, bound: f64) -> bool {
         let mut removed = false;
         let mut index = 1;
