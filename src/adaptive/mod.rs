@@ -280,11 +280,7 @@ impl<'p> Schedule<'p> {
         for _ in 0..MAX_PASSES {
             let before = self.score().0;
             let moved = self.move_pass(&dirty);
-            let settled: f64 = std::env::var("XSETTLED")
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(SETTLED);
-            if moved.is_empty() || before - self.score().0 < settled * before {
+            if moved.is_empty() || before - self.score().0 < SETTLED * before {
                 break;
             }
             let reach = self.problem.scheme.reach() + 1;
@@ -322,11 +318,7 @@ impl<'p> Schedule<'p> {
             (frame > previous && frame < next).then_some(frame)
         };
         let mut best: Option<(Change, (f64, f64), isize)> = None;
-        let mut rungs: Vec<isize> = if std::env::var("XRUNG").is_ok() {
-            vec![-2, -1, 1, 2]
-        } else {
-            vec![-4, -2, -1, 1, 2, 4]
-        };
+        let mut rungs: Vec<isize> = vec![-2, -1, 1, 2];
         loop {
             let tried: Vec<(Change, (f64, f64), isize)> = rungs
                 .par_iter()
