@@ -34,20 +34,14 @@ pub struct Interpolations {
 impl Interpolations {
     /// Computes (in parallel) the interpolations of these cases.
     pub fn for_cases(spec: &Spec, cases: &[AnalysisCase]) -> Interpolations {
-        let mut wanted: Vec<(usize, Scheme, usize)> = cases
-            .iter()
-            .map(|case| (case.motion, case.scheme, case.dropped))
-            .collect();
-        wanted.sort();
-        wanted.dedup();
+        let mut wanted: Vec<&AnalysisCase> = cases.iter().collect();
+        wanted.sort_by_key(|case| case.id());
+        wanted.dedup_by_key(|case| case.id());
         let results = wanted
             .into_par_iter()
-            .map(|key| {
-                let (motion, scheme, dropped) = key;
-                let input = &spec.motions[motion].motion;
-                let keys =
-                    Keyframes::uniform(input.frame_count(), dropped).expect("the spec checked N");
-                (key, interpolate(input, &keys, scheme))
+            .map(|case| {
+                let input = &spec.motions[case.motion].motion;
+                (case.id(), interpolate(input, &case.keys, case.scheme))
             })
             .collect();
         Interpolations { results }
@@ -90,7 +84,7 @@ pub struct GraphOutput {
 /// The series a graph of the spec shows.
 pub fn series_for(spec: &Spec, graph: &GraphSpec, interpolations: &Interpolations) -> GraphSeries {
     let input = &spec.motions[graph.motion].motion;
-    let keys = Keyframes::uniform(input.frame_count(), graph.dropped).expect("the spec checked N");
+    let keys = &graph.keys;
     let results: Vec<(Scheme, &Motion)> = graph
         .schemes
         .iter()
@@ -106,7 +100,7 @@ pub fn series_for(spec: &Spec, graph: &GraphSpec, interpolations: &Interpolation
         graph.joint,
         graph.axis,
         graph.frames.clone(),
-        &keys,
+        keys,
         &results,
     )
 }
@@ -193,20 +187,12 @@ pub fn make_videos(
     let mut outputs = Vec::new();
     for video in &spec.videos {
         let motion = &spec.motions[video.motion];
-        let keys;
-        let overlay = match video.scheme {
-            Some((scheme, dropped)) => {
-                keys = Keyframes::uniform(motion.motion.frame_count(), dropped)
-                    .expect("the spec checked N");
-                Some(Overlay::Interpolated {
-                    motion: interpolations.get(video.motion, scheme, dropped),
-                    scheme,
-                    dropped,
-                    keys: &keys,
-                })
-            }
-            None => None,
-        };
+        let overlay = video.scheme.as_ref().map(|overlay| Overlay::Interpolated {
+            motion: interpolations.get(video.motion, overlay.scheme, overlay.dropped),
+            scheme: overlay.scheme,
+            dropped: overlay.dropped,
+            keys: &overlay.keys,
+        });
         let frames = video_frames(video, extra_stride)?;
         let bar = progress.add(video_progress_bar(&video.name, frames.len()));
         let input_label = motion
@@ -288,14 +274,12 @@ pub fn analyse(spec: &Spec, interpolations: &Interpolations) -> Vec<ErrorFigures
         .into_par_iter()
         .map(|case| {
             let motion = &spec.motions[case.motion];
-            let keys = Keyframes::uniform(motion.motion.frame_count(), case.dropped)
-                .expect("the spec checked N");
             error_figures(
                 &motion.skeleton,
                 &motion.name,
                 &motion.motion,
                 interpolations.get(case.motion, case.scheme, case.dropped),
-                &keys,
+                &case.keys,
                 case.scheme,
                 case.dropped,
             )
@@ -309,30 +293,31 @@ pub const TIMING_BUDGET: Duration = Duration::from_millis(150);
 /// Times every scheme on each motion at each N that the spec's graphs
 /// and videos use (one after another, so runs do not disturb each other).
 pub fn time_schemes(spec: &Spec) -> Vec<SchemeTiming> {
-    let mut settings: Vec<(usize, usize)> = Vec::new();
+    let mut settings: Vec<(usize, usize, &Keyframes)> = Vec::new();
     let graphs = spec
         .graphs
         .iter()
-        .map(|graph| (graph.motion, graph.dropped));
-    let videos = spec
-        .videos
-        .iter()
-        .filter_map(|video| video.scheme.map(|(_, dropped)| (video.motion, dropped)));
+        .map(|graph| (graph.motion, graph.dropped, &graph.keys));
+    let videos = spec.videos.iter().filter_map(|video| {
+        let overlay = video.scheme.as_ref()?;
+        Some((video.motion, overlay.dropped, &overlay.keys))
+    });
     for setting in graphs.chain(videos) {
-        if !settings.contains(&setting) {
+        if !settings
+            .iter()
+            .any(|known| (known.0, known.1) == (setting.0, setting.1))
+        {
             settings.push(setting);
         }
     }
     let mut timings = Vec::new();
-    for (motion_index, dropped) in settings {
+    for (motion_index, dropped, keys) in settings {
         let motion = &spec.motions[motion_index];
-        let keys =
-            Keyframes::uniform(motion.motion.frame_count(), dropped).expect("the spec checked N");
         for scheme in Scheme::ALL {
             timings.push(time_scheme(
                 &motion.name,
                 &motion.motion,
-                &keys,
+                keys,
                 scheme,
                 dropped,
                 TIMING_BUDGET,

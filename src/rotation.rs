@@ -15,8 +15,9 @@ pub const GIMBAL_LOCK_COS: f64 = 16.0 * f64::EPSILON;
 /// two differ there by far less than an ulp of the result.
 pub const SLERP_NLERP_HALF_ANGLE: f64 = 1e-9;
 
-/// A coordinate axis.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// A coordinate axis: `x`, `y` or `z` in specs and on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
 pub enum Axis {
     X,
     Y,
@@ -24,6 +25,11 @@ pub enum Axis {
 }
 
 impl Axis {
+    /// `x`, `y` or `z`.
+    pub fn name(self) -> &'static str {
+        ["x", "y", "z"][self.index()]
+    }
+
     pub fn index(self) -> usize {
         match self {
             Axis::X => 0,

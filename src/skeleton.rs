@@ -16,6 +16,11 @@ pub enum Dof {
 }
 
 impl Dof {
+    /// The rotation dof about an axis.
+    pub fn of_axis(axis: crate::rotation::Axis) -> Dof {
+        Dof::ALL[axis.index()]
+    }
+
     /// Index of this axis in an `(rx, ry, rz)` triple.
     pub fn axis_index(self) -> usize {
         match self {

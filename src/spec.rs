@@ -29,7 +29,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::formats::{FormatError, read_amc, read_asf};
-use crate::interpolation::Scheme;
+use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::output::{check_output_name, register_input};
 use crate::rotation::Axis;
@@ -94,7 +94,7 @@ struct GraphEntry {
     /// A bone of the motion's skeleton (`root` included).
     joint: Spanned<String>,
     /// `x`, `y` or `z`: the rotation axis, which must be a dof of the joint.
-    axis: Spanned<AxisName>,
+    axis: Spanned<Axis>,
     /// Inclusive 0-based frame range `[first, last]`.
     frames: Spanned<Vec<usize>>,
     /// N, the frames dropped between keyframes.
@@ -131,14 +131,6 @@ struct VideoEntry {
     mp4: Option<bool>,
 }
 
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(rename_all = "lowercase")]
-enum AxisName {
-    X,
-    Y,
-    Z,
-}
-
 /// A motion of the spec, read and checked.
 #[derive(Debug)]
 pub struct SpecMotion {
@@ -159,9 +151,20 @@ pub struct GraphSpec {
     pub joint: usize,
     pub axis: Axis,
     pub frames: RangeInclusive<usize>,
+    /// N, and the keyframes it gives on the motion.
     pub dropped: usize,
+    pub keys: Keyframes,
     pub schemes: Vec<Scheme>,
     pub title: Option<String>,
+}
+
+/// A scheme on a keyframe schedule: what a video overlays.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SchemeSchedule {
+    pub scheme: Scheme,
+    /// N, and the keyframes it gives on the motion.
+    pub dropped: usize,
+    pub keys: Keyframes,
 }
 
 /// A video of the spec, checked against its motion.
@@ -170,8 +173,8 @@ pub struct VideoSpec {
     pub name: String,
     /// Index into [`Spec::motions`].
     pub motion: usize,
-    /// The scheme drawn green, and its N.
-    pub scheme: Option<(Scheme, usize)>,
+    /// The scheme drawn green, on its schedule.
+    pub scheme: Option<SchemeSchedule>,
     pub frames: RangeInclusive<usize>,
     pub stride: usize,
     pub mp4: bool,
@@ -184,13 +187,29 @@ impl VideoSpec {
     }
 }
 
-/// One motion × scheme × N whose error the report measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+/// One motion × scheme × N whose error the report measures, with the
+/// keyframes N gives on the motion. Cases are the same when their motion,
+/// scheme and N are.
+#[derive(Debug, Clone)]
 pub struct AnalysisCase {
     /// Index into [`Spec::motions`].
     pub motion: usize,
     pub scheme: Scheme,
     pub dropped: usize,
+    pub keys: Keyframes,
+}
+
+impl AnalysisCase {
+    /// What identifies the case: motion, scheme and N.
+    pub fn id(&self) -> (usize, Scheme, usize) {
+        (self.motion, self.scheme, self.dropped)
+    }
+}
+
+impl PartialEq for AnalysisCase {
+    fn eq(&self, other: &Self) -> bool {
+        self.id() == other.id()
+    }
 }
 
 /// A checked spec with its motions loaded.
@@ -213,6 +232,7 @@ impl Spec {
                 motion: graph.motion,
                 scheme,
                 dropped: graph.dropped,
+                keys: graph.keys.clone(),
             })
         });
         without_repeats(cases)
@@ -221,10 +241,11 @@ impl Spec {
     /// The motion × scheme × N of every video with a scheme.
     pub fn video_cases(&self) -> Vec<AnalysisCase> {
         let cases = self.videos.iter().filter_map(|video| {
-            video.scheme.map(|(scheme, dropped)| AnalysisCase {
+            video.scheme.as_ref().map(|overlay| AnalysisCase {
                 motion: video.motion,
-                scheme,
-                dropped,
+                scheme: overlay.scheme,
+                dropped: overlay.dropped,
+                keys: overlay.keys.clone(),
             })
         });
         without_repeats(cases)
@@ -237,7 +258,7 @@ impl Spec {
             .graph_cases()
             .into_iter()
             .chain(self.video_cases())
-            .chain(self.analyses.iter().copied());
+            .chain(self.analyses.iter().cloned());
         without_repeats(cases)
     }
 }
@@ -438,22 +459,57 @@ fn check_frames(
     Ok(first..=last)
 }
 
+/// N, checked to leave something to interpolate, and the keyframes it gives.
 fn check_dropped(
     locator: &Locator<'_>,
     n: &Spanned<usize>,
     frame_count: usize,
-) -> Result<usize, SpecError> {
+) -> Result<(usize, Keyframes), SpecError> {
     let dropped = *n.get_ref();
-    if dropped >= frame_count.saturating_sub(1) {
-        return Err(locator.at(
+    let too_large = || {
+        locator.at(
             n,
             format_args!(
                 "n = {dropped} leaves only keyframe 0 in {frame_count} frames, so nothing is interpolated (n must be below {})",
                 frame_count.saturating_sub(1)
             ),
-        ));
+        )
+    };
+    if dropped >= frame_count.saturating_sub(1) {
+        return Err(too_large());
     }
-    Ok(dropped)
+    let keys = Keyframes::uniform(frame_count, dropped).map_err(|_| too_large())?;
+    Ok((dropped, keys))
+}
+
+/// A scheme name, parsed by the registry. (Scheme names stay strings until
+/// here, rather than being deserialized by serde, so that an unknown name in
+/// a list is reported at its own column: toml places errors inside arrays at
+/// the array.)
+fn check_scheme(locator: &Locator<'_>, name: &Spanned<String>) -> Result<Scheme, SpecError> {
+    name.get_ref()
+        .parse()
+        .map_err(|error| locator.at(name, error))
+}
+
+/// A list of schemes: not empty, none twice.
+fn check_schemes(
+    locator: &Locator<'_>,
+    list: &Spanned<Vec<Spanned<String>>>,
+    empty: &str,
+) -> Result<Vec<Scheme>, SpecError> {
+    if list.get_ref().is_empty() {
+        return Err(locator.at(list, empty));
+    }
+    let mut schemes = Vec::new();
+    for scheme in list.get_ref() {
+        let value = check_scheme(locator, scheme)?;
+        if schemes.contains(&value) {
+            return Err(locator.at(scheme, format_args!("scheme '{value}' is listed twice")));
+        }
+        schemes.push(value);
+    }
+    Ok(schemes)
 }
 
 impl Spec {
@@ -490,245 +546,10 @@ impl Spec {
             Some(dir) => dir.to_path_buf(),
             None => spec_dir.join(&file.data),
         };
-
-        let mut motions: Vec<SpecMotion> = Vec::new();
-        for entry in &file.motions {
-            let entry = entry.get_ref();
-            check_new_name(
-                &locator,
-                &entry.name,
-                "motion",
-                "",
-                motions.iter().map(|motion| motion.name.as_str()),
-            )?;
-            let data_error = |spanned: &Spanned<String>, source: FormatError| {
-                let (line, column) = line_and_column(text, spanned.span().start);
-                match source {
-                    FormatError::Io { source, path }
-                        if source.kind() == std::io::ErrorKind::NotFound =>
-                    {
-                        locator.at(
-                            spanned,
-                            format_args!(
-                                "no such file: {} (data folder {})",
-                                path.display(),
-                                data_dir.display()
-                            ),
-                        )
-                    }
-                    source => SpecError::Data {
-                        path: locator.path.to_path_buf(),
-                        line,
-                        column,
-                        source,
-                    },
-                }
-            };
-            let skeleton_path = data_dir.join(entry.skeleton.get_ref());
-            let motion_path = data_dir.join(entry.motion.get_ref());
-            let skeleton =
-                read_asf(&skeleton_path).map_err(|error| data_error(&entry.skeleton, error))?;
-            let motion = read_amc(&motion_path, &skeleton)
-                .map_err(|error| data_error(&entry.motion, error))?;
-            motions.push(SpecMotion {
-                name: entry.name.get_ref().clone(),
-                skeleton_path,
-                motion_path,
-                skeleton,
-                motion,
-            });
-        }
-
-        let mut graphs: Vec<GraphSpec> = Vec::new();
-        for entry in &file.graphs {
-            let entry = entry.get_ref();
-            check_new_name(
-                &locator,
-                &entry.name,
-                "graph",
-                ".png",
-                graphs.iter().map(|graph| graph.name.as_str()),
-            )?;
-            let name = entry.name.get_ref();
-            let motion_index = find_motion(&locator, &motions, &entry.motion)?;
-            let motion = &motions[motion_index];
-            let skeleton = &motion.skeleton;
-            let joint_name = entry.joint.get_ref();
-            let joint = skeleton.bone_index(joint_name).ok_or_else(|| {
-                let joints: Vec<&str> = skeleton.bone_names().collect();
-                locator.at(
-                    &entry.joint,
-                    format_args!(
-                        "unknown joint '{joint_name}' in {} (joints: {})",
-                        motion.skeleton_path.display(),
-                        joints.join(", ")
-                    ),
-                )
-            })?;
-            let axis = match entry.axis.get_ref() {
-                AxisName::X => Axis::X,
-                AxisName::Y => Axis::Y,
-                AxisName::Z => Axis::Z,
-            };
-            let bone = skeleton.bone(joint);
-            let dof = [Dof::Rx, Dof::Ry, Dof::Rz][axis.index()];
-            if joint != ROOT && !bone.dofs.contains(&dof) {
-                let dofs = if bone.dofs.is_empty() {
-                    "it has none".to_string()
-                } else {
-                    bone.dof_names()
-                };
-                return Err(locator.at(
-                    &entry.axis,
-                    format_args!(
-                        "joint '{joint_name}' has no {} dof in {} (its dofs: {dofs})",
-                        dof.name(),
-                        motion.skeleton_path.display()
-                    ),
-                ));
-            }
-            let frames = check_frames(&locator, &entry.frames, motion)?;
-            let dropped = check_dropped(&locator, &entry.n, motion.motion.frame_count())?;
-            if entry.schemes.get_ref().is_empty() {
-                return Err(locator.at(
-                    &entry.schemes,
-                    format_args!("schemes lists no scheme ({})", Scheme::names_in_words()),
-                ));
-            }
-            let mut schemes = Vec::new();
-            for scheme in entry.schemes.get_ref() {
-                let scheme_value: Scheme = scheme
-                    .get_ref()
-                    .parse()
-                    .map_err(|error| locator.at(scheme, error))?;
-                if schemes.contains(&scheme_value) {
-                    return Err(locator.at(
-                        scheme,
-                        format_args!("scheme '{scheme_value}' is listed twice"),
-                    ));
-                }
-                schemes.push(scheme_value);
-            }
-            graphs.push(GraphSpec {
-                name: name.clone(),
-                motion: motion_index,
-                joint,
-                axis,
-                frames,
-                dropped,
-                schemes,
-                title: entry
-                    .title
-                    .as_ref()
-                    .map(|title| check_title(&locator, title))
-                    .transpose()?,
-            });
-        }
-
-        let mut videos: Vec<VideoSpec> = Vec::new();
-        for entry in &file.videos {
-            let entry = entry.get_ref();
-            check_new_name(
-                &locator,
-                &entry.name,
-                "video",
-                ".mp4",
-                videos.iter().map(|video| video.name.as_str()),
-            )?;
-            check_mp4_clash(&locator, &entry.name, &videos)?;
-            let name = entry.name.get_ref();
-            let motion_index = find_motion(&locator, &motions, &entry.motion)?;
-            let motion = &motions[motion_index];
-            let frame_count = motion.motion.frame_count();
-            let frames = match &entry.frames {
-                Some(frames) => check_frames(&locator, frames, motion)?,
-                None => 0..=frame_count - 1,
-            };
-            let scheme = match (&entry.scheme, &entry.n) {
-                (Some(scheme), Some(n)) => {
-                    let scheme_value: Scheme = scheme
-                        .get_ref()
-                        .parse()
-                        .map_err(|error| locator.at(scheme, error))?;
-                    Some((scheme_value, check_dropped(&locator, n, frame_count)?))
-                }
-                (Some(scheme), None) => {
-                    return Err(locator.at(
-                        scheme,
-                        "a video with a scheme needs n (frames dropped between keyframes)",
-                    ));
-                }
-                (None, Some(n)) => {
-                    return Err(locator.at(
-                        n,
-                        "n is only used with a scheme: add scheme = \"...\" or remove n",
-                    ));
-                }
-                (None, None) => None,
-            };
-            let stride = match &entry.stride {
-                Some(stride) if *stride.get_ref() == 0 => {
-                    return Err(
-                        locator.at(stride, "stride must be at least 1 (1 renders every frame)")
-                    );
-                }
-                Some(stride) => *stride.get_ref(),
-                None => 1,
-            };
-            videos.push(VideoSpec {
-                name: name.clone(),
-                motion: motion_index,
-                scheme,
-                frames,
-                stride,
-                mp4: entry.mp4.unwrap_or(true),
-            });
-        }
-
-        let mut analyses: Vec<AnalysisCase> = Vec::new();
-        for entry in &file.analyses {
-            let entry = entry.get_ref();
-            let motion = find_motion(&locator, &motions, &entry.motion)?;
-            let frame_count = motions[motion].motion.frame_count();
-            if entry.n.get_ref().is_empty() {
-                return Err(
-                    locator.at(&entry.n, "n lists no value of N (e.g. n = [5, 10, 20, 40])")
-                );
-            }
-            let schemes = match &entry.schemes {
-                None => Scheme::ALL.to_vec(),
-                Some(list) if list.get_ref().is_empty() => {
-                    return Err(locator.at(
-                        list,
-                        "schemes lists no scheme (leave it out for every scheme)",
-                    ));
-                }
-                Some(list) => list
-                    .get_ref()
-                    .iter()
-                    .map(|scheme| {
-                        scheme
-                            .get_ref()
-                            .parse()
-                            .map_err(|error| locator.at(scheme, error))
-                    })
-                    .collect::<Result<Vec<Scheme>, SpecError>>()?,
-            };
-            for dropped in entry.n.get_ref() {
-                let dropped = check_dropped(&locator, dropped, frame_count)?;
-                for &scheme in &schemes {
-                    let case = AnalysisCase {
-                        motion,
-                        scheme,
-                        dropped,
-                    };
-                    if !analyses.contains(&case) {
-                        analyses.push(case);
-                    }
-                }
-            }
-        }
-
+        let motions = read_motions(&locator, &file.motions, &data_dir)?;
+        let graphs = check_graphs(&locator, &file.graphs, &motions)?;
+        let videos = check_videos(&locator, &file.videos, &motions)?;
+        let analyses = check_analyses(&locator, &file.analyses, &motions)?;
         Ok(Spec {
             path: path.to_path_buf(),
             data_dir,
@@ -738,4 +559,259 @@ impl Spec {
             analyses,
         })
     }
+}
+
+/// The `[[motion]]` tables, their files read.
+fn read_motions(
+    locator: &Locator<'_>,
+    entries: &[Spanned<MotionEntry>],
+    data_dir: &Path,
+) -> Result<Vec<SpecMotion>, SpecError> {
+    let mut motions: Vec<SpecMotion> = Vec::new();
+    for entry in entries {
+        let entry = entry.get_ref();
+        check_new_name(
+            locator,
+            &entry.name,
+            "motion",
+            "",
+            motions.iter().map(|motion| motion.name.as_str()),
+        )?;
+        let data_error = |spanned: &Spanned<String>, source: FormatError| {
+            data_file_error(locator, spanned, source, data_dir)
+        };
+        let skeleton_path = data_dir.join(entry.skeleton.get_ref());
+        let motion_path = data_dir.join(entry.motion.get_ref());
+        let skeleton =
+            read_asf(&skeleton_path).map_err(|error| data_error(&entry.skeleton, error))?;
+        let motion =
+            read_amc(&motion_path, &skeleton).map_err(|error| data_error(&entry.motion, error))?;
+        motions.push(SpecMotion {
+            name: entry.name.get_ref().clone(),
+            skeleton_path,
+            motion_path,
+            skeleton,
+            motion,
+        });
+    }
+    Ok(motions)
+}
+
+/// A data file named at `spanned` could not be read.
+fn data_file_error(
+    locator: &Locator<'_>,
+    spanned: &Spanned<String>,
+    source: FormatError,
+    data_dir: &Path,
+) -> SpecError {
+    let (line, column) = line_and_column(locator.text, spanned.span().start);
+    match source {
+        FormatError::Io { source, path } if source.kind() == std::io::ErrorKind::NotFound => {
+            locator.at(
+                spanned,
+                format_args!(
+                    "no such file: {} (data folder {})",
+                    path.display(),
+                    data_dir.display()
+                ),
+            )
+        }
+        source => SpecError::Data {
+            path: locator.path.to_path_buf(),
+            line,
+            column,
+            source,
+        },
+    }
+}
+
+/// The `[[graph]]` tables, checked against their motions.
+fn check_graphs(
+    locator: &Locator<'_>,
+    entries: &[Spanned<GraphEntry>],
+    motions: &[SpecMotion],
+) -> Result<Vec<GraphSpec>, SpecError> {
+    let mut graphs: Vec<GraphSpec> = Vec::new();
+    for entry in entries {
+        let entry = entry.get_ref();
+        check_new_name(
+            locator,
+            &entry.name,
+            "graph",
+            ".png",
+            graphs.iter().map(|graph| graph.name.as_str()),
+        )?;
+        let motion_index = find_motion(locator, motions, &entry.motion)?;
+        let motion = &motions[motion_index];
+        let joint = check_joint(locator, &entry.joint, &entry.axis, motion)?;
+        let frames = check_frames(locator, &entry.frames, motion)?;
+        let (dropped, keys) = check_dropped(locator, &entry.n, motion.motion.frame_count())?;
+        let empty = format!("schemes lists no scheme ({})", Scheme::names_in_words());
+        let schemes = check_schemes(locator, &entry.schemes, &empty)?;
+        graphs.push(GraphSpec {
+            name: entry.name.get_ref().clone(),
+            motion: motion_index,
+            joint,
+            axis: *entry.axis.get_ref(),
+            frames,
+            dropped,
+            keys,
+            schemes,
+            title: entry
+                .title
+                .as_ref()
+                .map(|title| check_title(locator, title))
+                .transpose()?,
+        });
+    }
+    Ok(graphs)
+}
+
+/// A graph's joint: a bone of the motion's skeleton with a dof about `axis`.
+fn check_joint(
+    locator: &Locator<'_>,
+    joint: &Spanned<String>,
+    axis: &Spanned<Axis>,
+    motion: &SpecMotion,
+) -> Result<usize, SpecError> {
+    let skeleton = &motion.skeleton;
+    let joint_name = joint.get_ref();
+    let index = skeleton.bone_index(joint_name).ok_or_else(|| {
+        let joints: Vec<&str> = skeleton.bone_names().collect();
+        locator.at(
+            joint,
+            format_args!(
+                "unknown joint '{joint_name}' in {} (joints: {})",
+                motion.skeleton_path.display(),
+                joints.join(", ")
+            ),
+        )
+    })?;
+    let bone = skeleton.bone(index);
+    let dof = Dof::of_axis(*axis.get_ref());
+    if index != ROOT && !bone.dofs.contains(&dof) {
+        let dofs = if bone.dofs.is_empty() {
+            "it has none".to_string()
+        } else {
+            bone.dof_names()
+        };
+        return Err(locator.at(
+            axis,
+            format_args!(
+                "joint '{joint_name}' has no {} dof in {} (its dofs: {dofs})",
+                dof.name(),
+                motion.skeleton_path.display()
+            ),
+        ));
+    }
+    Ok(index)
+}
+
+/// The `[[video]]` tables, checked against their motions.
+fn check_videos(
+    locator: &Locator<'_>,
+    entries: &[Spanned<VideoEntry>],
+    motions: &[SpecMotion],
+) -> Result<Vec<VideoSpec>, SpecError> {
+    let mut videos: Vec<VideoSpec> = Vec::new();
+    for entry in entries {
+        let entry = entry.get_ref();
+        check_new_name(
+            locator,
+            &entry.name,
+            "video",
+            ".mp4",
+            videos.iter().map(|video| video.name.as_str()),
+        )?;
+        check_mp4_clash(locator, &entry.name, &videos)?;
+        let motion_index = find_motion(locator, motions, &entry.motion)?;
+        let motion = &motions[motion_index];
+        let frames = match &entry.frames {
+            Some(frames) => check_frames(locator, frames, motion)?,
+            None => 0..=motion.motion.frame_count() - 1,
+        };
+        let stride = match &entry.stride {
+            Some(stride) if *stride.get_ref() == 0 => {
+                return Err(locator.at(stride, "stride must be at least 1 (1 renders every frame)"));
+            }
+            Some(stride) => *stride.get_ref(),
+            None => 1,
+        };
+        videos.push(VideoSpec {
+            name: entry.name.get_ref().clone(),
+            motion: motion_index,
+            scheme: check_overlay(locator, entry, motion)?,
+            frames,
+            stride,
+            mp4: entry.mp4.unwrap_or(true),
+        });
+    }
+    Ok(videos)
+}
+
+/// A video's scheme and its N: both or neither.
+fn check_overlay(
+    locator: &Locator<'_>,
+    entry: &VideoEntry,
+    motion: &SpecMotion,
+) -> Result<Option<SchemeSchedule>, SpecError> {
+    match (&entry.scheme, &entry.n) {
+        (Some(scheme), Some(n)) => {
+            let (dropped, keys) = check_dropped(locator, n, motion.motion.frame_count())?;
+            Ok(Some(SchemeSchedule {
+                scheme: check_scheme(locator, scheme)?,
+                dropped,
+                keys,
+            }))
+        }
+        (Some(scheme), None) => Err(locator.at(
+            scheme,
+            "a video with a scheme needs n (frames dropped between keyframes)",
+        )),
+        (None, Some(n)) => Err(locator.at(
+            n,
+            "n is only used with a scheme: add scheme = \"...\" or remove n",
+        )),
+        (None, None) => Ok(None),
+    }
+}
+
+/// The `[[analysis]]` tables' cases, in order, without repeats.
+fn check_analyses(
+    locator: &Locator<'_>,
+    entries: &[Spanned<AnalysisEntry>],
+    motions: &[SpecMotion],
+) -> Result<Vec<AnalysisCase>, SpecError> {
+    let mut analyses: Vec<AnalysisCase> = Vec::new();
+    for entry in entries {
+        let entry = entry.get_ref();
+        let motion = find_motion(locator, motions, &entry.motion)?;
+        let frame_count = motions[motion].motion.frame_count();
+        if entry.n.get_ref().is_empty() {
+            return Err(locator.at(&entry.n, "n lists no value of N (e.g. n = [5, 10, 20, 40])"));
+        }
+        let schemes = match &entry.schemes {
+            None => Scheme::ALL.to_vec(),
+            Some(list) => check_schemes(
+                locator,
+                list,
+                "schemes lists no scheme (leave it out for every scheme)",
+            )?,
+        };
+        for n in entry.n.get_ref() {
+            let (dropped, keys) = check_dropped(locator, n, frame_count)?;
+            for &scheme in &schemes {
+                let case = AnalysisCase {
+                    motion,
+                    scheme,
+                    dropped,
+                    keys: keys.clone(),
+                };
+                if !analyses.contains(&case) {
+                    analyses.push(case);
+                }
+            }
+        }
+    }
+    Ok(analyses)
 }

@@ -15,13 +15,6 @@ use mocap_interp::{Keyframes, Scheme, interpolate};
 
 use super::say;
 
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum AxisArg {
-    X,
-    Y,
-    Z,
-}
-
 #[derive(clap::Args)]
 #[command(
     after_help = "Example:\n  mocap-interp plot data/131-dance.asf data/131_04-dance.amc --joint lfemur --axis x \\\n    --frames 600..800 -n 20 --methods linear-euler,bezier-euler"
@@ -36,7 +29,7 @@ pub struct Args {
     pub joint: String,
     /// The rotation axis.
     #[arg(long, value_enum)]
-    pub axis: AxisArg,
+    pub axis: Axis,
     /// Inclusive 0-based frame range, FIRST..LAST.
     #[arg(long, value_parser = parse_range)]
     pub frames: RangeInclusive<usize>,
@@ -96,11 +89,8 @@ pub fn run(args: Args) -> Result<()> {
             skeleton.bone_names().collect::<Vec<_>>().join(", ")
         )
     })?;
-    let (axis, dof, axis_name) = match args.axis {
-        AxisArg::X => (Axis::X, Dof::Rx, "x"),
-        AxisArg::Y => (Axis::Y, Dof::Ry, "y"),
-        AxisArg::Z => (Axis::Z, Dof::Rz, "z"),
-    };
+    let (axis, axis_name) = (args.axis, args.axis.name());
+    let dof = Dof::of_axis(axis);
     if joint != ROOT && !skeleton.bone(joint).dofs.contains(&dof) {
         bail!("joint '{}' has no {} dof", args.joint, dof.name());
     }

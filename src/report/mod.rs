@@ -244,11 +244,11 @@ impl Report {
                     .copied()
                     .filter(|frame| video.frames.contains(frame))
                     .collect();
-                let figures = video.scheme.and_then(|(scheme, dropped)| {
+                let figures = video.scheme.as_ref().and_then(|overlay| {
                     run.errors.iter().find(|figures| {
                         figures.motion == motion.name
-                            && figures.scheme == scheme
-                            && figures.dropped == dropped
+                            && figures.scheme == overlay.scheme
+                            && figures.dropped == overlay.dropped
                     })
                 });
                 let worst_frame = figures.map(|figures| figures.worst_frame);
@@ -285,8 +285,8 @@ impl Report {
                 VideoSummary {
                     name: video.name.clone(),
                     motion: motion.name.clone(),
-                    scheme: video.scheme.map(|(scheme, _)| scheme),
-                    n: video.scheme.map(|(_, dropped)| dropped),
+                    scheme: video.scheme.as_ref().map(|overlay| overlay.scheme),
+                    n: video.scheme.as_ref().map(|overlay| overlay.dropped),
                     mp4: (video.mp4 && mp4.exists()).then(|| relative(out, &mp4)),
                     frames_folder: relative(out, &folder),
                     poster,

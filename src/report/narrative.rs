@@ -100,7 +100,7 @@ fn primary_n(spec: &Spec, motion: &str, errors: &[ErrorFigures]) -> Option<usize
             spec.videos
                 .iter()
                 .filter(|video| video.motion == index)
-                .filter_map(|video| video.scheme.map(|(_, n)| n)),
+                .filter_map(|video| video.scheme.as_ref().map(|overlay| overlay.dropped)),
         )
         .next()
         .or_else(|| {
