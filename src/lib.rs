@@ -12,6 +12,7 @@ pub mod formats;
 pub mod graphs;
 pub mod interpolation;
 pub mod kinematics;
+pub mod layout;
 pub mod motion;
 pub mod output;
 pub mod pipeline;

@@ -16,6 +16,7 @@ use crate::analysis::{ErrorFigures, error_figures};
 use crate::formats::file_label;
 use crate::graphs::{GraphSeries, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
+use crate::layout::{GRAPH_EXTENSIONS, REPORT_FILES, graph_path, graphs_folder, video_folder};
 use crate::motion::Motion;
 use crate::output::{check_file, write_bytes_atomically};
 use crate::plot::{GraphLabels, joint_angle_figure, line_chart_png, line_chart_svg};
@@ -50,25 +51,6 @@ impl Interpolations {
     pub fn get(&self, motion: usize, scheme: Scheme, dropped: usize) -> &Motion {
         &self.results[&(motion, scheme, dropped)]
     }
-}
-
-/// The folder of the spec's graphs: `<out>/graphs`.
-pub fn graphs_folder(out: &Path) -> PathBuf {
-    out.join("graphs")
-}
-
-/// The files of a graph: `<name>.png`, `<name>.svg`, `<name>.csv`.
-pub const GRAPH_EXTENSIONS: [&str; 3] = ["png", "svg", "csv"];
-
-/// Where a graph's files go: `<out>/graphs/<name>.<extension>` (as
-/// [`write_graph`] names them in [`graphs_folder`]).
-pub fn graph_path(out: &Path, name: &str, extension: &str) -> PathBuf {
-    graphs_folder(out).join(format!("{name}.{extension}"))
-}
-
-/// Where a video's frames go: `<out>/videos/<name>/` (the MP4 beside it).
-pub fn video_folder(out: &Path, name: &str) -> PathBuf {
-    out.join("videos").join(name)
 }
 
 /// The files one graph was written to.
@@ -145,7 +127,7 @@ pub fn make_graphs(
         .par_iter()
         .map(|graph| {
             let motion = &spec.motions[graph.motion];
-            let axis = ["x", "y", "z"][graph.axis.index()];
+            let axis = graph.axis.name();
             let motion_label =
                 file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone());
             let labels = GraphLabels {
@@ -261,7 +243,7 @@ pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: us
         }
     }
     if writing.report {
-        for name in crate::report::REPORT_FILES {
+        for name in REPORT_FILES {
             check_file(&out.join(name))?;
         }
     }

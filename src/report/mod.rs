@@ -17,13 +17,11 @@ use serde::Serialize;
 
 use crate::analysis::ErrorFigures;
 use crate::interpolation::Scheme;
-use crate::pipeline::{StageTime, graph_path, video_folder};
-use crate::spec::Spec;
+use crate::layout::{REPORT_FILES, graph_path, video_folder};
+use crate::pipeline::StageTime;
+use crate::spec::{Spec, VideoSpec};
 use crate::timing::{Machine, SchemeTiming};
 use crate::video::{VideoOutput, frame_file_name, mp4_path};
-
-/// The report's own files in the output folder.
-pub const REPORT_FILES: [&str; 3] = ["report.html", "report.md", "summary.json"];
 
 #[derive(Clone, Debug, Serialize)]
 pub struct MotionSummary {
@@ -195,106 +193,114 @@ fn strip_around(available: &[usize], centre: usize) -> Vec<usize> {
     picked
 }
 
+/// The spec's motions, as the report names them.
+fn motion_summaries(spec: &Spec) -> Vec<MotionSummary> {
+    spec.motions
+        .iter()
+        .map(|motion| MotionSummary {
+            name: motion.name.clone(),
+            skeleton: file_name(&motion.skeleton_path),
+            motion: file_name(&motion.motion_path),
+            frames: motion.motion.frame_count(),
+            seconds: motion.motion.duration_seconds(crate::FRAMES_PER_SECOND),
+        })
+        .collect()
+}
+
+/// The graphs whose files are in the output folder (made now or earlier).
+fn graph_summaries(spec: &Spec, out: &Path) -> Vec<GraphSummary> {
+    spec.graphs
+        .iter()
+        .filter(|graph| graph_path(out, &graph.name, "png").exists())
+        .map(|graph| {
+            let motion = &spec.motions[graph.motion];
+            let path = |extension: &str| relative(out, &graph_path(out, &graph.name, extension));
+            GraphSummary {
+                name: graph.name.clone(),
+                motion: motion.name.clone(),
+                joint: motion.skeleton.bone(graph.joint).name.clone(),
+                axis: graph.axis.name().to_string(),
+                frames: [*graph.frames.start(), *graph.frames.end()],
+                n: graph.dropped,
+                schemes: graph.schemes.clone(),
+                png: path("png"),
+                svg: path("svg"),
+                csv: path("csv"),
+            }
+        })
+        .collect()
+}
+
+/// A video of the spec: its files, poster, strip and render measurements.
+fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoSummary {
+    let out = run.out;
+    let motion = &spec.motions[video.motion];
+    let folder = video_folder(out, &video.name);
+    let available = frames_on_disk(&folder);
+    let in_range: Vec<usize> = available
+        .iter()
+        .copied()
+        .filter(|frame| video.frames.contains(frame))
+        .collect();
+    let figures = video.scheme.as_ref().and_then(|overlay| {
+        run.errors.iter().find(|figures| {
+            figures.motion == motion.name
+                && figures.scheme == overlay.scheme
+                && figures.dropped == overlay.dropped
+        })
+    });
+    let worst_frame = figures.map(|figures| figures.worst_frame);
+    let centre = worst_frame.unwrap_or(*video.frames.start());
+    let strip_frame = |frame: usize| StripFrame {
+        frame,
+        png: relative(out, &folder.join(frame_file_name(frame))),
+    };
+    let strip: Vec<StripFrame> = strip_around(&in_range, centre)
+        .into_iter()
+        .map(strip_frame)
+        .collect();
+    let poster = in_range
+        .iter()
+        .min_by_key(|&&frame| (frame as i64 - centre as i64).abs())
+        .map(|&frame| strip_frame(frame));
+    let mp4 = mp4_path(&folder);
+    let rendered = run
+        .videos
+        .iter()
+        .find(|output| output.folder == folder)
+        .map(|output| RenderStats {
+            frames: output.frames,
+            seconds: output.took.as_secs_f64(),
+            frames_per_second: output.frames_per_second(),
+            average_png_kib: output.png_bytes as f64 / output.frames.max(1) as f64 / 1024.0,
+            mp4_mib: output
+                .mp4
+                .as_ref()
+                .map(|_| output.mp4_bytes as f64 / (1024.0 * 1024.0)),
+        });
+    VideoSummary {
+        name: video.name.clone(),
+        motion: motion.name.clone(),
+        scheme: video.scheme.as_ref().map(|overlay| overlay.scheme),
+        n: video.scheme.as_ref().map(|overlay| overlay.dropped),
+        mp4: (video.mp4 && mp4.exists()).then(|| relative(out, &mp4)),
+        frames_folder: relative(out, &folder),
+        poster,
+        strip,
+        worst_frame,
+        rendered,
+    }
+}
+
 impl Report {
     pub fn build(spec: &Spec, run: RunResults<'_>) -> Report {
         let out = run.out;
-        let motions = spec
-            .motions
-            .iter()
-            .map(|motion| MotionSummary {
-                name: motion.name.clone(),
-                skeleton: file_name(&motion.skeleton_path),
-                motion: file_name(&motion.motion_path),
-                frames: motion.motion.frame_count(),
-                seconds: motion.motion.duration_seconds(crate::FRAMES_PER_SECOND),
-            })
-            .collect();
-        // Graphs whose files are in the output folder (made now or earlier).
-        let graphs = spec
-            .graphs
-            .iter()
-            .filter(|graph| graph_path(out, &graph.name, "png").exists())
-            .map(|graph| {
-                let motion = &spec.motions[graph.motion];
-                let path =
-                    |extension: &str| relative(out, &graph_path(out, &graph.name, extension));
-                GraphSummary {
-                    name: graph.name.clone(),
-                    motion: motion.name.clone(),
-                    joint: motion.skeleton.bone(graph.joint).name.clone(),
-                    axis: ["x", "y", "z"][graph.axis.index()].to_string(),
-                    frames: [*graph.frames.start(), *graph.frames.end()],
-                    n: graph.dropped,
-                    schemes: graph.schemes.clone(),
-                    png: path("png"),
-                    svg: path("svg"),
-                    csv: path("csv"),
-                }
-            })
-            .collect();
+        let motions = motion_summaries(spec);
+        let graphs = graph_summaries(spec, out);
         let videos = spec
             .videos
             .iter()
-            .map(|video| {
-                let motion = &spec.motions[video.motion];
-                let folder = video_folder(out, &video.name);
-                let available = frames_on_disk(&folder);
-                let in_range: Vec<usize> = available
-                    .iter()
-                    .copied()
-                    .filter(|frame| video.frames.contains(frame))
-                    .collect();
-                let figures = video.scheme.as_ref().and_then(|overlay| {
-                    run.errors.iter().find(|figures| {
-                        figures.motion == motion.name
-                            && figures.scheme == overlay.scheme
-                            && figures.dropped == overlay.dropped
-                    })
-                });
-                let worst_frame = figures.map(|figures| figures.worst_frame);
-                let centre = worst_frame.unwrap_or(*video.frames.start());
-                let strip_frame = |frame: usize| StripFrame {
-                    frame,
-                    png: relative(out, &folder.join(frame_file_name(frame))),
-                };
-                let strip: Vec<StripFrame> = strip_around(&in_range, centre)
-                    .into_iter()
-                    .map(strip_frame)
-                    .collect();
-                let poster = in_range
-                    .iter()
-                    .min_by_key(|&&frame| (frame as i64 - centre as i64).abs())
-                    .map(|&frame| strip_frame(frame));
-                let mp4 = mp4_path(&folder);
-                let rendered = run
-                    .videos
-                    .iter()
-                    .find(|output| output.folder == folder)
-                    .map(|output| RenderStats {
-                        frames: output.frames,
-                        seconds: output.took.as_secs_f64(),
-                        frames_per_second: output.frames_per_second(),
-                        average_png_kib: output.png_bytes as f64
-                            / output.frames.max(1) as f64
-                            / 1024.0,
-                        mp4_mib: output
-                            .mp4
-                            .as_ref()
-                            .map(|_| output.mp4_bytes as f64 / (1024.0 * 1024.0)),
-                    });
-                VideoSummary {
-                    name: video.name.clone(),
-                    motion: motion.name.clone(),
-                    scheme: video.scheme.as_ref().map(|overlay| overlay.scheme),
-                    n: video.scheme.as_ref().map(|overlay| overlay.dropped),
-                    mp4: (video.mp4 && mp4.exists()).then(|| relative(out, &mp4)),
-                    frames_folder: relative(out, &folder),
-                    poster,
-                    strip,
-                    worst_frame,
-                    rendered,
-                }
-            })
+            .map(|video| video_summary(spec, &run, video))
             .collect();
         let stages = run
             .stages

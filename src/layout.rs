@@ -1,0 +1,34 @@
+//! The output layout of `mocap-interp report`, named once: where the graphs,
+//! the videos and the report's own files go under the output folder. The
+//! pipeline writes there and the report links there, both through these
+//! functions.
+//!
+//! ```text
+//! <out>/graphs/<name>.{png,svg,csv}
+//! <out>/videos/<name>/frame-00000.png …   (see crate::video::frame_file_name)
+//! <out>/videos/<name>.mp4                 (see crate::video::mp4_path)
+//! <out>/report.html, report.md, summary.json
+//! ```
+
+use std::path::{Path, PathBuf};
+
+/// The folder of the spec's graphs: `<out>/graphs`.
+pub fn graphs_folder(out: &Path) -> PathBuf {
+    out.join("graphs")
+}
+
+/// The files of a graph: `<name>.png`, `<name>.svg`, `<name>.csv`.
+pub const GRAPH_EXTENSIONS: [&str; 3] = ["png", "svg", "csv"];
+
+/// Where a graph's files go: `<out>/graphs/<name>.<extension>`.
+pub fn graph_path(out: &Path, name: &str, extension: &str) -> PathBuf {
+    graphs_folder(out).join(format!("{name}.{extension}"))
+}
+
+/// Where a video's frames go: `<out>/videos/<name>/` (the MP4 beside it).
+pub fn video_folder(out: &Path, name: &str) -> PathBuf {
+    out.join("videos").join(name)
+}
+
+/// The report's own files in the output folder: HTML, Markdown, JSON.
+pub const REPORT_FILES: [&str; 3] = ["report.html", "report.md", "summary.json"];
