@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 
+use crate::adaptive::{StudyResult, keyframe_study};
 use crate::analysis::{ErrorFigures, error_figures};
 use crate::formats::file_label;
 use crate::graphs::{GraphSeries, graph_series};
@@ -19,7 +20,9 @@ use crate::interpolation::{Keyframes, Scheme, interpolate};
 use crate::layout::{GRAPH_EXTENSIONS, REPORT_FILES, graph_path, graphs_folder, video_folder};
 use crate::motion::Motion;
 use crate::output::{check_file, write_bytes_atomically};
-use crate::plot::{GraphLabels, joint_angle_figure, line_chart_png, line_chart_svg};
+use crate::plot::{
+    GraphLabels, RateDistortion, joint_angle_figure, line_chart_png, line_chart_svg,
+};
 use crate::render::Renderer;
 use crate::spec::{AnalysisCase, GraphSpec, Spec, VideoSpec};
 use crate::timing::{SchemeTiming, time_scheme};
@@ -144,6 +147,63 @@ pub fn make_graphs(
         .collect()
 }
 
+/// A keyframe study of the spec with its results.
+pub struct StudyOutput {
+    pub name: String,
+    /// Index into [`Spec::motions`].
+    pub motion: usize,
+    pub result: StudyResult,
+}
+
+/// Runs every keyframe study of the spec (each in parallel inside).
+pub fn run_studies(spec: &Spec) -> Result<Vec<StudyOutput>> {
+    spec.studies
+        .iter()
+        .map(|study| {
+            let motion = &spec.motions[study.motion];
+            let result = keyframe_study(
+                &motion.skeleton,
+                &motion.motion,
+                &study.schemes,
+                &study.key_counts,
+                &study.bounds_cm,
+            )
+            .with_context(|| format!("keyframe study '{}'", study.name))?;
+            Ok(StudyOutput {
+                name: study.name.clone(),
+                motion: study.motion,
+                result,
+            })
+        })
+        .collect()
+}
+
+/// Writes each study's rate–distortion figure into `<out>/graphs/`.
+pub fn write_studies(spec: &Spec, studies: &[StudyOutput], out: &Path) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    for study in studies {
+        let motion = &spec.motions[study.motion];
+        let title = format!("Keys against error, {}", motion.name);
+        let figure = RateDistortion {
+            title: &title,
+            study: &study.result,
+        };
+        let [png, svg, csv] =
+            GRAPH_EXTENSIONS.map(|extension| graph_path(out, &study.name, extension));
+        let outputs = [
+            (&png, figure.png()?),
+            (&svg, figure.svg()?.into_bytes()),
+            (&csv, figure.csv().into_bytes()),
+        ];
+        for (path, bytes) in outputs {
+            write_bytes_atomically(path, &bytes)
+                .with_context(|| format!("keyframe study '{}'", study.name))?;
+        }
+        written.push(png);
+    }
+    Ok(written)
+}
+
 /// The videos a run rendered, and the adapter it rendered them with.
 pub struct VideosOutput {
     pub videos: Vec<VideoOutput>,
@@ -228,10 +288,11 @@ pub struct Writing {
 /// anything but frame PNGs, and every video's strides fit.
 pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: usize) -> Result<()> {
     if writing.graphs {
-        for graph in &spec.graphs {
+        let names = spec.graphs.iter().map(|graph| &graph.name);
+        for name in names.chain(spec.studies.iter().map(|study| &study.name)) {
             for extension in GRAPH_EXTENSIONS {
-                check_file(&graph_path(out, &graph.name, extension))
-                    .with_context(|| format!("graph '{}'", graph.name))?;
+                check_file(&graph_path(out, name, extension))
+                    .with_context(|| format!("graph '{name}'"))?;
             }
         }
     }

@@ -125,6 +125,8 @@ where
         (x_low - 1.0, x_low + 1.0)
     };
     let (y_low, y_high) = padded_range(all_points().map(|point| point.1));
+    // Whole numbers on the value axis unless the range is small.
+    let decimals = if y_high - y_low < 10.0 { 1 } else { 0 };
 
     let mut builder = ChartBuilder::on(&plot_area);
     builder
@@ -145,7 +147,7 @@ where
         .axis_desc_style((FONT, LABEL_FONT_SIZE))
         .label_style((FONT, TICK_FONT_SIZE))
         .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| format!("{y:.0}"))
+        .y_label_formatter(&|y| format!("{y:.decimals$}"))
         .light_line_style(RGBColor(0xEE, 0xEE, 0xEE))
         .bold_line_style(RGBColor(0xD8, 0xD8, 0xD8))
         .draw()
@@ -191,7 +193,7 @@ where
     caption_area
         .draw_text(&layout.caption, &caption_style, (24, 6))
         .map_err(plot_error)?;
-    root.present().map_err(plot_error)
+    Ok(())
 }
 
 /// Draws the chart and encodes it as PNG.
@@ -201,7 +203,8 @@ pub fn line_chart_png(layout: &FigureLayout, chart: &LineChart) -> Result<Vec<u8
     let mut pixels = vec![0u8; width as usize * height as usize * 3];
     {
         let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
-        draw(root, layout, chart)?;
+        draw(root.clone(), layout, chart)?;
+        root.present().map_err(plot_error)?;
     }
     encode_png(&pixels, width, height)
 }
@@ -212,7 +215,8 @@ pub fn line_chart_svg(layout: &FigureLayout, chart: &LineChart) -> Result<String
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, layout.size).into_drawing_area();
-        draw(root, layout, chart)?;
+        draw(root.clone(), layout, chart)?;
+        root.present().map_err(plot_error)?;
     }
     Ok(svg)
 }
@@ -323,4 +327,116 @@ pub fn joint_angle_figure(
             marks: Some(marks),
         },
     )
+}
+
+/// The rate–distortion figure of a keyframe study: RMS (left) and largest
+/// (right) joint-position error against the number of keys; per scheme a
+/// thick line for adaptive keys and a thin one for uniform keys.
+pub struct RateDistortion<'a> {
+    pub title: &'a str,
+    pub study: &'a crate::adaptive::StudyResult,
+}
+
+impl RateDistortion<'_> {
+    fn charts(&self) -> [(FigureLayout, LineChart); 2] {
+        use crate::adaptive::{Error, KeyCountResult};
+        let half = (GRAPH_SIZE.0 / 2, GRAPH_SIZE.1);
+        let chart = |value: fn(&Error) -> f64| {
+            let mut schemes: Vec<Scheme> = self.study.points.iter().map(|p| p.scheme).collect();
+            schemes.dedup();
+            let mut curves = Vec::new();
+            for scheme in schemes {
+                let points = || self.study.points.iter().filter(move |p| p.scheme == scheme);
+                let adaptive = |p: &KeyCountResult| (p.keys as f64, value(&p.adaptive));
+                let uniform = |p: &KeyCountResult| (p.uniform_keys as f64, value(&p.uniform));
+                for (kind, width, points) in [
+                    ("adaptive", 4, points().map(adaptive).collect::<Vec<_>>()),
+                    ("uniform", 1, points().map(uniform).collect()),
+                ] {
+                    curves.push(Curve {
+                        label: format!("{} {kind}", scheme.title()),
+                        colour: scheme_colour(scheme),
+                        stroke_width: width,
+                        points,
+                    });
+                }
+            }
+            LineChart {
+                curves,
+                marks: None,
+            }
+        };
+        let layout = |title: &str, y_label: &str| FigureLayout {
+            title: format!("{}: {title}", self.title),
+            caption: "Thick: adaptive keys; thin: uniform keys.".to_string(),
+            x_label: "keyframes".to_string(),
+            y_label: y_label.to_string(),
+            size: half,
+        };
+        [
+            (
+                layout("RMS error", "RMS joint-position error (cm)"),
+                chart(|e| e.rms_cm),
+            ),
+            (
+                layout("largest error", "largest joint-position error (cm)"),
+                chart(|e| e.max_cm),
+            ),
+        ]
+    }
+
+    fn draw_both<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (left, right) = root.split_horizontally(GRAPH_SIZE.0 / 2);
+        let [(left_layout, left_chart), (right_layout, right_chart)] = self.charts();
+        draw(left, &left_layout, &left_chart)?;
+        draw(right, &right_layout, &right_chart)?;
+        root.present().map_err(plot_error)
+    }
+
+    /// The figure as PNG.
+    pub fn png(&self) -> Result<Vec<u8>, PlotError> {
+        register_fonts();
+        let (width, height) = GRAPH_SIZE;
+        let mut pixels = vec![0u8; width as usize * height as usize * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
+            self.draw_both(root)?;
+        }
+        encode_png(&pixels, width, height)
+    }
+
+    /// The figure as SVG text.
+    pub fn svg(&self) -> Result<String, PlotError> {
+        register_fonts();
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, GRAPH_SIZE).into_drawing_area();
+            self.draw_both(root)?;
+        }
+        Ok(svg)
+    }
+
+    /// The points as CSV, one row per scheme and key count.
+    pub fn csv(&self) -> String {
+        let mut csv = String::from(
+            "scheme,adaptive_keys,adaptive_rms_cm,adaptive_max_cm,uniform_n,uniform_keys,uniform_rms_cm,uniform_max_cm\n",
+        );
+        for point in &self.study.points {
+            csv += &format!(
+                "{},{},{},{},{},{},{},{}\n",
+                point.scheme,
+                point.keys,
+                point.adaptive.rms_cm,
+                point.adaptive.max_cm,
+                point.uniform_n,
+                point.uniform_keys,
+                point.uniform.rms_cm,
+                point.uniform.max_cm
+            );
+        }
+        csv
+    }
 }

@@ -55,6 +55,52 @@ struct SpecFile {
     /// Extra error analyses for the report (beyond what graphs and videos use).
     #[serde(default, rename = "analysis")]
     analyses: Vec<Spanned<AnalysisEntry>>,
+    /// Keyframe studies: error against key count, uniform and adaptive.
+    #[serde(default, rename = "keyframe_study")]
+    studies: Vec<Spanned<StudyEntry>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct StudyEntry {
+    /// Output file stem: `out/graphs/<name>.{png,svg,csv}`.
+    name: Spanned<String>,
+    /// A `[[motion]]` name.
+    motion: Spanned<String>,
+    /// The schemes (default: every scheme).
+    #[serde(default)]
+    schemes: Option<Spanned<Vec<Spanned<String>>>>,
+    /// Key counts to compare uniform and adaptive keys at.
+    keys: Spanned<Vec<Spanned<usize>>>,
+    /// Error bounds (cm) for the table of keys needed (default 1, 2, 5).
+    #[serde(default)]
+    bounds: Option<Spanned<Vec<Spanned<Number>>>>,
+}
+
+/// A number written as an integer or a float (`2` or `2.5`).
+#[derive(Debug, Clone, Copy)]
+struct Number(f64);
+
+impl<'de> Deserialize<'de> for Number {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Number;
+            fn expecting(&self, formatter: &mut fmt::Formatter<'_>) -> fmt::Result {
+                formatter.write_str("a number")
+            }
+            fn visit_i64<E>(self, value: i64) -> Result<Number, E> {
+                Ok(Number(value as f64))
+            }
+            fn visit_u64<E>(self, value: u64) -> Result<Number, E> {
+                Ok(Number(value as f64))
+            }
+            fn visit_f64<E>(self, value: f64) -> Result<Number, E> {
+                Ok(Number(value))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -212,6 +258,19 @@ impl PartialEq for AnalysisCase {
     }
 }
 
+/// A keyframe study of the spec, checked against its motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudySpec {
+    pub name: String,
+    /// Index into [`Spec::motions`].
+    pub motion: usize,
+    pub schemes: Vec<Scheme>,
+    /// Key counts, increasing, each from 2 to the motion's frame count.
+    pub key_counts: Vec<usize>,
+    /// Error bounds in cm, each positive.
+    pub bounds_cm: Vec<f64>,
+}
+
 /// A checked spec with its motions loaded.
 #[derive(Debug)]
 pub struct Spec {
@@ -222,6 +281,8 @@ pub struct Spec {
     pub videos: Vec<VideoSpec>,
     /// The `[[analysis]]` tables' cases, in order, without repeats.
     pub analyses: Vec<AnalysisCase>,
+    /// The `[[keyframe_study]]` tables.
+    pub studies: Vec<StudySpec>,
 }
 
 impl Spec {
@@ -550,6 +611,7 @@ impl Spec {
         let graphs = check_graphs(&locator, &file.graphs, &motions)?;
         let videos = check_videos(&locator, &file.videos, &motions)?;
         let analyses = check_analyses(&locator, &file.analyses, &motions)?;
+        let studies = check_studies(&locator, &file.studies, &motions, &graphs)?;
         Ok(Spec {
             path: path.to_path_buf(),
             data_dir,
@@ -557,6 +619,7 @@ impl Spec {
             graphs,
             videos,
             analyses,
+            studies,
         })
     }
 }
@@ -814,4 +877,99 @@ fn check_analyses(
         }
     }
     Ok(analyses)
+}
+
+/// The default bounds of a keyframe study's table, cm.
+pub const STUDY_BOUNDS_CM: [f64; 3] = [1.0, 2.0, 5.0];
+
+/// The `[[keyframe_study]]` tables; their names share the graphs' folder.
+fn check_studies(
+    locator: &Locator<'_>,
+    entries: &[Spanned<StudyEntry>],
+    motions: &[SpecMotion],
+    graphs: &[GraphSpec],
+) -> Result<Vec<StudySpec>, SpecError> {
+    let mut studies: Vec<StudySpec> = Vec::new();
+    for entry in entries {
+        let entry = entry.get_ref();
+        let taken = graphs
+            .iter()
+            .map(|graph| graph.name.as_str())
+            .chain(studies.iter().map(|study| study.name.as_str()));
+        check_new_name(
+            locator,
+            &entry.name,
+            "graph or keyframe study",
+            ".png",
+            taken,
+        )?;
+        let motion = find_motion(locator, motions, &entry.motion)?;
+        let frame_count = motions[motion].motion.frame_count();
+        let schemes = match &entry.schemes {
+            None => Scheme::ALL.to_vec(),
+            Some(list) => check_schemes(
+                locator,
+                list,
+                "schemes lists no scheme (leave it out for every scheme)",
+            )?,
+        };
+        if entry.keys.get_ref().is_empty() {
+            return Err(locator.at(
+                &entry.keys,
+                "keys lists no key count (e.g. keys = [26, 52, 104])",
+            ));
+        }
+        let mut key_counts = Vec::new();
+        for count in entry.keys.get_ref() {
+            let value = *count.get_ref();
+            if value < 2 || value > frame_count {
+                return Err(locator.at(
+                    count,
+                    format_args!(
+                        "a key count must be from 2 (the first and last frame) to the motion's {frame_count} frames, found {value}"
+                    ),
+                ));
+            }
+            if key_counts.last().is_some_and(|&last| value <= last) {
+                return Err(locator.at(count, "key counts must be increasing"));
+            }
+            key_counts.push(value);
+        }
+        let bounds_cm = match &entry.bounds {
+            None => STUDY_BOUNDS_CM.to_vec(),
+            Some(list) => check_bounds(locator, list)?,
+        };
+        studies.push(StudySpec {
+            name: entry.name.get_ref().clone(),
+            motion,
+            schemes,
+            key_counts,
+            bounds_cm,
+        });
+    }
+    Ok(studies)
+}
+
+/// Error bounds: at least one, each a positive finite number of cm.
+fn check_bounds(
+    locator: &Locator<'_>,
+    list: &Spanned<Vec<Spanned<Number>>>,
+) -> Result<Vec<f64>, SpecError> {
+    if list.get_ref().is_empty() {
+        return Err(locator.at(list, "bounds lists no bound (e.g. bounds = [1, 2, 5])"));
+    }
+    list.get_ref()
+        .iter()
+        .map(|bound| {
+            let Number(value) = *bound.get_ref();
+            if value.is_finite() && value > 0.0 {
+                Ok(value)
+            } else {
+                Err(locator.at(
+                    bound,
+                    format_args!("a bound must be a positive number of centimetres, found {value}"),
+                ))
+            }
+        })
+        .collect()
 }

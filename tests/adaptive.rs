@@ -232,3 +232,143 @@ proptest! {
         prop_assert!(adaptive_rms <= even_rms + 1e-9, "{count} keys: adaptive {adaptive_rms} > even {even_rms}");
     }
 }
+
+const RUN_MOTION: &str =
+    "[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n";
+
+fn study_spec(study: &str) -> String {
+    format!(
+        "data = {:?}\n\n{RUN_MOTION}\n[[keyframe_study]]\nname = \"run-keys\"\nmotion = \"run\"\n{study}",
+        data_dir().display().to_string()
+    )
+}
+
+#[test]
+fn keyframe_study_spec_errors_give_line_and_column() {
+    use mocap_interp::spec::Spec;
+    let cases = [
+        (
+            "keys = [10, 5]\n",
+            "spec.toml:11:13: key counts must be increasing",
+        ),
+        (
+            "keys = [1]\n",
+            "spec.toml:11:9: a key count must be from 2 (the first and last frame) to the motion's 141 frames, found 1",
+        ),
+        (
+            "keys = [200]\n",
+            "spec.toml:11:9: a key count must be from 2 (the first and last frame) to the motion's 141 frames, found 200",
+        ),
+        (
+            "keys = []\n",
+            "spec.toml:11:8: keys lists no key count (e.g. keys = [26, 52, 104])",
+        ),
+        (
+            "keys = [10]\nbounds = [2, 0]\n",
+            "spec.toml:12:14: a bound must be a positive number of centimetres, found 0",
+        ),
+        (
+            "keys = [10]\nschemes = [\"squad\", \"squad\"]\n",
+            "spec.toml:12:21: scheme 'squad' is listed twice",
+        ),
+    ];
+    for (study, expected) in cases {
+        let error = Spec::parse(Path::new("spec.toml"), &study_spec(study), None).unwrap_err();
+        assert_eq!(error.to_string(), expected, "{study}");
+    }
+    // A study shares the graphs' folder: its name may not be a graph's.
+    let clash = format!(
+        "{}\n[[graph]]\nname = \"run-keys\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 100]\nn = 5\nschemes = [\"slerp\"]\n",
+        study_spec("keys = [10]\n")
+    )
+    .replacen("[[keyframe_study]]\nname = \"run-keys\"\nmotion = \"run\"\nkeys = [10]\n", "", 1)
+        + "[[keyframe_study]]\nname = \"run-keys\"\nmotion = \"run\"\nkeys = [10]\n";
+    let error = Spec::parse(Path::new("spec.toml"), &clash, None).unwrap_err();
+    assert!(
+        error
+            .to_string()
+            .contains("graph or keyframe study 'run-keys' is declared twice"),
+        "{error}"
+    );
+}
+
+#[test]
+fn a_keyframe_study_writes_its_figure_and_reports_what_the_selector_gives() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("study.toml");
+    std::fs::write(
+        &spec,
+        study_spec("schemes = [\"linear-euler\", \"squad\"]\nkeys = [5, 12]\nbounds = [4]\n"),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let output = mocap_interp(&[
+        "report",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--only",
+        "graphs,report",
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for extension in ["png", "svg", "csv"] {
+        let path = out.join(format!("graphs/run-keys.{extension}"));
+        assert!(path.metadata().unwrap().len() > 0, "{}", path.display());
+    }
+    let svg = std::fs::read_to_string(out.join("graphs/run-keys.svg")).unwrap();
+    roxmltree::Document::parse(&svg).expect("the SVG is well-formed");
+    let csv = std::fs::read_to_string(out.join("graphs/run-keys.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|line| line.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 4, "{csv}");
+    let (skeleton, motion) = read_cmu(3);
+    for row in &rows {
+        let scheme: Scheme = row[0].parse().unwrap();
+        let keys: usize = row[1].parse().unwrap();
+        let selection = select_keys(&skeleton, &motion, scheme, Budget::Keys(keys)).unwrap();
+        let result = interpolate(&motion, &selection.keys, scheme);
+        let (rms, max) = position_error(&skeleton, &motion, &result);
+        assert!(
+            (row[2].parse::<f64>().unwrap() - rms).abs() < 1e-6,
+            "{row:?}"
+        );
+        assert!(
+            (row[3].parse::<f64>().unwrap() - max).abs() < 1e-6,
+            "{row:?}"
+        );
+        // The uniform schedule with about as many keys, measured independently.
+        let n: usize = row[4].parse().unwrap();
+        let uniform_keys = Keyframes::uniform(motion.frame_count(), n).unwrap();
+        assert_eq!(uniform_keys.len(), row[5].parse::<usize>().unwrap());
+        let uniform = interpolate(&motion, &uniform_keys, scheme);
+        let (rms, max) = position_error(&skeleton, &motion, &uniform);
+        assert!(
+            (row[6].parse::<f64>().unwrap() - rms).abs() < 1e-6,
+            "{row:?}"
+        );
+        assert!(
+            (row[7].parse::<f64>().unwrap() - max).abs() < 1e-6,
+            "{row:?}"
+        );
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let bounds = summary["studies"][0]["bounds"].as_array().unwrap();
+    assert_eq!(bounds.len(), 2);
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("graphs/run-keys.png") && html.contains("Adaptive keyframes"));
+    let findings = summary["findings"].as_array().unwrap();
+    assert!(
+        findings
+            .iter()
+            .any(|finding| finding.as_str().unwrap().contains("within 4 cm takes")),
+        "{findings:?}"
+    );
+}

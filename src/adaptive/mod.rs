@@ -26,10 +26,12 @@
 //! changes are evaluated in parallel.
 
 mod evaluate;
+mod study;
 
 use rayon::prelude::*;
 
 pub use evaluate::{FrameError, Problem};
+pub use study::{BoundKeys, Error, KeyCountResult, StudyResult, keyframe_study, n_for_key_count};
 
 use crate::interpolation::{KeyframeError, Keyframes, Scheme};
 use crate::motion::Motion;

@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::Result;
 use mocap_interp::pipeline::{
     Interpolations, StageTime, Writing, analyse, check_outputs, make_graphs, make_videos,
-    time_schemes, timed,
+    run_studies, time_schemes, timed, write_studies,
 };
 use mocap_interp::report::{Report, RunResults};
 use mocap_interp::spec::Spec;
@@ -95,12 +95,20 @@ pub fn run(args: Args) -> Result<()> {
     })?;
     let mut videos = Vec::new();
     let mut adapter = None;
+    let studies = if (wants(Stage::Graphs) || wants(Stage::Report)) && !spec.studies.is_empty() {
+        timed("keyframe studies", &mut times, || run_studies(&spec))?
+    } else {
+        Vec::new()
+    };
     if wants(Stage::Graphs) {
         let graphs = timed("graphs", &mut times, || {
             make_graphs(&spec, &interpolations, &args.out)
         })?;
         for graph in &graphs {
             say!("  wrote {} (and .svg, .csv)", graph.png.display());
+        }
+        for png in write_studies(&spec, &studies, &args.out)? {
+            say!("  wrote {} (and .svg, .csv)", png.display());
         }
     }
     if wants(Stage::Videos) && !spec.videos.is_empty() {
@@ -145,6 +153,7 @@ pub fn run(args: Args) -> Result<()> {
                 renderer: adapter,
                 errors,
                 timings,
+                studies: &studies,
                 stages: &stages,
             },
         );

@@ -6,7 +6,7 @@
 //!
 //! Adding a section is adding one function to [`Document::of`]'s list.
 
-use super::{GraphSummary, Report, VideoSummary, fixed};
+use super::{GraphSummary, Report, StudySummary, VideoSummary, fixed};
 
 /// A table both writers present: the same cells, in their own syntax.
 pub struct Table {
@@ -105,6 +105,7 @@ impl Document {
         let sections = [
             findings(report),
             graphs(report),
+            keyframe_studies(report),
             videos(report),
             error_figures(report),
             computation_time(report),
@@ -191,6 +192,107 @@ fn graph_figure(graph: &GraphSummary) -> Block {
             text("."),
         ],
     })
+}
+
+fn keyframe_studies(report: &Report) -> Option<Section> {
+    if report.studies.is_empty() {
+        return None;
+    }
+    let mut blocks = vec![Block::Paragraph(vec![text(
+        "Adaptive keys are chosen from the error they leave (the first and last frame always among them); the uniform schedule is the assignment's, with about as many keys (its frames after the last key are copied). Errors are joint positions over all frames.",
+    )])];
+    for study in &report.studies {
+        blocks.extend(study_blocks(study));
+    }
+    Some(Section {
+        id: "keyframes".to_string(),
+        heading: "Adaptive keyframes".to_string(),
+        blocks,
+    })
+}
+
+fn study_blocks(study: &StudySummary) -> Vec<Block> {
+    let mut blocks = vec![Block::Subheading {
+        id: format!("study-{}", study.name),
+        text: format!("{}: {} ({} frames)", study.name, study.motion, study.frames),
+    }];
+    if let Some(png) = &study.png {
+        let mut caption = vec![
+            Inline::Strong(study.name.clone()),
+            text(
+                ": joint-position error against the number of keys, adaptive (thick) and uniform (thin).",
+            ),
+        ];
+        if let (Some(csv), Some(svg)) = (&study.csv, &study.svg) {
+            caption.extend([
+                text(" Data: "),
+                link("CSV", csv),
+                text(", "),
+                link("SVG", svg),
+                text("."),
+            ]);
+        }
+        blocks.push(Block::Figure(Figure {
+            id: Some(format!("graph-{}", study.name)),
+            image: png.clone(),
+            alt: format!("error against key count, {}", study.motion),
+            size: GRAPH_SIZE,
+            caption,
+        }));
+    }
+    blocks.push(Block::Table(Table {
+        columns: vec![
+            ("scheme", true),
+            ("keys", false),
+            ("adaptive RMS cm", false),
+            ("adaptive max cm", false),
+            ("uniform N (keys)", false),
+            ("uniform RMS cm", false),
+            ("uniform max cm", false),
+        ],
+        rows: study
+            .result
+            .points
+            .iter()
+            .map(|point| {
+                vec![
+                    point.scheme.name().to_string(),
+                    point.keys.to_string(),
+                    fixed(point.adaptive.rms_cm, 2),
+                    fixed(point.adaptive.max_cm, 1),
+                    format!("{} ({})", point.uniform_n, point.uniform_keys),
+                    fixed(point.uniform.rms_cm, 2),
+                    fixed(point.uniform.max_cm, 1),
+                ]
+            })
+            .collect(),
+    }));
+    blocks.push(Block::Table(Table {
+        columns: vec![
+            ("scheme", true),
+            ("every joint within", false),
+            ("adaptive keys", false),
+            ("of the frames", false),
+            ("uniform keys (N)", true),
+        ],
+        rows: study
+            .result
+            .bounds
+            .iter()
+            .map(|row| {
+                vec![
+                    row.scheme.name().to_string(),
+                    format!("{} cm", row.bound_cm),
+                    row.adaptive.to_string(),
+                    format!("{:.1}%", 100.0 * row.adaptive as f64 / study.frames as f64),
+                    row.uniform
+                        .map(|(keys, n)| format!("{keys} (N = {n})"))
+                        .unwrap_or_else(|| "none, not even N = 1".to_string()),
+                ]
+            })
+            .collect(),
+    }));
+    blocks
 }
 
 fn videos(report: &Report) -> Option<Section> {

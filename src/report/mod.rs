@@ -15,10 +15,11 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::adaptive::StudyResult;
 use crate::analysis::ErrorFigures;
 use crate::interpolation::Scheme;
 use crate::layout::{REPORT_FILES, graph_path, video_folder};
-use crate::pipeline::StageTime;
+use crate::pipeline::{StageTime, StudyOutput};
 use crate::spec::{Spec, VideoSpec};
 use crate::timing::{Machine, SchemeTiming};
 use crate::video::{VideoOutput, frame_file_name, mp4_path};
@@ -130,8 +131,23 @@ pub struct Report {
     pub videos: Vec<VideoSummary>,
     pub errors: Vec<ErrorFigures>,
     pub timings: Vec<SchemeTiming>,
+    pub studies: Vec<StudySummary>,
     pub stages: Vec<StageSummary>,
     pub findings: Vec<String>,
+}
+
+/// A keyframe study: its figure (when in the output folder) and results.
+#[derive(Clone, Debug, Serialize)]
+pub struct StudySummary {
+    pub name: String,
+    pub motion: String,
+    pub frames: usize,
+    /// Relative paths; `None` where the figure is not there.
+    pub png: Option<String>,
+    pub svg: Option<String>,
+    pub csv: Option<String>,
+    #[serde(flatten)]
+    pub result: StudyResult,
 }
 
 /// What the pipeline measured and wrote in this run, for the report.
@@ -141,6 +157,7 @@ pub struct RunResults<'a> {
     pub renderer: Option<String>,
     pub errors: Vec<ErrorFigures>,
     pub timings: Vec<SchemeTiming>,
+    pub studies: &'a [StudyOutput],
     pub stages: &'a [StageTime],
 }
 
@@ -231,6 +248,29 @@ fn graph_summaries(spec: &Spec, out: &Path) -> Vec<GraphSummary> {
         .collect()
 }
 
+/// The keyframe studies of this run, with their figures if on disk.
+fn study_summaries(spec: &Spec, run: &RunResults<'_>) -> Vec<StudySummary> {
+    run.studies
+        .iter()
+        .map(|study| {
+            let motion = &spec.motions[study.motion];
+            let existing = |extension: &str| {
+                let path = graph_path(run.out, &study.name, extension);
+                path.exists().then(|| relative(run.out, &path))
+            };
+            StudySummary {
+                name: study.name.clone(),
+                motion: motion.name.clone(),
+                frames: motion.motion.frame_count(),
+                png: existing("png"),
+                svg: existing("svg"),
+                csv: existing("csv"),
+                result: study.result.clone(),
+            }
+        })
+        .collect()
+}
+
 /// A video of the spec: its files, poster, strip and render measurements.
 fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoSummary {
     let out = run.out;
@@ -310,6 +350,7 @@ impl Report {
                 seconds: time.took.as_secs_f64(),
             })
             .collect();
+        let studies = study_summaries(spec, &run);
         let mut errors = run.errors;
         let motion_order = |name: &str| spec.motions.iter().position(|motion| motion.name == name);
         errors.sort_by_key(|figures| {
@@ -320,7 +361,8 @@ impl Report {
             )
         });
         let machine = Machine::this();
-        let findings = narrative::findings(&errors, &run.timings, spec, &machine);
+        let mut findings = narrative::findings(&errors, &run.timings, spec, &machine);
+        findings.extend(narrative::adaptive_findings(&studies));
         Report {
             generated_by: format!("mocap-interp {}", env!("CARGO_PKG_VERSION")),
             spec: spec.path.display().to_string(),
@@ -331,6 +373,7 @@ impl Report {
             videos,
             errors,
             timings: run.timings,
+            studies,
             stages,
             findings,
         }
@@ -341,6 +384,16 @@ impl Report {
         let mut files = Vec::new();
         for graph in &self.graphs {
             files.extend([graph.png.clone(), graph.svg.clone(), graph.csv.clone()]);
+        }
+        for study in &self.studies {
+            files.extend(
+                study
+                    .png
+                    .iter()
+                    .chain(&study.svg)
+                    .chain(&study.csv)
+                    .cloned(),
+            );
         }
         for video in &self.videos {
             files.extend(video.mp4.clone());

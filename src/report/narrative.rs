@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 
 use crate::analysis::ErrorFigures;
 use crate::interpolation::Scheme;
+use crate::report::StudySummary;
 use crate::rotation::{euler_angle_between, nearest_equivalent_euler};
 use crate::spec::Spec;
 use crate::timing::{Machine, SchemeTiming};
@@ -536,5 +537,109 @@ fn capitalised(sentence: String) -> String {
     match chars.next() {
         Some(first) => first.to_uppercase().chain(chars).collect(),
         None => sentence,
+    }
+}
+
+/// What adaptive keys buy, from each keyframe study: their error against the
+/// uniform schedule's at each key count, and the keys each bound needs.
+pub fn adaptive_findings(studies: &[StudySummary]) -> Vec<String> {
+    let mut findings = Vec::new();
+    for study in studies {
+        findings.extend(adaptive_against_uniform(study));
+        let mut bounds: Vec<f64> = Vec::new();
+        for row in &study.result.bounds {
+            if !bounds.contains(&row.bound_cm) {
+                bounds.push(row.bound_cm);
+            }
+        }
+        findings.extend(
+            bounds
+                .into_iter()
+                .filter_map(|bound| keys_for_bound(study, bound)),
+        );
+    }
+    findings.into_iter().map(capitalised).collect()
+}
+
+/// "adaptive keys on dance, against the uniform schedule …: RMS 0.46–0.70× …".
+fn adaptive_against_uniform(study: &StudySummary) -> Option<String> {
+    let points = &study.result.points;
+    let mut counts: Vec<usize> = points.iter().map(|point| point.keys).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    let parts: Vec<String> = counts
+        .into_iter()
+        .filter_map(|count| {
+            let at: Vec<_> = points.iter().filter(|point| point.keys == count).collect();
+            let first = at.first()?;
+            let rms: Vec<f64> = at
+                .iter()
+                .map(|p| p.adaptive.rms_cm / p.uniform.rms_cm.max(1e-12))
+                .collect();
+            let max: Vec<f64> = at
+                .iter()
+                .map(|p| p.adaptive.max_cm / p.uniform.max_cm.max(1e-12))
+                .collect();
+            Some(format!(
+                "RMS {} and largest error {} at {count} keys (uniform N = {}, {} keys)",
+                ratio_range(&rms),
+                ratio_range(&max),
+                first.uniform_n,
+                first.uniform_keys
+            ))
+        })
+        .collect();
+    (!parts.is_empty()).then(|| {
+        format!(
+            "Adaptive keys on {} against the uniform schedule with about as many keys, over all frames and every scheme: {}.",
+            study.motion,
+            parts.join("; ")
+        )
+    })
+}
+
+/// "keeping every joint within 2 cm takes 136 (SQUAD) to 189 (linear Euler) adaptive keys …".
+fn keys_for_bound(study: &StudySummary, bound: f64) -> Option<String> {
+    let rows: Vec<_> = study
+        .result
+        .bounds
+        .iter()
+        .filter(|row| row.bound_cm == bound)
+        .collect();
+    let fewest = rows.iter().min_by_key(|row| row.adaptive)?;
+    let most = rows.iter().max_by_key(|row| row.adaptive)?;
+    let share = |keys: usize| 100.0 * keys as f64 / study.frames as f64;
+    let uniform: Vec<String> = rows
+        .iter()
+        .filter_map(|row| {
+            row.uniform
+                .map(|(keys, n)| format!("{} {keys} (N = {n})", row.scheme.title()))
+        })
+        .collect();
+    let uniform_phrase = if uniform.is_empty() {
+        "no uniform schedule reaches it, not even N = 1".to_string()
+    } else {
+        format!("the uniform schedule needs {}", uniform.join(", "))
+    };
+    Some(format!(
+        "Keeping every joint of every frame of {} within {bound} cm takes {} adaptive keys with {} to {} with {} ({:.1}–{:.1}% of the frames); {uniform_phrase}.",
+        study.motion,
+        fewest.adaptive,
+        fewest.scheme.title(),
+        most.adaptive,
+        most.scheme.title(),
+        share(fewest.adaptive),
+        share(most.adaptive),
+    ))
+}
+
+/// "0.46–0.70×" (or "0.50×" when all agree).
+fn ratio_range(values: &[f64]) -> String {
+    let low = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let high = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if (high - low).abs() < 0.005 {
+        format!("{low:.2}×")
+    } else {
+        format!("{low:.2}–{high:.2}×")
     }
 }

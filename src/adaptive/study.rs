@@ -1,0 +1,144 @@
+//! A keyframe study: error against key count for uniform and adaptive keys,
+//! per scheme (the rate–distortion curve), and how many keys each needs to
+//! keep every joint within a few bounds.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::{Budget, SelectionError, schedule_error, select_keys};
+use crate::interpolation::{Keyframes, Scheme};
+use crate::motion::Motion;
+use crate::skeleton::Skeleton;
+
+/// The joint-position error of a schedule over all frames, cm.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Error {
+    pub rms_cm: f64,
+    pub max_cm: f64,
+}
+
+/// One key count of the rate–distortion curve, for one scheme: adaptive keys
+/// against the assignment's uniform schedule with about as many keys.
+#[derive(Clone, Debug, Serialize)]
+pub struct KeyCountResult {
+    pub scheme: Scheme,
+    /// The adaptive keys' count.
+    pub keys: usize,
+    pub adaptive: Error,
+    /// N of the uniform schedule and its key count (frames after its last
+    /// key are copied).
+    pub uniform_n: usize,
+    pub uniform_keys: usize,
+    pub uniform: Error,
+}
+
+/// The keys a scheme needs to keep every joint within `bound_cm`.
+#[derive(Clone, Debug, Serialize)]
+pub struct BoundKeys {
+    pub scheme: Scheme,
+    pub bound_cm: f64,
+    /// Adaptive keys ([`select_keys`] with the bound).
+    pub adaptive: usize,
+    /// The fewest keys of a uniform schedule within the bound, and its N;
+    /// `None` when not even N = 1 is.
+    pub uniform: Option<(usize, usize)>,
+}
+
+/// A study's results.
+#[derive(Clone, Debug, Serialize)]
+pub struct StudyResult {
+    pub points: Vec<KeyCountResult>,
+    pub bounds: Vec<BoundKeys>,
+}
+
+/// N of the assignment's schedule whose key count is closest to `keys`.
+pub fn n_for_key_count(frame_count: usize, keys: usize) -> usize {
+    let last = frame_count.saturating_sub(1);
+    (last / keys.saturating_sub(1).max(1)).saturating_sub(1)
+}
+
+/// Runs a study on `motion`: uniform and adaptive keys at each key count,
+/// and the keys needed for each bound, for every scheme (in parallel).
+pub fn keyframe_study(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    schemes: &[Scheme],
+    key_counts: &[usize],
+    bounds_cm: &[f64],
+) -> Result<StudyResult, SelectionError> {
+    let frames = motion.frame_count();
+    let jobs: Vec<(Scheme, usize)> = schemes
+        .iter()
+        .flat_map(|&scheme| key_counts.iter().map(move |&count| (scheme, count)))
+        .collect();
+    let points: Vec<KeyCountResult> = jobs
+        .par_iter()
+        .map(|&(scheme, count)| {
+            let adaptive = select_keys(skeleton, motion, scheme, Budget::Keys(count))?;
+            let uniform_n = n_for_key_count(frames, count);
+            let uniform_keys = Keyframes::uniform(frames, uniform_n)?;
+            let uniform = schedule_error(skeleton, motion, scheme, &uniform_keys)?;
+            Ok(KeyCountResult {
+                scheme,
+                keys: count,
+                adaptive: Error {
+                    rms_cm: adaptive.rms_cm,
+                    max_cm: adaptive.max_cm,
+                },
+                uniform_n,
+                uniform_keys: uniform_keys.len(),
+                uniform: Error {
+                    rms_cm: uniform.rms_cm,
+                    max_cm: uniform.max_cm,
+                },
+            })
+        })
+        .collect::<Result<_, SelectionError>>()?;
+    let bound_jobs: Vec<(Scheme, f64)> = schemes
+        .iter()
+        .flat_map(|&scheme| bounds_cm.iter().map(move |&bound| (scheme, bound)))
+        .collect();
+    let bounds = bound_jobs
+        .par_iter()
+        .map(|&(scheme, bound_cm)| {
+            let adaptive = select_keys(skeleton, motion, scheme, Budget::MaxErrorCm(bound_cm))?;
+            Ok(BoundKeys {
+                scheme,
+                bound_cm,
+                adaptive: adaptive.keys.len(),
+                uniform: uniform_within(skeleton, motion, scheme, bound_cm)?,
+            })
+        })
+        .collect::<Result<_, SelectionError>>()?;
+    Ok(StudyResult { points, bounds })
+}
+
+/// The largest N whose uniform schedule keeps every joint within the bound
+/// (found by bisection, as the error grows with N), as (keys, N).
+fn uniform_within(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    scheme: Scheme,
+    bound_cm: f64,
+) -> Result<Option<(usize, usize)>, SelectionError> {
+    let frames = motion.frame_count();
+    let within = |n: usize| -> Result<Option<usize>, SelectionError> {
+        let keys = Keyframes::uniform(frames, n)?;
+        let error = schedule_error(skeleton, motion, scheme, &keys)?;
+        Ok((error.max_cm <= bound_cm).then_some(keys.len()))
+    };
+    if within(1)?.is_none() {
+        return Ok(None);
+    }
+    // Invariant: `low` is within the bound, `high` is not (or past the end).
+    let (mut low, mut high) = (1, frames.saturating_sub(1).max(2));
+    while high - low > 1 {
+        let middle = low + (high - low) / 2;
+        if within(middle)?.is_some() {
+            low = middle;
+        } else {
+            high = middle;
+        }
+    }
+    Ok(within(low)?.map(|keys| (keys, low)))
+}
