@@ -553,6 +553,21 @@ fn check_scheme(locator: &Locator<'_>, name: &Spanned<String>) -> Result<Scheme,
         .map_err(|error| locator.at(name, error))
 }
 
+/// An optional list of schemes: every scheme when left out.
+fn schemes_or_all(
+    locator: &Locator<'_>,
+    list: &Option<Spanned<Vec<Spanned<String>>>>,
+) -> Result<Vec<Scheme>, SpecError> {
+    match list {
+        None => Ok(Scheme::ALL.to_vec()),
+        Some(list) => check_schemes(
+            locator,
+            list,
+            "schemes lists no scheme (leave it out for every scheme)",
+        ),
+    }
+}
+
 /// A list of schemes: not empty, none twice.
 fn check_schemes(
     locator: &Locator<'_>,
@@ -853,14 +868,7 @@ fn check_analyses(
         if entry.n.get_ref().is_empty() {
             return Err(locator.at(&entry.n, "n lists no value of N (e.g. n = [5, 10, 20, 40])"));
         }
-        let schemes = match &entry.schemes {
-            None => Scheme::ALL.to_vec(),
-            Some(list) => check_schemes(
-                locator,
-                list,
-                "schemes lists no scheme (leave it out for every scheme)",
-            )?,
-        };
+        let schemes = schemes_or_all(locator, &entry.schemes)?;
         for n in entry.n.get_ref() {
             let (dropped, keys) = check_dropped(locator, n, frame_count)?;
             for &scheme in &schemes {
@@ -905,14 +913,7 @@ fn check_studies(
         )?;
         let motion = find_motion(locator, motions, &entry.motion)?;
         let frame_count = motions[motion].motion.frame_count();
-        let schemes = match &entry.schemes {
-            None => Scheme::ALL.to_vec(),
-            Some(list) => check_schemes(
-                locator,
-                list,
-                "schemes lists no scheme (leave it out for every scheme)",
-            )?,
-        };
+        let schemes = schemes_or_all(locator, &entry.schemes)?;
         if entry.keys.get_ref().is_empty() {
             return Err(locator.at(
                 &entry.keys,

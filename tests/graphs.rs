@@ -87,7 +87,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
         ),
         (
             format!("dta = \"data\"\n{DANCE}"),
-            "spec.toml:1:1: unknown field `dta`, expected one of `data`, `motion`, `graph`, `video`, `analysis`",
+            "spec.toml:1:1: unknown field `dta`, expected one of `data`, `motion`, `graph`, `video`, `analysis`, `keyframe_study`",
         ),
         (
             graph(&GRAPH1.replace("\"lfemur\"", "\"lfemurr\"")),
