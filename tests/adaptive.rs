@@ -372,3 +372,26 @@ fn a_keyframe_study_writes_its_figure_and_reports_what_the_selector_gives() {
         "{findings:?}"
     );
 }
+
+#[test]
+fn a_studys_uniform_schedule_has_the_closest_key_count() {
+    use mocap_interp::adaptive::n_for_key_count;
+    // The assignment's counts: N = 20 on the dance, N = 40 on the martial arts.
+    assert_eq!(n_for_key_count(1086, 52), 20);
+    assert_eq!(n_for_key_count(3261, 80), 40);
+    // 104 keys: N = 9 gives 109 keys, N = 10 gives 99; equally close, fewer wins.
+    assert_eq!(n_for_key_count(1086, 104), 10);
+    assert_eq!(n_for_key_count(141, 2), 139);
+    assert_eq!(n_for_key_count(141, 141), 0);
+    for (frames, keys) in [(1086, 30), (3261, 333), (141, 17)] {
+        let n = n_for_key_count(frames, keys);
+        let count = Keyframes::uniform(frames, n).unwrap().len();
+        for other in [n.saturating_sub(1), n + 1] {
+            let other_count = Keyframes::uniform(frames, other).unwrap().len();
+            assert!(
+                count.abs_diff(keys) <= other_count.abs_diff(keys),
+                "{frames} {keys}"
+            );
+        }
+    }
+}

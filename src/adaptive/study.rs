@@ -51,10 +51,19 @@ pub struct StudyResult {
     pub bounds: Vec<BoundKeys>,
 }
 
-/// N of the assignment's schedule whose key count is closest to `keys`.
+/// N of the assignment's schedule whose key count is closest to `keys` (of
+/// two equally close, the one with fewer keys).
 pub fn n_for_key_count(frame_count: usize, keys: usize) -> usize {
     let last = frame_count.saturating_sub(1);
-    (last / keys.saturating_sub(1).max(1)).saturating_sub(1)
+    let count = |n: usize| last / (n + 1) + 1;
+    // The N just below and just above `keys` keys.
+    let more = (last / keys.saturating_sub(1).max(1)).saturating_sub(1);
+    let fewer = more + 1;
+    if count(more).abs_diff(keys) < count(fewer).abs_diff(keys) {
+        more
+    } else {
+        fewer
+    }
 }
 
 /// Runs a study on `motion`: uniform and adaptive keys at each key count,
