@@ -310,6 +310,10 @@ impl<'p> Schedule<'p> {
     /// The best move of key `index` that lowers the summed squared error
     /// without raising the worst joint, if any: offsets ±1 and ±2 first, then
     /// on along the ladder (±4, ±8, …) for as long as its far end is the best.
+    /// Candidates are ranked by the two segments beside the key (the outer
+    /// segments within the scheme's reach change far less); the winner is
+    /// then evaluated on every segment it changes, and taken only if that
+    /// exact score still qualifies.
     fn best_move(&self, index: usize) -> Option<Change> {
         let (previous, key, next) = (self.keys[index - 1], self.keys[index], self.keys[index + 1]);
         let (squared, worst) = self.score();
@@ -319,34 +323,39 @@ impl<'p> Schedule<'p> {
             let frame = key.checked_add_signed(offset)?;
             (frame > previous && frame < next).then_some(frame)
         };
-        let mut best: Option<(Change, (f64, f64), isize)> = None;
+        let mut best: Option<((f64, f64), usize)> = None;
         let mut rungs: Vec<isize> = vec![-2, -1, 1, 2];
         loop {
-            let tried: Vec<(Change, (f64, f64), isize)> = rungs
+            let tried: Vec<((f64, f64), usize, isize)> = rungs
                 .par_iter()
                 .filter_map(|&offset| {
                     let mut keys = self.keys.clone();
-                    keys[index] = target(offset)?;
-                    let change = self.propose(keys, index..index + 1);
-                    let score = self.score_with(&change);
-                    Some((change, score, offset))
+                    let frame = target(offset)?;
+                    keys[index] = frame;
+                    let beside = self.evaluate(&keys, index - 1..index + 1);
+                    Some((self.score_with(&beside), frame, offset))
                 })
                 .collect();
             let improved = tried
                 .into_iter()
-                .filter(|(_, score, _)| allowed(score))
-                .filter(|(_, score, _)| best.as_ref().is_none_or(|b| score.0 < b.1.0))
-                .min_by(|x, y| x.1.0.total_cmp(&y.1.0));
-            let Some(found) = improved else { break };
-            let offset = found.2;
-            best = Some(found);
+                .filter(|(score, _, _)| allowed(score))
+                .filter(|(score, _, _)| best.is_none_or(|b| score.0 < b.0.0))
+                .min_by(|x, y| x.0.0.total_cmp(&y.0.0));
+            let Some((score, frame, offset)) = improved else {
+                break;
+            };
+            best = Some((score, frame));
             // Only the ladder's far end leads further: double it twice more.
             if offset.unsigned_abs() < rungs.iter().map(|rung| rung.unsigned_abs()).max()? {
                 break;
             }
             rungs = vec![offset * 2, offset * 4];
         }
-        best.map(|(change, _, _)| change)
+        let (_, frame) = best?;
+        let mut keys = self.keys.clone();
+        keys[index] = frame;
+        let change = self.propose(keys, index..index + 1);
+        allowed(&self.score_with(&change)).then_some(change)
     }
 
     /// Drops, in frame order, every key whose removal keeps every joint
