@@ -323,38 +323,39 @@ impl<'p> Schedule<'p> {
             let frame = key.checked_add_signed(offset)?;
             (frame > previous && frame < next).then_some(frame)
         };
-        let mut best: Option<((f64, f64), usize)> = None;
+        let mut best: Option<(Change, (f64, f64))> = None;
         let mut rungs: Vec<isize> = vec![-2, -1, 1, 2];
         loop {
-            let tried: Vec<((f64, f64), usize, isize)> = rungs
+            let tried: Vec<(Change, (f64, f64), isize)> = rungs
                 .par_iter()
                 .filter_map(|&offset| {
                     let mut keys = self.keys.clone();
-                    let frame = target(offset)?;
-                    keys[index] = frame;
+                    keys[index] = target(offset)?;
                     let beside = self.evaluate(&keys, index - 1..index + 1);
-                    Some((self.score_with(&beside), frame, offset))
+                    let score = self.score_with(&beside);
+                    Some((beside, score, offset))
                 })
                 .collect();
             let improved = tried
                 .into_iter()
-                .filter(|(score, _, _)| allowed(score))
-                .filter(|(score, _, _)| best.is_none_or(|b| score.0 < b.0.0))
-                .min_by(|x, y| x.0.0.total_cmp(&y.0.0));
-            let Some((score, frame, offset)) = improved else {
+                .filter(|(_, score, _)| allowed(score))
+                .filter(|(_, score, _)| best.as_ref().is_none_or(|b| score.0 < b.1.0))
+                .min_by(|x, y| x.1.0.total_cmp(&y.1.0));
+            let Some((beside, score, offset)) = improved else {
                 break;
             };
-            best = Some((score, frame));
+            best = Some((beside, score));
             // Only the ladder's far end leads further: double it twice more.
             if offset.unsigned_abs() < rungs.iter().map(|rung| rung.unsigned_abs()).max()? {
                 break;
             }
             rungs = vec![offset * 2, offset * 4];
         }
-        let (_, frame) = best?;
-        let mut keys = self.keys.clone();
-        keys[index] = frame;
-        let change = self.propose(keys, index..index + 1);
+        let (beside, _) = best?;
+        if self.problem.scheme.reach() == 0 {
+            return Some(beside); // the two segments beside are all it changes
+        }
+        let change = self.propose(beside.keys, index..index + 1);
         allowed(&self.score_with(&change)).then_some(change)
     }
 
