@@ -85,7 +85,11 @@ pub fn select_keys(
     scheme: Scheme,
     budget: Budget,
 ) -> Result<Selection, SelectionError> {
-    let frames = motion.frame_count();
+    Problem::new(skeleton, motion, scheme).select(budget)
+}
+
+/// A budget that the motion's frame count allows.
+fn check_budget(frames: usize, budget: Budget) -> Result<(), SelectionError> {
     if frames < 2 {
         return Err(SelectionError::TooShort(frames));
     }
@@ -102,26 +106,39 @@ pub fn select_keys(
         }
         _ => {}
     }
-    let problem = Problem::new(skeleton, motion, scheme);
-    let mut schedule = Schedule::new(&problem, vec![0, frames - 1]);
-    match budget {
-        Budget::Keys(count) => {
-            schedule.insert_until(|schedule| schedule.keys.len() >= count);
-            // Moves only ever lower the error: starting from the better of
-            // the greedy keys and evenly spread ones, the result is never
-            // worse than evenly spread keys.
-            let even = Schedule::new(&problem, evenly_spread(frames, count).frames().to_vec());
-            if even.score().0 < schedule.score().0 {
-                schedule = even;
+    Ok(())
+}
+
+impl Problem<'_> {
+    /// Chooses keys within `budget`, as [`select_keys`] does.
+    pub fn select(&self, budget: Budget) -> Result<Selection, SelectionError> {
+        let frames = self.frame_count();
+        check_budget(frames, budget)?;
+        let mut schedule = Schedule::new(self, vec![0, frames - 1]);
+        match budget {
+            Budget::Keys(count) => {
+                schedule.insert_until(|schedule| schedule.keys.len() >= count);
+                // Moves only ever lower the error: starting from the better of
+                // the greedy keys and evenly spread ones, the result is never
+                // worse than evenly spread keys.
+                let even = Schedule::new(self, evenly_spread(frames, count).frames().to_vec());
+                if even.score().0 < schedule.score().0 {
+                    schedule = even;
+                }
+                schedule.settle();
             }
-            schedule.settle();
+            Budget::MaxErrorCm(bound) => {
+                schedule.insert_until(|schedule| schedule.worst().1 <= bound);
+                while schedule.remove_pass(bound) {}
+            }
         }
-        Budget::MaxErrorCm(bound) => {
-            schedule.insert_until(|schedule| schedule.worst().1 <= bound);
-            while schedule.remove_pass(bound) {}
-        }
+        schedule.selection()
     }
-    schedule.selection()
+
+    /// The error `keys` leave, as [`schedule_error`] reports it.
+    pub fn error_of(&self, keys: &Keyframes) -> Result<Selection, SelectionError> {
+        Schedule::new(self, keys.frames().to_vec()).selection()
+    }
 }
 
 /// `count` keys spread as evenly as whole frames allow over `frame_count`
@@ -143,8 +160,7 @@ pub fn schedule_error(
     scheme: Scheme,
     keys: &Keyframes,
 ) -> Result<Selection, SelectionError> {
-    let problem = Problem::new(skeleton, motion, scheme);
-    Schedule::new(&problem, keys.frames().to_vec()).selection()
+    Problem::new(skeleton, motion, scheme).error_of(keys)
 }
 
 /// A schedule under search: its keys and every frame's error.

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::{Budget, SelectionError, schedule_error, select_keys};
+use super::{Budget, Problem, SelectionError};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::skeleton::Skeleton;
@@ -75,65 +75,71 @@ pub fn keyframe_study(
     key_counts: &[usize],
     bounds_cm: &[f64],
 ) -> Result<StudyResult, SelectionError> {
-    let frames = motion.frame_count();
-    let jobs: Vec<(Scheme, usize)> = schemes
-        .iter()
-        .flat_map(|&scheme| key_counts.iter().map(move |&count| (scheme, count)))
-        .collect();
-    let points: Vec<KeyCountResult> = jobs
+    // The input is posed once per scheme and shared by all its selections.
+    let problems: Vec<Problem<'_>> = schemes
         .par_iter()
-        .map(|&(scheme, count)| {
-            let adaptive = select_keys(skeleton, motion, scheme, Budget::Keys(count))?;
-            let uniform_n = n_for_key_count(frames, count);
-            let uniform_keys = Keyframes::uniform(frames, uniform_n)?;
-            let uniform = schedule_error(skeleton, motion, scheme, &uniform_keys)?;
-            Ok(KeyCountResult {
-                scheme,
-                keys: count,
-                adaptive: Error {
-                    rms_cm: adaptive.rms_cm,
-                    max_cm: adaptive.max_cm,
-                },
-                uniform_n,
-                uniform_keys: uniform_keys.len(),
-                uniform: Error {
-                    rms_cm: uniform.rms_cm,
-                    max_cm: uniform.max_cm,
-                },
-            })
-        })
-        .collect::<Result<_, SelectionError>>()?;
-    let bound_jobs: Vec<(Scheme, f64)> = schemes
+        .map(|&scheme| Problem::new(skeleton, motion, scheme))
+        .collect();
+    let jobs: Vec<(&Problem<'_>, usize)> = problems
         .iter()
-        .flat_map(|&scheme| bounds_cm.iter().map(move |&bound| (scheme, bound)))
+        .flat_map(|problem| key_counts.iter().map(move |&count| (problem, count)))
+        .collect();
+    let points = jobs
+        .par_iter()
+        .map(|&(problem, count)| key_count_result(problem, count))
+        .collect::<Result<_, SelectionError>>()?;
+    let bound_jobs: Vec<(&Problem<'_>, f64)> = problems
+        .iter()
+        .flat_map(|problem| bounds_cm.iter().map(move |&bound| (problem, bound)))
         .collect();
     let bounds = bound_jobs
         .par_iter()
-        .map(|&(scheme, bound_cm)| {
-            let adaptive = select_keys(skeleton, motion, scheme, Budget::MaxErrorCm(bound_cm))?;
+        .map(|&(problem, bound_cm)| {
+            let adaptive = problem.select(Budget::MaxErrorCm(bound_cm))?;
             Ok(BoundKeys {
-                scheme,
+                scheme: problem.scheme,
                 bound_cm,
                 adaptive: adaptive.keys.len(),
-                uniform: uniform_within(skeleton, motion, scheme, bound_cm)?,
+                uniform: uniform_within(problem, bound_cm)?,
             })
         })
         .collect::<Result<_, SelectionError>>()?;
     Ok(StudyResult { points, bounds })
 }
 
+/// Adaptive keys at `count` against the uniform schedule with the closest count.
+fn key_count_result(problem: &Problem<'_>, count: usize) -> Result<KeyCountResult, SelectionError> {
+    let frames = problem.frame_count();
+    let adaptive = problem.select(Budget::Keys(count))?;
+    let uniform_n = n_for_key_count(frames, count);
+    let uniform_keys = Keyframes::uniform(frames, uniform_n)?;
+    let uniform = problem.error_of(&uniform_keys)?;
+    Ok(KeyCountResult {
+        scheme: problem.scheme,
+        keys: count,
+        adaptive: Error {
+            rms_cm: adaptive.rms_cm,
+            max_cm: adaptive.max_cm,
+        },
+        uniform_n,
+        uniform_keys: uniform_keys.len(),
+        uniform: Error {
+            rms_cm: uniform.rms_cm,
+            max_cm: uniform.max_cm,
+        },
+    })
+}
+
 /// The largest N whose uniform schedule keeps every joint within the bound
 /// (found by bisection, as the error grows with N), as (keys, N).
 fn uniform_within(
-    skeleton: &Skeleton,
-    motion: &Motion,
-    scheme: Scheme,
+    problem: &Problem<'_>,
     bound_cm: f64,
 ) -> Result<Option<(usize, usize)>, SelectionError> {
-    let frames = motion.frame_count();
+    let frames = problem.frame_count();
     let within = |n: usize| -> Result<Option<usize>, SelectionError> {
         let keys = Keyframes::uniform(frames, n)?;
-        let error = schedule_error(skeleton, motion, scheme, &keys)?;
+        let error = problem.error_of(&keys)?;
         Ok((error.max_cm <= bound_cm).then_some(keys.len()))
     };
     if within(1)?.is_none() {

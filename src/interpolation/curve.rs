@@ -216,3 +216,21 @@ pub enum RotationRule {
     /// are turned back into the Euler triple nearest the previous frame's.
     Quaternions(QuaternionRule),
 }
+
+impl RotationRule {
+    /// The name of the curve rotations follow.
+    pub fn curve(&self) -> &'static str {
+        match self {
+            RotationRule::EulerChannels(rule) => rule.curve,
+            RotationRule::Quaternions(rule) => rule.curve,
+        }
+    }
+
+    /// The curve's reach (see [`ChannelCurve::REACH`]).
+    pub fn reach(&self) -> usize {
+        match self {
+            RotationRule::EulerChannels(rule) => rule.reach,
+            RotationRule::Quaternions(rule) => rule.reach,
+        }
+    }
+}

@@ -145,11 +145,10 @@ impl Scheme {
     /// for the linear schemes, 1 for the Bezier ones and SQUAD): moving a key
     /// changes the segments within this reach of it.
     pub fn reach(self) -> usize {
-        let rotations = match self.info().rotations {
-            RotationRule::EulerChannels(rule) => rule.reach,
-            RotationRule::Quaternions(rule) => rule.reach,
-        };
-        rotations.max(self.info().translation.reach)
+        self.info()
+            .rotations
+            .reach()
+            .max(self.info().translation.reach)
     }
 
     /// Whether rotations are interpolated as quaternions.
@@ -159,10 +158,7 @@ impl Scheme {
 
     /// The name of the curve its rotations follow ("slerp", "cubic Bezier", …).
     pub fn rotation_curve(self) -> &'static str {
-        match self.info().rotations {
-            RotationRule::EulerChannels(rule) => rule.curve,
-            RotationRule::Quaternions(rule) => rule.curve,
-        }
+        self.info().rotations.curve()
     }
 
     /// For an Euler scheme, the quaternion scheme that treats the root

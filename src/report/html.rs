@@ -55,23 +55,23 @@ fn block_html(block: &Block) -> Markup {
             ul.findings { @for item in items { li { (inlines(item)) } } }
         },
         Block::Subheading { id, text } => html! { h3 id=(id) { (text) } },
-        Block::Figure(figure) => figure_html(figure, "lazy"),
+        Block::Figure(figure) => figure_html(figure),
         Block::Video { mp4, poster, size } => html! {
             video controls preload="metadata" width=(size.0) height=(size.1) poster=[poster] {
                 source src=(mp4) type="video/mp4";
             }
         },
         Block::Strip(figures) => html! {
-            div.strip { @for figure in figures { (figure_html(figure, "lazy")) } }
+            div.strip { @for figure in figures { (figure_html(figure)) } }
         },
         Block::Table(table) => table_html(table),
     }
 }
 
-fn figure_html(figure: &Figure, loading: &str) -> Markup {
+fn figure_html(figure: &Figure) -> Markup {
     html! {
         figure id=[&figure.id] {
-            img src=(figure.image) alt=(figure.alt) width=(figure.size.0) height=(figure.size.1) loading=(loading);
+            img src=(figure.image) alt=(figure.alt) width=(figure.size.0) height=(figure.size.1) loading="lazy";
             figcaption { (inlines(&figure.caption)) }
         }
     }
