@@ -72,7 +72,7 @@ fn render(c: &mut Criterion) {
             overlay: Some(Overlay::Interpolated {
                 motion: &interpolated,
                 scheme: Scheme::BezierSlerp,
-                dropped: 40,
+                setting: "N = 40",
                 keys: &keys,
             }),
             frames: frames.clone(),

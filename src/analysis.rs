@@ -10,6 +10,7 @@ use crate::interpolation::{Keyframes, Scheme};
 use crate::kinematics::Kinematics;
 use crate::motion::Motion;
 use crate::rotation::euler_angle_between;
+use crate::schedule::Schedule;
 use crate::skeleton::Skeleton;
 
 /// A root-mean-square and a maximum, with where the maximum is.
@@ -37,8 +38,10 @@ pub struct BoneError {
 pub struct ErrorFigures {
     pub motion: String,
     pub scheme: Scheme,
-    /// N.
-    pub dropped: usize,
+    /// How the keys were chosen.
+    pub schedule: Schedule,
+    /// How many keys that gave.
+    pub keys: usize,
     /// Frames the figures are over (the interpolated ones).
     pub frames: usize,
     /// Geodesic angle between interpolated and input rotation, degrees, over
@@ -106,7 +109,7 @@ pub fn error_figures(
     interpolated: &Motion,
     keys: &Keyframes,
     scheme: Scheme,
-    dropped: usize,
+    schedule: Schedule,
 ) -> ErrorFigures {
     assert_eq!(input.frame_count(), interpolated.frame_count());
     let kinematics = Kinematics::new(skeleton);
@@ -162,7 +165,8 @@ pub fn error_figures(
     ErrorFigures {
         motion: motion_name.to_string(),
         scheme,
-        dropped,
+        schedule,
+        keys: keys.len(),
         frames,
         joint_angle_degrees: angle.spread(Some(name(angle.max_bone))),
         bones,

@@ -1,6 +1,6 @@
 //! The data behind a joint-angle graph: one rotation channel of the input
 //! over a frame range and the same channel of each scheme's result, plus the
-//! keyframes in the range. Computing only; [`crate::plot`] draws it.
+//! keyframes in the range (each scheme's own: adaptive keys differ by scheme). Computing only; [`crate::plot`] draws it.
 
 use std::fmt::Write as _;
 use std::ops::RangeInclusive;
@@ -14,6 +14,8 @@ use crate::rotation::{Axis, nearest_equivalent_euler};
 pub struct SchemeSeries {
     pub scheme: Scheme,
     pub values: Vec<f64>,
+    /// The scheme's keyframes within the range.
+    pub keyframes: Vec<usize>,
 }
 
 /// Everything a joint-angle graph shows.
@@ -28,8 +30,14 @@ pub struct GraphSeries {
     /// input's triple at that frame, so curves overlay instead of jumping by
     /// 360° (or to the flipped triple). Euler results are their channel values.
     pub schemes: Vec<SchemeSeries>,
-    /// The keyframes within the range.
-    pub keyframes: Vec<usize>,
+}
+
+/// One scheme's result on its keyframes.
+#[derive(Clone, Copy, Debug)]
+pub struct SchemeResult<'a> {
+    pub scheme: Scheme,
+    pub motion: &'a Motion,
+    pub keys: &'a Keyframes,
 }
 
 /// Extracts one rotation channel (`bone`, `axis`) of the input and of each
@@ -42,8 +50,7 @@ pub fn graph_series(
     bone: usize,
     axis: Axis,
     frames: RangeInclusive<usize>,
-    keys: &Keyframes,
-    results: &[(Scheme, &Motion)],
+    results: &[SchemeResult<'_>],
 ) -> GraphSeries {
     let frame_list: Vec<usize> = frames.clone().collect();
     let input_values = frame_list
@@ -52,37 +59,51 @@ pub fn graph_series(
         .collect();
     let schemes = results
         .iter()
-        .map(|&(scheme, result)| SchemeSeries {
-            scheme,
-            values: frame_list
-                .iter()
-                .map(|&frame| {
-                    let euler = result.pose(frame).rotation(bone);
-                    let shown = if scheme.uses_quaternions() {
-                        nearest_equivalent_euler(euler, input.pose(frame).rotation(bone))
-                    } else {
-                        euler
-                    };
-                    shown[axis.index()]
-                })
-                .collect(),
-        })
-        .collect();
-    let keyframes = keys
-        .frames()
-        .iter()
-        .copied()
-        .filter(|frame| frames.contains(frame))
+        .map(
+            |&SchemeResult {
+                 scheme,
+                 motion: result,
+                 keys,
+             }| SchemeSeries {
+                scheme,
+                keyframes: keys
+                    .frames()
+                    .iter()
+                    .copied()
+                    .filter(|frame| frames.contains(frame))
+                    .collect(),
+                values: frame_list
+                    .iter()
+                    .map(|&frame| {
+                        let euler = result.pose(frame).rotation(bone);
+                        let shown = if scheme.uses_quaternions() {
+                            nearest_equivalent_euler(euler, input.pose(frame).rotation(bone))
+                        } else {
+                            euler
+                        };
+                        shown[axis.index()]
+                    })
+                    .collect(),
+            },
+        )
         .collect();
     GraphSeries {
         frames: frame_list,
         input: input_values,
         schemes,
-        keyframes,
     }
 }
 
 impl GraphSeries {
+    /// The keyframes in the range when every scheme has the same ones (a
+    /// uniform schedule), `None` when they differ (adaptive keys).
+    pub fn shared_keyframes(&self) -> Option<&[usize]> {
+        let (first, rest) = self.schemes.split_first()?;
+        rest.iter()
+            .all(|series| series.keyframes == first.keyframes)
+            .then_some(first.keyframes.as_slice())
+    }
+
     /// The plotted series as CSV: `frame,input,<scheme>,<scheme>…`, one row a
     /// frame, numbers in shortest round-trip form.
     pub fn to_csv(&self) -> String {

@@ -20,6 +20,7 @@ pub mod plot;
 pub mod render;
 pub mod report;
 pub mod rotation;
+pub mod schedule;
 pub mod skeleton;
 pub mod spec;
 pub mod timing;

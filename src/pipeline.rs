@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use crate::adaptive::{StudyResult, keyframe_study};
 use crate::analysis::{ErrorFigures, error_figures};
 use crate::formats::file_label;
-use crate::graphs::{GraphSeries, graph_series};
+use crate::graphs::{GraphSeries, SchemeResult, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
 use crate::layout::{GRAPH_EXTENSIONS, REPORT_FILES, graph_path, graphs_folder, video_folder};
 use crate::motion::Motion;
@@ -28,31 +28,64 @@ use crate::spec::{AnalysisCase, GraphSpec, Spec, VideoSpec};
 use crate::timing::{SchemeTiming, time_scheme};
 use crate::video::{Overlay, VideoOutput, VideoRequest, check_video_outputs, make_video};
 
-/// Interpolated motions, computed once per (motion, scheme, N) and shared by
-/// every graph (and later video and figure) that uses them.
+/// A case's keyframes (its schedule resolved for its scheme) and the
+/// motion they interpolate to.
+pub struct Interpolated {
+    pub keys: Keyframes,
+    pub motion: Motion,
+}
+
+/// Interpolated motions, computed once per case (motion, scheme, schedule)
+/// and shared by every graph, video and figure that uses them.
 #[derive(Default)]
 pub struct Interpolations {
-    results: HashMap<(usize, Scheme, usize), Motion>,
+    results: HashMap<AnalysisCase, Interpolated>,
 }
 
 impl Interpolations {
-    /// Computes (in parallel) the interpolations of these cases.
-    pub fn for_cases(spec: &Spec, cases: &[AnalysisCase]) -> Interpolations {
-        let mut wanted: Vec<&AnalysisCase> = cases.iter().collect();
-        wanted.sort_by_key(|case| case.id());
-        wanted.dedup_by_key(|case| case.id());
+    /// Resolves the keys of these cases (adaptive ones are selected here)
+    /// and interpolates them, in parallel.
+    pub fn for_cases(spec: &Spec, cases: &[AnalysisCase]) -> Result<Interpolations> {
+        let mut wanted: Vec<AnalysisCase> = Vec::new();
+        for case in cases {
+            if !wanted.contains(case) {
+                wanted.push(*case);
+            }
+        }
         let results = wanted
             .into_par_iter()
             .map(|case| {
-                let input = &spec.motions[case.motion].motion;
-                (case.id(), interpolate(input, &case.keys, case.scheme))
+                let motion = &spec.motions[case.motion];
+                let keys = case
+                    .schedule
+                    .keys_for(&motion.skeleton, &motion.motion, case.scheme)
+                    .with_context(|| {
+                        format!(
+                            "motion '{}', {} with {}",
+                            motion.name,
+                            case.scheme,
+                            case.schedule.label()
+                        )
+                    })?;
+                let result = interpolate(&motion.motion, &keys, case.scheme);
+                Ok((
+                    case,
+                    Interpolated {
+                        keys,
+                        motion: result,
+                    },
+                ))
             })
-            .collect();
-        Interpolations { results }
+            .collect::<Result<_>>()?;
+        Ok(Interpolations { results })
     }
 
-    pub fn get(&self, motion: usize, scheme: Scheme, dropped: usize) -> &Motion {
-        &self.results[&(motion, scheme, dropped)]
+    /// A case's keys and result.
+    ///
+    /// # Panics
+    /// If the case was not among those computed.
+    pub fn get(&self, case: &AnalysisCase) -> &Interpolated {
+        &self.results[case]
     }
 }
 
@@ -69,15 +102,20 @@ pub struct GraphOutput {
 /// The series a graph of the spec shows.
 pub fn series_for(spec: &Spec, graph: &GraphSpec, interpolations: &Interpolations) -> GraphSeries {
     let input = &spec.motions[graph.motion].motion;
-    let keys = &graph.keys;
-    let results: Vec<(Scheme, &Motion)> = graph
+    let results: Vec<SchemeResult<'_>> = graph
         .schemes
         .iter()
         .map(|&scheme| {
-            (
+            let interpolated = interpolations.get(&AnalysisCase {
+                motion: graph.motion,
                 scheme,
-                interpolations.get(graph.motion, scheme, graph.dropped),
-            )
+                schedule: graph.schedule,
+            });
+            SchemeResult {
+                scheme,
+                motion: &interpolated.motion,
+                keys: &interpolated.keys,
+            }
         })
         .collect();
     graph_series(
@@ -85,7 +123,6 @@ pub fn series_for(spec: &Spec, graph: &GraphSpec, interpolations: &Interpolation
         graph.joint,
         graph.axis,
         graph.frames.clone(),
-        keys,
         &results,
     )
 }
@@ -137,7 +174,7 @@ pub fn make_graphs(
                 motion: &motion_label,
                 joint: &motion.skeleton.bone(graph.joint).name,
                 axis,
-                dropped: graph.dropped,
+                schedule: &graph.schedule,
                 title: graph.title.as_deref(),
             };
             let series = series_for(spec, graph, interpolations);
@@ -229,11 +266,18 @@ pub fn make_videos(
     let mut outputs = Vec::new();
     for video in &spec.videos {
         let motion = &spec.motions[video.motion];
-        let overlay = video.scheme.as_ref().map(|overlay| Overlay::Interpolated {
-            motion: interpolations.get(video.motion, overlay.scheme, overlay.dropped),
-            scheme: overlay.scheme,
-            dropped: overlay.dropped,
-            keys: &overlay.keys,
+        let setting = video
+            .scheme
+            .as_ref()
+            .map(|overlay| overlay.schedule.label());
+        let overlay = video.scheme.as_ref().map(|overlay| {
+            let interpolated = interpolations.get(&video.case(overlay));
+            Overlay::Interpolated {
+                motion: &interpolated.motion,
+                scheme: overlay.scheme,
+                setting: setting.as_deref().unwrap_or_default(),
+                keys: &interpolated.keys,
+            }
         });
         let frames = video_frames(video, extra_stride)?;
         let bar = progress.add(video_progress_bar(&video.name, frames.len()));
@@ -317,14 +361,15 @@ pub fn analyse(spec: &Spec, interpolations: &Interpolations) -> Vec<ErrorFigures
         .into_par_iter()
         .map(|case| {
             let motion = &spec.motions[case.motion];
+            let interpolated = interpolations.get(&case);
             error_figures(
                 &motion.skeleton,
                 &motion.name,
                 &motion.motion,
-                interpolations.get(case.motion, case.scheme, case.dropped),
-                &case.keys,
+                &interpolated.motion,
+                &interpolated.keys,
                 case.scheme,
-                case.dropped,
+                case.schedule,
             )
         })
         .collect()
@@ -335,39 +380,41 @@ pub const TIMING_BUDGET: Duration = Duration::from_millis(150);
 
 /// Times every scheme on each motion at each N that the spec's graphs
 /// and videos use (one after another, so runs do not disturb each other).
-pub fn time_schemes(spec: &Spec) -> Vec<SchemeTiming> {
-    let mut settings: Vec<(usize, usize, &Keyframes)> = Vec::new();
+/// Adaptive schedules are not timed: interpolating costs the same per
+/// frame whichever frames are keys; selecting them is timed by the bench.
+pub fn time_schemes(spec: &Spec) -> Result<Vec<SchemeTiming>> {
+    let mut settings: Vec<(usize, usize)> = Vec::new();
     let graphs = spec
         .graphs
         .iter()
-        .map(|graph| (graph.motion, graph.dropped, &graph.keys));
+        .map(|graph| (graph.motion, graph.schedule));
     let videos = spec.videos.iter().filter_map(|video| {
         let overlay = video.scheme.as_ref()?;
-        Some((video.motion, overlay.dropped, &overlay.keys))
+        Some((video.motion, overlay.schedule))
     });
-    for setting in graphs.chain(videos) {
-        if !settings
-            .iter()
-            .any(|known| (known.0, known.1) == (setting.0, setting.1))
+    for (motion, schedule) in graphs.chain(videos) {
+        if let Some(dropped) = schedule.uniform_n()
+            && !settings.contains(&(motion, dropped))
         {
-            settings.push(setting);
+            settings.push((motion, dropped));
         }
     }
     let mut timings = Vec::new();
-    for (motion_index, dropped, keys) in settings {
+    for (motion_index, dropped) in settings {
         let motion = &spec.motions[motion_index];
+        let keys = Keyframes::uniform(motion.motion.frame_count(), dropped)?;
         for scheme in Scheme::ALL {
             timings.push(time_scheme(
                 &motion.name,
                 &motion.motion,
-                keys,
+                &keys,
                 scheme,
                 dropped,
                 TIMING_BUDGET,
             ));
         }
     }
-    timings
+    Ok(timings)
 }
 
 /// Size of rendered video frames: the course player's window.

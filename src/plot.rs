@@ -10,6 +10,7 @@ use plotters::prelude::*;
 
 use crate::graphs::GraphSeries;
 use crate::interpolation::Scheme;
+use crate::schedule::Schedule;
 
 /// PNG size of a graph: reads well in a report and on a slide.
 pub const GRAPH_SIZE: (u32, u32) = (1600, 900);
@@ -72,7 +73,8 @@ pub struct Marks {
 #[derive(Clone, Debug)]
 pub struct LineChart {
     pub curves: Vec<Curve>,
-    pub marks: Option<Marks>,
+    /// Sets of marks, each with its legend entry.
+    pub marks: Vec<Marks>,
 }
 
 pub(crate) fn register_fonts() {
@@ -128,11 +130,12 @@ where
     // Whole numbers on the value axis unless the range is small.
     let decimals = if y_high - y_low < 10.0 { 1 } else { 0 };
 
+    let title_size = title_font_size(&plot_area, &layout.title)?;
     let mut builder = ChartBuilder::on(&plot_area);
     builder
         .caption(
             &layout.title,
-            (FONT, TITLE_FONT_SIZE).into_font().style(FontStyle::Bold),
+            (FONT, title_size).into_font().style(FontStyle::Bold),
         )
         .margin(24)
         .x_label_area_size(70)
@@ -165,7 +168,7 @@ where
             .label(&curve.label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 36, y)], style));
     }
-    if let Some(marks) = &chart.marks {
+    for marks in &chart.marks {
         let colour = marks.colour;
         context
             .draw_series(marks.points.iter().map(|&point| {
@@ -237,8 +240,59 @@ pub struct GraphLabels<'a> {
     pub motion: &'a str,
     pub joint: &'a str,
     pub axis: &'a str,
-    pub dropped: usize,
+    /// The key schedule ("N = 20", "52 adaptive keys").
+    pub schedule: &'a Schedule,
     pub title: Option<&'a str>,
+}
+
+/// The title's font size: [`TITLE_FONT_SIZE`], or smaller (down to two
+/// thirds of it) so that a long title fits the figure's width.
+fn title_font_size<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<u32, PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let room = area.dim_in_pixel().0.saturating_sub(48);
+    let smallest = TITLE_FONT_SIZE * 2 / 3;
+    for size in (smallest..=TITLE_FONT_SIZE).rev() {
+        let font = (FONT, size).into_font().style(FontStyle::Bold);
+        let (width, _) = area
+            .estimate_text_size(title, &font.into())
+            .map_err(plot_error)?;
+        if width <= room {
+            return Ok(size);
+        }
+    }
+    Ok(smallest)
+}
+
+/// A graph's keyframes as marks on the input: one set when every scheme has
+/// the same keys, else one set per scheme in its colour.
+fn keyframe_marks(series: &GraphSeries, first: usize) -> Vec<Marks> {
+    let on_input = |frames: &[usize]| -> Vec<(f64, f64)> {
+        frames
+            .iter()
+            .map(|&frame| (frame as f64, series.input[frame - first]))
+            .collect()
+    };
+    if let Some(frames) = series.shared_keyframes() {
+        return vec![Marks {
+            label: "keyframe".to_string(),
+            colour: INPUT_COLOUR,
+            points: on_input(frames),
+        }];
+    }
+    series
+        .schemes
+        .iter()
+        .map(|scheme_series| Marks {
+            label: format!("{} keys", scheme_series.scheme.title()),
+            colour: scheme_colour(scheme_series.scheme),
+            points: on_input(&scheme_series.keyframes),
+        })
+        .collect()
 }
 
 /// The figure for a joint-angle graph: input and schemes, keyframes marked.
@@ -255,11 +309,11 @@ pub fn joint_angle_figure(
         .collect();
     let title = labels.title.map(str::to_string).unwrap_or_else(|| {
         format!(
-            "{} rotation about {}: {} vs input (N = {}, {}, frames {first}–{last})",
+            "{} rotation about {}: {} vs input ({}, {}, frames {first}–{last})",
             labels.joint,
             labels.axis.to_uppercase(),
             schemes.join(" vs "),
-            labels.dropped,
+            labels.schedule.label(),
             labels.motion
         )
     });
@@ -275,10 +329,17 @@ pub fn joint_angle_figure(
     } else {
         ""
     };
-    let caption = format!(
-        "Dots: keyframes, one every {} frames from frame 0 (frames are 0-based){quaternion_note}.",
-        labels.dropped.saturating_add(1)
-    );
+    let keys_note = match labels.schedule {
+        Schedule::Uniform(dropped) => format!(
+            "Dots: keyframes, one every {} frames from frame 0",
+            dropped.saturating_add(1)
+        ),
+        Schedule::Adaptive(_) => format!(
+            "Dots: each scheme's own keyframes, {}, in its colour",
+            labels.schedule.label()
+        ),
+    };
+    let caption = format!("{keys_note} (frames are 0-based){quaternion_note}.");
     let points = |values: &[f64]| -> Vec<(f64, f64)> {
         series
             .frames
@@ -301,18 +362,7 @@ pub fn joint_angle_figure(
             points: points(&scheme_series.values),
         });
     }
-    let marks = Marks {
-        label: "keyframe".to_string(),
-        colour: INPUT_COLOUR,
-        points: series
-            .keyframes
-            .iter()
-            .map(|&frame| {
-                let row = frame - first;
-                (frame as f64, series.input[row])
-            })
-            .collect(),
-    };
+    let marks = keyframe_marks(series, first);
     let layout = FigureLayout {
         title,
         caption,
@@ -320,13 +370,7 @@ pub fn joint_angle_figure(
         y_label: "angle (degrees)".to_string(),
         size: GRAPH_SIZE,
     };
-    (
-        layout,
-        LineChart {
-            curves,
-            marks: Some(marks),
-        },
-    )
+    (layout, LineChart { curves, marks })
 }
 
 /// The rate–distortion figure of a keyframe study: RMS (left) and largest
@@ -363,7 +407,7 @@ impl RateDistortion<'_> {
             }
             LineChart {
                 curves,
-                marks: None,
+                marks: Vec::new(),
             }
         };
         let layout = |title: &str, y_label: &str| FigureLayout {

@@ -20,6 +20,9 @@
 //! n = 20                            # frames dropped between keyframes
 //! schemes = ["linear-euler", "bezier-euler"]
 //! ```
+//!
+//! Wherever `n` goes, `keys = K` or `max_error = CM` may go instead: adaptive
+//! keys ([`Schedule`]), chosen for each scheme when the pipeline runs.
 
 use std::fmt;
 use std::ops::RangeInclusive;
@@ -28,11 +31,13 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::adaptive::Budget;
 use crate::formats::{FormatError, read_amc, read_asf};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::output::{check_output_name, register_input};
 use crate::rotation::Axis;
+use crate::schedule::Schedule;
 use crate::skeleton::{Dof, ROOT, Skeleton};
 
 /// The file as written, before it is checked against the data.
@@ -108,8 +113,15 @@ impl<'de> Deserialize<'de> for Number {
 struct AnalysisEntry {
     /// A `[[motion]]` name.
     motion: Spanned<String>,
-    /// The values of N to analyse.
-    n: Spanned<Vec<Spanned<usize>>>,
+    /// The values of N to analyse (uniform keys).
+    #[serde(default)]
+    n: Option<Spanned<Vec<Spanned<usize>>>>,
+    /// Key counts to analyse (adaptive keys).
+    #[serde(default)]
+    keys: Option<Spanned<Vec<Spanned<usize>>>>,
+    /// Error bounds in cm to analyse (the fewest adaptive keys within each).
+    #[serde(default, rename = "max_error")]
+    max_error: Option<Spanned<Vec<Spanned<Number>>>>,
     /// The schemes (default: every scheme).
     #[serde(default)]
     schemes: Option<Spanned<Vec<Spanned<String>>>>,
@@ -143,8 +155,15 @@ struct GraphEntry {
     axis: Spanned<Axis>,
     /// Inclusive 0-based frame range `[first, last]`.
     frames: Spanned<Vec<usize>>,
-    /// N, the frames dropped between keyframes.
-    n: Spanned<usize>,
+    /// N, the frames dropped between keyframes (or `keys`, or `max_error`).
+    #[serde(default)]
+    n: Option<Spanned<usize>>,
+    /// Adaptive keys: this many, chosen for each scheme from the error.
+    #[serde(default)]
+    keys: Option<Spanned<usize>>,
+    /// Adaptive keys: the fewest that keep every joint within this many cm.
+    #[serde(default, rename = "max_error")]
+    max_error: Option<Spanned<Number>>,
     /// The schemes to compare with the input (the input is always drawn).
     schemes: Spanned<Vec<Spanned<String>>>,
     /// A title to use instead of the generated one.
@@ -163,9 +182,15 @@ struct VideoEntry {
     /// the input is rendered alone.
     #[serde(default)]
     scheme: Option<Spanned<String>>,
-    /// N for the scheme (required with `scheme`).
+    /// N for the scheme (with `scheme`: one of `n`, `keys`, `max_error`).
     #[serde(default)]
     n: Option<Spanned<usize>>,
+    /// Adaptive keys for the scheme: this many.
+    #[serde(default)]
+    keys: Option<Spanned<usize>>,
+    /// Adaptive keys for the scheme: the fewest within this many cm.
+    #[serde(default, rename = "max_error")]
+    max_error: Option<Spanned<Number>>,
     /// Inclusive 0-based frame range (default: the whole motion).
     #[serde(default)]
     frames: Option<Spanned<Vec<usize>>>,
@@ -197,9 +222,8 @@ pub struct GraphSpec {
     pub joint: usize,
     pub axis: Axis,
     pub frames: RangeInclusive<usize>,
-    /// N, and the keyframes it gives on the motion.
-    pub dropped: usize,
-    pub keys: Keyframes,
+    /// Which frames are keys (each scheme's own, when adaptive).
+    pub schedule: Schedule,
     pub schemes: Vec<Scheme>,
     pub title: Option<String>,
 }
@@ -208,9 +232,7 @@ pub struct GraphSpec {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SchemeSchedule {
     pub scheme: Scheme,
-    /// N, and the keyframes it gives on the motion.
-    pub dropped: usize,
-    pub keys: Keyframes,
+    pub schedule: Schedule,
 }
 
 /// A video of the spec, checked against its motion.
@@ -231,31 +253,24 @@ impl VideoSpec {
     pub fn frame_list(&self) -> Vec<usize> {
         self.frames.clone().step_by(self.stride).collect()
     }
+
+    /// The case of the video's overlay.
+    pub fn case(&self, overlay: &SchemeSchedule) -> AnalysisCase {
+        AnalysisCase {
+            motion: self.motion,
+            scheme: overlay.scheme,
+            schedule: overlay.schedule,
+        }
+    }
 }
 
-/// One motion × scheme × N whose error the report measures, with the
-/// keyframes N gives on the motion. Cases are the same when their motion,
-/// scheme and N are.
-#[derive(Debug, Clone)]
+/// One motion × scheme × schedule whose error the report measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct AnalysisCase {
     /// Index into [`Spec::motions`].
     pub motion: usize,
     pub scheme: Scheme,
-    pub dropped: usize,
-    pub keys: Keyframes,
-}
-
-impl AnalysisCase {
-    /// What identifies the case: motion, scheme and N.
-    pub fn id(&self) -> (usize, Scheme, usize) {
-        (self.motion, self.scheme, self.dropped)
-    }
-}
-
-impl PartialEq for AnalysisCase {
-    fn eq(&self, other: &Self) -> bool {
-        self.id() == other.id()
-    }
+    pub schedule: Schedule,
 }
 
 /// A keyframe study of the spec, checked against its motion.
@@ -286,33 +301,28 @@ pub struct Spec {
 }
 
 impl Spec {
-    /// The motion × scheme × N of every graph curve.
+    /// The motion × scheme × schedule of every graph curve.
     pub fn graph_cases(&self) -> Vec<AnalysisCase> {
         let cases = self.graphs.iter().flat_map(|graph| {
             graph.schemes.iter().map(move |&scheme| AnalysisCase {
                 motion: graph.motion,
                 scheme,
-                dropped: graph.dropped,
-                keys: graph.keys.clone(),
+                schedule: graph.schedule,
             })
         });
         without_repeats(cases)
     }
 
-    /// The motion × scheme × N of every video with a scheme.
+    /// The motion × scheme × schedule of every video with a scheme.
     pub fn video_cases(&self) -> Vec<AnalysisCase> {
-        let cases = self.videos.iter().filter_map(|video| {
-            video.scheme.as_ref().map(|overlay| AnalysisCase {
-                motion: video.motion,
-                scheme: overlay.scheme,
-                dropped: overlay.dropped,
-                keys: overlay.keys.clone(),
-            })
-        });
+        let cases = self
+            .videos
+            .iter()
+            .filter_map(|video| video.scheme.as_ref().map(|overlay| video.case(overlay)));
         without_repeats(cases)
     }
 
-    /// Every motion × scheme × N the report measures: the graphs' and the
+    /// Every motion × scheme × schedule the report measures: the graphs' and the
     /// videos' first, then the analysis tables', without repeats.
     pub fn analysis_cases(&self) -> Vec<AnalysisCase> {
         let cases = self
@@ -520,12 +530,12 @@ fn check_frames(
     Ok(first..=last)
 }
 
-/// N, checked to leave something to interpolate, and the keyframes it gives.
+/// N, checked to leave something to interpolate.
 fn check_dropped(
     locator: &Locator<'_>,
     n: &Spanned<usize>,
     frame_count: usize,
-) -> Result<(usize, Keyframes), SpecError> {
+) -> Result<Schedule, SpecError> {
     let dropped = *n.get_ref();
     let too_large = || {
         locator.at(
@@ -539,8 +549,88 @@ fn check_dropped(
     if dropped >= frame_count.saturating_sub(1) {
         return Err(too_large());
     }
-    let keys = Keyframes::uniform(frame_count, dropped).map_err(|_| too_large())?;
-    Ok((dropped, keys))
+    Keyframes::uniform(frame_count, dropped).map_err(|_| too_large())?;
+    Ok(Schedule::Uniform(dropped))
+}
+
+/// An adaptive key count: both ends, and a frame left to interpolate.
+fn check_key_count(
+    locator: &Locator<'_>,
+    keys: &Spanned<usize>,
+    frame_count: usize,
+) -> Result<Schedule, SpecError> {
+    let count = *keys.get_ref();
+    if count < 2 || count >= frame_count {
+        return Err(locator.at(
+            keys,
+            format_args!(
+                "keys = {count}: adaptive keys need at least 2 (the first and the last frame) and fewer than the motion's {frame_count} frames, so that something is interpolated"
+            ),
+        ));
+    }
+    Ok(Schedule::Adaptive(Budget::Keys(count)))
+}
+
+/// An error bound for adaptive keys: a positive number of centimetres.
+fn check_max_error(locator: &Locator<'_>, bound: &Spanned<Number>) -> Result<Schedule, SpecError> {
+    let Number(cm) = *bound.get_ref();
+    if !(cm.is_finite() && cm > 0.0) {
+        return Err(locator.at(
+            bound,
+            format_args!("max_error must be a positive number of centimetres, found {cm}"),
+        ));
+    }
+    Ok(Schedule::Adaptive(Budget::MaxErrorCm(cm)))
+}
+
+/// The three ways a graph or a video gives its keys.
+struct ScheduleFields<'e> {
+    n: &'e Option<Spanned<usize>>,
+    keys: &'e Option<Spanned<usize>>,
+    max_error: &'e Option<Spanned<Number>>,
+}
+
+/// What [`ScheduleFields`] asks for, in words, for messages.
+const SCHEDULE_FIELDS: &str = "n (frames dropped between keyframes), keys (adaptive keys) or max_error (adaptive keys within that many cm)";
+
+impl ScheduleFields<'_> {
+    /// Where the first field given is, if any.
+    fn first_span(&self) -> Option<std::ops::Range<usize>> {
+        let spans = [
+            self.n.as_ref().map(Spanned::span),
+            self.keys.as_ref().map(Spanned::span),
+            self.max_error.as_ref().map(Spanned::span),
+        ];
+        spans.into_iter().flatten().min_by_key(|span| span.start)
+    }
+
+    /// The schedule given, checked (`None` when no field is given); two
+    /// fields given is an error at the second.
+    fn check(
+        &self,
+        locator: &Locator<'_>,
+        frame_count: usize,
+    ) -> Result<Option<Schedule>, SpecError> {
+        let mut given = Vec::new();
+        if let Some(n) = self.n {
+            given.push((n.span(), check_dropped(locator, n, frame_count)?));
+        }
+        if let Some(keys) = self.keys {
+            given.push((keys.span(), check_key_count(locator, keys, frame_count)?));
+        }
+        if let Some(bound) = self.max_error {
+            given.push((bound.span(), check_max_error(locator, bound)?));
+        }
+        given.sort_by_key(|(span, _)| span.start);
+        match given.as_slice() {
+            [] => Ok(None),
+            [(_, schedule)] => Ok(Some(*schedule)),
+            [_, (second, _), ..] => Err(locator.at_offset(
+                second.start,
+                "give one of n, keys and max_error, not several",
+            )),
+        }
+    }
 }
 
 /// A scheme name, parsed by the registry. (Scheme names stay strings until
@@ -710,8 +800,8 @@ fn check_graphs(
     motions: &[SpecMotion],
 ) -> Result<Vec<GraphSpec>, SpecError> {
     let mut graphs: Vec<GraphSpec> = Vec::new();
-    for entry in entries {
-        let entry = entry.get_ref();
+    for spanned in entries {
+        let entry = spanned.get_ref();
         check_new_name(
             locator,
             &entry.name,
@@ -723,7 +813,13 @@ fn check_graphs(
         let motion = &motions[motion_index];
         let joint = check_joint(locator, &entry.joint, &entry.axis, motion)?;
         let frames = check_frames(locator, &entry.frames, motion)?;
-        let (dropped, keys) = check_dropped(locator, &entry.n, motion.motion.frame_count())?;
+        let schedule = ScheduleFields {
+            n: &entry.n,
+            keys: &entry.keys,
+            max_error: &entry.max_error,
+        }
+        .check(locator, motion.motion.frame_count())?
+        .ok_or_else(|| locator.at(spanned, format_args!("a graph needs {SCHEDULE_FIELDS}")))?;
         let empty = format!("schemes lists no scheme ({})", Scheme::names_in_words());
         let schemes = check_schemes(locator, &entry.schemes, &empty)?;
         graphs.push(GraphSpec {
@@ -732,8 +828,7 @@ fn check_graphs(
             joint,
             axis: *entry.axis.get_ref(),
             frames,
-            dropped,
-            keys,
+            schedule,
             schemes,
             title: entry
                 .title
@@ -827,28 +922,30 @@ fn check_videos(
     Ok(videos)
 }
 
-/// A video's scheme and its N: both or neither.
+/// A video's scheme and its schedule: both or neither.
 fn check_overlay(
     locator: &Locator<'_>,
     entry: &VideoEntry,
     motion: &SpecMotion,
 ) -> Result<Option<SchemeSchedule>, SpecError> {
-    match (&entry.scheme, &entry.n) {
-        (Some(scheme), Some(n)) => {
-            let (dropped, keys) = check_dropped(locator, n, motion.motion.frame_count())?;
-            Ok(Some(SchemeSchedule {
-                scheme: check_scheme(locator, scheme)?,
-                dropped,
-                keys,
-            }))
-        }
+    let fields = ScheduleFields {
+        n: &entry.n,
+        keys: &entry.keys,
+        max_error: &entry.max_error,
+    };
+    let schedule = fields.check(locator, motion.motion.frame_count())?;
+    match (&entry.scheme, schedule) {
+        (Some(scheme), Some(schedule)) => Ok(Some(SchemeSchedule {
+            scheme: check_scheme(locator, scheme)?,
+            schedule,
+        })),
         (Some(scheme), None) => Err(locator.at(
             scheme,
-            "a video with a scheme needs n (frames dropped between keyframes)",
+            format_args!("a video with a scheme needs {SCHEDULE_FIELDS}"),
         )),
-        (None, Some(n)) => Err(locator.at(
-            n,
-            "n is only used with a scheme: add scheme = \"...\" or remove n",
+        (None, Some(_)) => Err(locator.at_offset(
+            fields.first_span().map_or(0, |span| span.start),
+            "n, keys and max_error are only used with a scheme: add scheme = \"...\" or remove them",
         )),
         (None, None) => Ok(None),
     }
@@ -861,22 +958,17 @@ fn check_analyses(
     motions: &[SpecMotion],
 ) -> Result<Vec<AnalysisCase>, SpecError> {
     let mut analyses: Vec<AnalysisCase> = Vec::new();
-    for entry in entries {
-        let entry = entry.get_ref();
+    for spanned in entries {
+        let entry = spanned.get_ref();
         let motion = find_motion(locator, motions, &entry.motion)?;
-        let frame_count = motions[motion].motion.frame_count();
-        if entry.n.get_ref().is_empty() {
-            return Err(locator.at(&entry.n, "n lists no value of N (e.g. n = [5, 10, 20, 40])"));
-        }
+        let schedules = analysis_schedules(locator, spanned, motions[motion].motion.frame_count())?;
         let schemes = schemes_or_all(locator, &entry.schemes)?;
-        for n in entry.n.get_ref() {
-            let (dropped, keys) = check_dropped(locator, n, frame_count)?;
+        for schedule in schedules {
             for &scheme in &schemes {
                 let case = AnalysisCase {
                     motion,
                     scheme,
-                    dropped,
-                    keys: keys.clone(),
+                    schedule,
                 };
                 if !analyses.contains(&case) {
                     analyses.push(case);
@@ -885,6 +977,47 @@ fn check_analyses(
         }
     }
     Ok(analyses)
+}
+
+/// An analysis table's schedules: its `n`, `keys` and `max_error` lists,
+/// at least one value in all.
+fn analysis_schedules(
+    locator: &Locator<'_>,
+    spanned: &Spanned<AnalysisEntry>,
+    frame_count: usize,
+) -> Result<Vec<Schedule>, SpecError> {
+    let entry = spanned.get_ref();
+    let mut schedules = Vec::new();
+    for n in listed(&entry.n) {
+        schedules.push(check_dropped(locator, n, frame_count)?);
+    }
+    for keys in listed(&entry.keys) {
+        schedules.push(check_key_count(locator, keys, frame_count)?);
+    }
+    for bound in listed(&entry.max_error) {
+        schedules.push(check_max_error(locator, bound)?);
+    }
+    if schedules.is_empty() {
+        let at = [
+            entry.n.as_ref().map(Spanned::span),
+            entry.keys.as_ref().map(Spanned::span),
+            entry.max_error.as_ref().map(Spanned::span),
+        ]
+        .into_iter()
+        .flatten()
+        .next()
+        .unwrap_or_else(|| spanned.span());
+        return Err(locator.at_offset(
+            at.start,
+            "an analysis lists no schedule: give n = [N, …] (e.g. n = [5, 10, 20, 40]), keys = [K, …] or max_error = [CM, …]",
+        ));
+    }
+    Ok(schedules)
+}
+
+/// The values of an optional list (none when it is left out).
+fn listed<T>(list: &Option<Spanned<Vec<Spanned<T>>>>) -> &[Spanned<T>] {
+    list.as_ref().map_or(&[], |list| list.get_ref().as_slice())
 }
 
 /// The default bounds of a keyframe study's table, cm.

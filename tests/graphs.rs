@@ -6,9 +6,11 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::*;
+use mocap_interp::adaptive::Budget;
 use mocap_interp::pipeline::{Interpolations, make_graphs};
 use mocap_interp::plot::{GRAPH_SIZE, INPUT_COLOUR, scheme_colour};
 use mocap_interp::rotation::{euler_angle_between, nearest_equivalent_euler};
+use mocap_interp::schedule::Schedule;
 use mocap_interp::spec::Spec;
 use mocap_interp::{Keyframes, Scheme, interpolate};
 
@@ -73,7 +75,7 @@ fn the_shipped_spec_holds_the_assignments_four_graphs() {
         assert_eq!(motion.skeleton.bone(graph.joint).name, joint);
         assert_eq!(graph.axis.index(), axis);
         assert_eq!(graph.frames, frames);
-        assert_eq!(graph.dropped, 20);
+        assert_eq!(graph.schedule, Schedule::Uniform(20));
         assert_eq!(graph.schemes, schemes);
     }
 }
@@ -83,7 +85,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
     let cases: Vec<(String, &str)> = vec![
         (
             graph(&GRAPH1.replace("joint =", "joints =")),
-            "spec.toml:9:1: unknown field `joints`, expected one of `name`, `motion`, `joint`, `axis`, `frames`, `n`, `schemes`, `title`",
+            "spec.toml:9:1: unknown field `joints`, expected one of `name`, `motion`, `joint`, `axis`, `frames`, `n`, `keys`, `max_error`, `schemes`, `title`",
         ),
         (
             format!("dta = \"data\"\n{DANCE}"),
@@ -155,7 +157,7 @@ fn spec_errors_give_line_column_and_what_was_expected() {
         ),
         (
             graph(&GRAPH1.replace("n = 20\n", "")),
-            "spec.toml:6:1: missing field `n`",
+            "spec.toml:6:1: a graph needs n (frames dropped between keyframes), keys (adaptive keys) or max_error (adaptive keys within that many cm)",
         ),
         (
             DANCE.replace("131_04-dance.amc.gz", "131_05-dance.amc"),
@@ -213,7 +215,7 @@ fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
 fn render_shipped_graphs(out: &Path) -> Spec {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
     let spec = Spec::load(&path, Some(&data_dir())).unwrap();
-    let interpolations = Interpolations::for_cases(&spec, &spec.graph_cases());
+    let interpolations = Interpolations::for_cases(&spec, &spec.graph_cases()).unwrap();
     make_graphs(&spec, &interpolations, out).unwrap();
     spec
 }
@@ -224,7 +226,11 @@ fn csv_series_equal_the_schemes_values_at_every_frame() {
     let spec = render_shipped_graphs(dir.path());
     for graph in &spec.graphs {
         let input = &spec.motions[graph.motion].motion;
-        let keys = Keyframes::uniform(input.frame_count(), graph.dropped).unwrap();
+        let dropped = graph
+            .schedule
+            .uniform_n()
+            .expect("the shipped graphs are uniform");
+        let keys = Keyframes::uniform(input.frame_count(), dropped).unwrap();
         let text =
             std::fs::read_to_string(dir.path().join(format!("graphs/{}.csv", graph.name))).unwrap();
         let (header, rows) = parse_csv(&text);
@@ -472,11 +478,11 @@ fn video_and_analysis_spec_errors() {
     let cases: Vec<(String, &str)> = vec![
         (
             video("scheme = \"slerp\""),
-            "spec.toml:9:10: a video with a scheme needs n (frames dropped between keyframes)",
+            "spec.toml:9:10: a video with a scheme needs n (frames dropped between keyframes), keys (adaptive keys) or max_error (adaptive keys within that many cm)",
         ),
         (
             video("n = 4"),
-            "spec.toml:9:5: n is only used with a scheme: add scheme = \"...\" or remove n",
+            "spec.toml:9:5: n, keys and max_error are only used with a scheme: add scheme = \"...\" or remove them",
         ),
         (
             video("stride = 0"),
@@ -496,11 +502,11 @@ fn video_and_analysis_spec_errors() {
         ),
         (
             video("fps = 30"),
-            "spec.toml:9:1: unknown field `fps`, expected one of `name`, `motion`, `scheme`, `n`, `frames`, `stride`, `mp4`",
+            "spec.toml:9:1: unknown field `fps`, expected one of `name`, `motion`, `scheme`, `n`, `keys`, `max_error`, `frames`, `stride`, `mp4`",
         ),
         (
             analysis("n = []"),
-            "spec.toml:8:5: n lists no value of N (e.g. n = [5, 10, 20, 40])",
+            "spec.toml:8:5: an analysis lists no schedule: give n = [N, …] (e.g. n = [5, 10, 20, 40]), keys = [K, …] or max_error = [CM, …]",
         ),
         (
             analysis("n = [5, 2000]"),
@@ -509,6 +515,30 @@ fn video_and_analysis_spec_errors() {
         (
             analysis("n = [5]\nschemes = []"),
             "spec.toml:9:11: schemes lists no scheme (leave it out for every scheme)",
+        ),
+        (
+            video("scheme = \"slerp\"\nn = 4\nkeys = 40"),
+            "spec.toml:11:8: give one of n, keys and max_error, not several",
+        ),
+        (
+            video("scheme = \"slerp\"\nkeys = 1"),
+            "spec.toml:10:8: keys = 1: adaptive keys need at least 2 (the first and the last frame) and fewer than the motion's 1086 frames, so that something is interpolated",
+        ),
+        (
+            video("scheme = \"slerp\"\nmax_error = 0"),
+            "spec.toml:10:13: max_error must be a positive number of centimetres, found 0",
+        ),
+        (
+            video("keys = 40"),
+            "spec.toml:9:8: n, keys and max_error are only used with a scheme: add scheme = \"...\" or remove them",
+        ),
+        (
+            analysis("keys = [52, 1086]"),
+            "spec.toml:8:13: keys = 1086: adaptive keys need at least 2 (the first and the last frame) and fewer than the motion's 1086 frames, so that something is interpolated",
+        ),
+        (
+            analysis("max_error = [2, -1]"),
+            "spec.toml:8:17: max_error must be a positive number of centimetres, found -1",
         ),
     ];
     assert_spec_errors(&cases);
@@ -521,4 +551,25 @@ fn video_and_analysis_spec_errors() {
     )
     .unwrap();
     assert_eq!(spec.analysis_cases().len(), 2 * Scheme::ALL.len());
+
+    // Adaptive schedules go wherever N goes: a key count and an error bound.
+    let spec = Spec::parse(
+        Path::new("spec.toml"),
+        &format!(
+            "{}\n[[video]]\nname = \"v\"\nmotion = \"dance\"\nscheme = \"slerp\"\nmax_error = 2.5\n",
+            analysis("n = [5]\nkeys = [52, 52]\nschemes = [\"squad\"]")
+        ),
+        Some(&data_dir()),
+    )
+    .unwrap();
+    let schedules: Vec<Schedule> = spec.analyses.iter().map(|case| case.schedule).collect();
+    assert_eq!(
+        schedules,
+        [Schedule::Uniform(5), Schedule::Adaptive(Budget::Keys(52))]
+    );
+    let overlay = spec.videos[0].scheme.as_ref().unwrap();
+    assert_eq!(
+        overlay.schedule,
+        Schedule::Adaptive(Budget::MaxErrorCm(2.5))
+    );
 }

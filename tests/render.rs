@@ -320,7 +320,7 @@ fn a_video_writes_named_pngs_and_a_playable_mp4() {
         overlay: Some(Overlay::Interpolated {
             motion: &interpolated,
             scheme: Scheme::Slerp,
-            dropped: 40,
+            setting: "N = 40",
             keys: &keys,
         }),
         frames: frames.clone(),

@@ -10,6 +10,7 @@ use common::*;
 use mocap_interp::Keyframes;
 use mocap_interp::Scheme;
 use mocap_interp::analysis::error_figures;
+use mocap_interp::schedule::Schedule;
 
 /// Figures computed from a handful of frames agree with the hand values to this.
 const HAND_TOLERANCE: f64 = 1e-9;
@@ -39,7 +40,7 @@ fn a_bone_turned_ten_degrees_off_gives_ten_degrees_and_known_centimetres() {
         &interpolated,
         &keys,
         Scheme::Slerp,
-        3,
+        Schedule::Uniform(3),
     );
     assert_eq!(figures.frames, 3);
     close(figures.joint_angle_degrees.max, 10.0, "max angle");
@@ -90,7 +91,7 @@ fn a_root_offset_gives_a_known_root_error() {
         &interpolated,
         &keys,
         Scheme::LinearEuler,
-        1,
+        Schedule::Uniform(1),
     );
     let expected = 5.0 * 2.54 / 0.45;
     close(figures.root_position_cm.rms, expected, "root RMS");
@@ -181,7 +182,7 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     assert_eq!(errors.len(), 2 * Scheme::ALL.len());
     for figures in errors {
         let scheme = figures["scheme"].as_str().unwrap();
-        let n = figures["dropped"].as_u64().unwrap();
+        let n = figures["schedule"]["n"].as_u64().unwrap();
         let rms = format!(
             "{:.2}",
             figures["joint_angle_degrees"]["rms"].as_f64().unwrap()
@@ -194,10 +195,13 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
             "{:.2}",
             figures["root_position_cm"]["rms"].as_f64().unwrap()
         );
-        let md_row = format!("| run | {n} | {scheme} | {} | {rms} |", figures["frames"]);
+        let md_row = format!(
+            "| run | N = {n} | {scheme} | {} | {rms} |",
+            figures["frames"]
+        );
         assert!(markdown.contains(&md_row), "Markdown has {md_row}");
         let html_row = format!(
-            "<tr><td class=\"l\">run</td><td>{n}</td><td class=\"l\">{scheme}</td><td>{}</td><td>{rms}</td>",
+            "<tr><td class=\"l\">run</td><td class=\"l\">N = {n}</td><td class=\"l\">{scheme}</td><td>{}</td><td>{rms}</td>",
             figures["frames"]
         );
         assert!(html.contains(&html_row), "HTML has {html_row}");

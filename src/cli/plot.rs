@@ -5,12 +5,13 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use mocap_interp::formats::{file_label, read_amc, read_asf};
-use mocap_interp::graphs::graph_series;
+use mocap_interp::graphs::{SchemeResult, graph_series};
 use mocap_interp::layout::GRAPH_EXTENSIONS;
 use mocap_interp::output::{check_file, check_output_name, register_input};
 use mocap_interp::pipeline::write_graph;
 use mocap_interp::plot::GraphLabels;
 use mocap_interp::rotation::Axis;
+use mocap_interp::schedule::Schedule;
 use mocap_interp::skeleton::{Dof, ROOT};
 use mocap_interp::{Keyframes, Scheme, interpolate};
 
@@ -117,11 +118,15 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|&scheme| (scheme, interpolate(&motion, &keys, scheme)))
         .collect();
-    let borrowed: Vec<(Scheme, &mocap_interp::Motion)> = results
+    let borrowed: Vec<SchemeResult<'_>> = results
         .iter()
-        .map(|(scheme, result)| (*scheme, result))
+        .map(|(scheme, result)| SchemeResult {
+            scheme: *scheme,
+            motion: result,
+            keys: &keys,
+        })
         .collect();
-    let series = graph_series(&motion, joint, axis, args.frames.clone(), &keys, &borrowed);
+    let series = graph_series(&motion, joint, axis, args.frames.clone(), &borrowed);
     let stem = file_label(&args.motion).unwrap_or_else(|| "motion".to_string());
     let name = args
         .name
@@ -134,7 +139,7 @@ pub fn run(args: Args) -> Result<()> {
         motion: &stem,
         joint: &args.joint,
         axis: axis_name,
-        dropped: args.dropped,
+        schedule: &Schedule::Uniform(args.dropped),
         title: None,
     };
     let output = write_graph(&args.out, &name, series, &labels)?;

@@ -91,7 +91,7 @@ pub fn run(args: Args) -> Result<()> {
         cases
     };
     let interpolations = timed("interpolate", &mut times, || {
-        Ok(Interpolations::for_cases(&spec, &cases))
+        Interpolations::for_cases(&spec, &cases)
     })?;
     let mut videos = Vec::new();
     let mut adapter = None;
@@ -142,7 +142,7 @@ pub fn run(args: Args) -> Result<()> {
         let errors = timed("error figures", &mut times, || {
             Ok(analyse(&spec, &interpolations))
         })?;
-        let timings = timed("timing", &mut times, || Ok(time_schemes(&spec)))?;
+        let timings = timed("timing", &mut times, || time_schemes(&spec))?;
         // The report lists the stages before it (its own time is printed below).
         let stages = times.clone();
         let report = Report::build(

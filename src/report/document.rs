@@ -177,12 +177,12 @@ fn graph_figure(graph: &GraphSummary) -> Block {
         caption: vec![
             Inline::Strong(graph.name.clone()),
             text(format!(
-                ": {} rotation about {}, frames {}–{}, N = {}, {}: input, {}. Data: ",
+                ": {} rotation about {}, frames {}–{}, {}, {}: input, {}. Data: ",
                 graph.joint,
                 graph.axis.to_uppercase(),
                 graph.frames[0],
                 graph.frames[1],
-                graph.n,
+                graph.schedule.label(),
                 graph.motion,
                 schemes.join(" and ")
             )),
@@ -431,11 +431,11 @@ fn figures_file() -> Option<Section> {
     })
 }
 
-/// The error figures, one row per motion × N × scheme.
+/// The error figures, one row per motion × schedule × scheme.
 pub fn error_table(report: &Report) -> Table {
     let columns = vec![
         ("motion", true),
-        ("N", false),
+        ("keys", true),
         ("scheme", true),
         ("frames", false),
         ("angle RMS °", false),
@@ -459,7 +459,7 @@ pub fn error_table(report: &Report) -> Table {
             let angle = &figures.joint_angle_degrees;
             vec![
                 figures.motion.clone(),
-                figures.dropped.to_string(),
+                figures.schedule.label(),
                 figures.scheme.name().to_string(),
                 figures.frames.to_string(),
                 fixed(angle.rms, 2),

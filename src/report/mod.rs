@@ -20,6 +20,7 @@ use crate::analysis::ErrorFigures;
 use crate::interpolation::Scheme;
 use crate::layout::{REPORT_FILES, graph_path, video_folder};
 use crate::pipeline::{StageTime, StudyOutput};
+use crate::schedule::Schedule;
 use crate::spec::{Spec, VideoSpec};
 use crate::timing::{Machine, SchemeTiming};
 use crate::video::{VideoOutput, frame_file_name, mp4_path};
@@ -40,7 +41,7 @@ pub struct GraphSummary {
     pub joint: String,
     pub axis: String,
     pub frames: [usize; 2],
-    pub n: usize,
+    pub schedule: Schedule,
     pub schemes: Vec<Scheme>,
     /// Paths relative to the output folder.
     pub png: String,
@@ -60,7 +61,7 @@ pub struct VideoSummary {
     pub name: String,
     pub motion: String,
     pub scheme: Option<Scheme>,
-    pub n: Option<usize>,
+    pub schedule: Option<Schedule>,
     /// Relative paths; `None` where the file is not there.
     pub mp4: Option<String>,
     pub frames_folder: String,
@@ -78,12 +79,13 @@ pub struct VideoSummary {
 impl VideoSummary {
     /// "martial-slerp: martial-arts with SLERP, N = 40".
     pub fn title(&self) -> String {
-        match (self.scheme, self.n) {
-            (Some(scheme), Some(n)) => format!(
-                "{}: {} with {}, N = {n}",
+        match (self.scheme, self.schedule) {
+            (Some(scheme), Some(schedule)) => format!(
+                "{}: {} with {}, {}",
                 self.name,
                 self.motion,
-                scheme.title()
+                scheme.title(),
+                schedule.label()
             ),
             _ => format!("{}: {}", self.name, self.motion),
         }
@@ -238,7 +240,7 @@ fn graph_summaries(spec: &Spec, out: &Path) -> Vec<GraphSummary> {
                 joint: motion.skeleton.bone(graph.joint).name.clone(),
                 axis: graph.axis.name().to_string(),
                 frames: [*graph.frames.start(), *graph.frames.end()],
-                n: graph.dropped,
+                schedule: graph.schedule,
                 schemes: graph.schemes.clone(),
                 png: path("png"),
                 svg: path("svg"),
@@ -286,7 +288,7 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         run.errors.iter().find(|figures| {
             figures.motion == motion.name
                 && figures.scheme == overlay.scheme
-                && figures.dropped == overlay.dropped
+                && figures.schedule == overlay.schedule
         })
     });
     let worst_frame = figures.map(|figures| figures.worst_frame);
@@ -322,7 +324,7 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         name: video.name.clone(),
         motion: motion.name.clone(),
         scheme: video.scheme.as_ref().map(|overlay| overlay.scheme),
-        n: video.scheme.as_ref().map(|overlay| overlay.dropped),
+        schedule: video.scheme.as_ref().map(|overlay| overlay.schedule),
         mp4: (video.mp4 && mp4.exists()).then(|| relative(out, &mp4)),
         frames_folder: relative(out, &folder),
         poster,
@@ -353,12 +355,13 @@ impl Report {
         let studies = study_summaries(spec, &run);
         let mut errors = run.errors;
         let motion_order = |name: &str| spec.motions.iter().position(|motion| motion.name == name);
-        errors.sort_by_key(|figures| {
-            (
-                motion_order(&figures.motion),
-                figures.dropped,
-                figures.scheme,
-            )
+        errors.sort_by(|a, b| {
+            let key =
+                |figures: &ErrorFigures| (motion_order(&figures.motion), figures.schedule.order());
+            key(a)
+                .partial_cmp(&key(b))
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then(a.scheme.cmp(&b.scheme))
         });
         let machine = Machine::this();
         let mut findings = narrative::findings(&errors, &run.timings, spec, &machine);

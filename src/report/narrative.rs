@@ -18,11 +18,15 @@ fn percent_change(from: f64, to: f64) -> f64 {
     }
 }
 
-/// The error figures grouped by (motion, N), in first-seen order.
+/// The error figures of uniform schedules grouped by (motion, N), in
+/// first-seen order. (Adaptive keys have findings of their own.)
 fn by_case(errors: &[ErrorFigures]) -> Vec<((String, usize), Vec<&ErrorFigures>)> {
     let mut groups: Vec<((String, usize), Vec<&ErrorFigures>)> = Vec::new();
     for figures in errors {
-        let key = (figures.motion.clone(), figures.dropped);
+        let Some(dropped) = figures.schedule.uniform_n() else {
+            continue;
+        };
+        let key = (figures.motion.clone(), dropped);
         match groups.iter_mut().find(|(existing, _)| *existing == key) {
             Some((_, members)) => members.push(figures),
             None => groups.push((key, vec![figures])),
@@ -96,19 +100,19 @@ fn primary_n(spec: &Spec, motion: &str, errors: &[ErrorFigures]) -> Option<usize
     spec.graphs
         .iter()
         .filter(|graph| graph.motion == index)
-        .map(|graph| graph.dropped)
+        .filter_map(|graph| graph.schedule.uniform_n())
         .chain(
             spec.videos
                 .iter()
                 .filter(|video| video.motion == index)
-                .filter_map(|video| video.scheme.as_ref().map(|overlay| overlay.dropped)),
+                .filter_map(|video| video.scheme.as_ref()?.schedule.uniform_n()),
         )
         .next()
         .or_else(|| {
             errors
                 .iter()
                 .filter(|figures| figures.motion == motion)
-                .map(|figures| figures.dropped)
+                .filter_map(|figures| figures.schedule.uniform_n())
                 .min()
         })
 }
@@ -452,10 +456,12 @@ fn alternative_rotation_curves(run: &Run<'_>, motion: &str) -> Vec<String> {
 fn growth_with_n(run: &Run<'_>, motion: &str) -> Option<String> {
     let mut series: BTreeMap<Scheme, Vec<(usize, f64)>> = BTreeMap::new();
     for figures in run.errors.iter().filter(|figures| figures.motion == motion) {
-        series
-            .entry(figures.scheme)
-            .or_default()
-            .push((figures.dropped, figures.joint_position_cm.rms));
+        if let Some(dropped) = figures.schedule.uniform_n() {
+            series
+                .entry(figures.scheme)
+                .or_default()
+                .push((dropped, figures.joint_position_cm.rms));
+        }
     }
     let mut parts = Vec::new();
     for (scheme, points) in &mut series {

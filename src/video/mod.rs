@@ -40,7 +40,8 @@ pub enum Overlay<'a> {
     Interpolated {
         motion: &'a Motion,
         scheme: Scheme,
-        dropped: usize,
+        /// The key schedule, as the caption names it ("N = 40").
+        setting: &'a str,
         keys: &'a Keyframes,
     },
     /// Another motion file (the `render --overlay` command).
@@ -117,7 +118,7 @@ fn caption_lines(request: &VideoRequest<'_>, frame: usize) -> Vec<Vec<Span>> {
     match request.overlay {
         Some(Overlay::Interpolated {
             scheme,
-            dropped,
+            setting,
             keys,
             ..
         }) => {
@@ -127,7 +128,7 @@ fn caption_lines(request: &VideoRequest<'_>, frame: usize) -> Vec<Vec<Span>> {
                 "interpolated"
             };
             first.push(plain(format!(
-                "  ·  {}, N = {dropped}  ·  {kind}",
+                "  ·  {}, {setting}  ·  {kind}",
                 scheme.title()
             )));
             second.push(plain("   ".to_string()));
