@@ -12,7 +12,7 @@ use mocap_interp::plot::{GRAPH_SIZE, INPUT_COLOUR, scheme_colour};
 use mocap_interp::rotation::{euler_angle_between, nearest_equivalent_euler};
 use mocap_interp::schedule::Schedule;
 use mocap_interp::spec::Spec;
-use mocap_interp::{Keyframes, Scheme, interpolate};
+use mocap_interp::{Scheme, interpolate};
 
 const DANCE: &str = "[[motion]]\nname = \"dance\"\nskeleton = \"131-dance.asf.gz\"\nmotion = \"131_04-dance.amc.gz\"\n";
 
@@ -52,7 +52,10 @@ fn the_shipped_spec_holds_the_assignments_four_graphs() {
         .iter()
         .map(|graph| graph.name.as_str())
         .collect();
-    assert_eq!(names, ["graph1", "graph2", "graph3", "graph4"]);
+    assert_eq!(
+        names,
+        ["graph1", "graph2", "graph3", "graph4", "graph1-adaptive"]
+    );
     let expected = [
         (
             "lfemur",
@@ -78,6 +81,13 @@ fn the_shipped_spec_holds_the_assignments_four_graphs() {
         assert_eq!(graph.schedule, Schedule::Uniform(20));
         assert_eq!(graph.schemes, schemes);
     }
+    // And graph 1's joint on adaptive keys: as many (52) as N = 20 gives.
+    let adaptive = &spec.graphs[4];
+    assert_eq!(adaptive.schedule, Schedule::Adaptive(Budget::Keys(52)));
+    assert_eq!(
+        (adaptive.joint, adaptive.frames.clone()),
+        (spec.graphs[0].joint, 600..=800)
+    );
 }
 
 #[test]
@@ -226,11 +236,7 @@ fn csv_series_equal_the_schemes_values_at_every_frame() {
     let spec = render_shipped_graphs(dir.path());
     for graph in &spec.graphs {
         let input = &spec.motions[graph.motion].motion;
-        let dropped = graph
-            .schedule
-            .uniform_n()
-            .expect("the shipped graphs are uniform");
-        let keys = Keyframes::uniform(input.frame_count(), dropped).unwrap();
+        let skeleton = &spec.motions[graph.motion].skeleton;
         let text =
             std::fs::read_to_string(dir.path().join(format!("graphs/{}.csv", graph.name))).unwrap();
         let (header, rows) = parse_csv(&text);
@@ -238,10 +244,14 @@ fn csv_series_equal_the_schemes_values_at_every_frame() {
         expected_header.extend(graph.schemes.iter().map(|scheme| scheme.name().to_string()));
         assert_eq!(header, expected_header);
         assert_eq!(rows.len(), graph.frames.clone().count());
+        // Each scheme on its own keys (adaptive keys differ by scheme).
         let results: Vec<_> = graph
             .schemes
             .iter()
-            .map(|&scheme| interpolate(input, &keys, scheme))
+            .map(|&scheme| {
+                let keys = graph.schedule.keys_for(skeleton, input, scheme).unwrap();
+                interpolate(input, &keys, scheme)
+            })
             .collect();
         let axis = graph.axis.index();
         for (row, frame) in rows.iter().zip(graph.frames.clone()) {
