@@ -23,8 +23,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Interpolate a motion from its keyframes and write the result as AMC.
+    /// Interpolate a motion from its keyframes and write the result as AMC (or BVH).
     Interpolate(cli::interpolate::Args),
+    /// Write a motion as BVH (for Blender and other tools), or as AMC.
+    Convert(cli::convert::Args),
     /// Print a skeleton's bones and dofs, and a motion's frame count.
     Info(cli::info::Args),
     /// Produce everything a spec (report.toml) declares.
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
     }
     let result = match cli.command {
         Some(Command::Interpolate(args)) => cli::interpolate::run(args),
+        Some(Command::Convert(args)) => cli::convert::run(args),
         Some(Command::Info(args)) => cli::info::run(args),
         Some(Command::Report(args)) => cli::report::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),

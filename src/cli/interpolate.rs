@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use mocap_interp::adaptive::{Budget, select_keys};
-use mocap_interp::formats::{read_amc, read_asf, write_amc_file};
+use mocap_interp::formats::{read_amc, read_asf, write_motion_file};
 use mocap_interp::{Keyframes, Scheme, interpolate};
 
 use super::{millis, say};
@@ -14,7 +14,10 @@ use super::{millis, say};
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  \
     mocap-interp interpolate 131-dance.asf 131_04-dance.amc b e 10 131_04-dance-be-N10.amc\n  \
-    mocap-interp interpolate 131-dance.asf 131_04-dance.amc --method bezier-slerp -n 20 -o out.amc\n\n\
+    mocap-interp interpolate 131-dance.asf 131_04-dance.amc --method bezier-slerp -n 20 -o out.amc\n  \
+    mocap-interp interpolate 131-dance.asf 131_04-dance.amc --method slerp -n 20 -o out.bvh\n\n\
+    The output's name picks its format: .bvh or .bvh.gz writes BVH (centimetres, Y up, 120 fps;\n  \
+    see `convert`), any other name AMC; a name ending in .gz is gzip-compressed.\n\n\
     Course flags: l|b = linear or Bezier, e|q = Euler or quaternion\n  \
     (l e = linear-euler, b e = bezier-euler, l q = slerp, b q = bezier-slerp).")]
 pub struct Args {
@@ -52,7 +55,7 @@ pub struct Args {
     /// Write the keyframes used as one comma-separated line (for --keyframes).
     #[arg(long, value_name = "FILE")]
     pub keyframes_out: Option<PathBuf>,
-    /// Output motion file (.amc).
+    /// Output motion file: .amc (any name but .bvh), or .bvh / .bvh.gz for BVH.
     #[arg(long, short = 'o')]
     pub output: Option<PathBuf>,
 }
@@ -148,7 +151,7 @@ pub fn request(args: &Args) -> Result<Request> {
 
 /// Refuses an output path that is, or would replace, one of the inputs
 /// (under any spelling), before anything is read or written.
-fn ensure_not_an_input(output: &Path, inputs: &[&Path]) -> Result<()> {
+pub(crate) fn ensure_not_an_input(output: &Path, inputs: &[&Path]) -> Result<()> {
     for input in inputs {
         mocap_interp::output::register_input(input);
     }
@@ -238,7 +241,7 @@ pub fn run(args: Args) -> Result<()> {
     }
 
     let write_started = Instant::now();
-    write_amc_file(&request.output, &skeleton, &result)?;
+    write_motion_file(&request.output, &skeleton, &result)?;
     say!(
         "wrote {} in {:.1} ms (total {:.1} ms)",
         request.output.display(),

@@ -1,5 +1,6 @@
 //! One module per command; each has `Args` (clap) and `run`.
 
+pub mod convert;
 pub mod info;
 pub mod interpolate;
 pub mod plot;

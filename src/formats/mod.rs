@@ -1,11 +1,12 @@
 //! File formats: the Acclaim/CMU skeleton (`.asf`) and motion (`.amc`) files.
 //!
 //! This module owns reading text into typed values ([`crate::Skeleton`],
-//! [`crate::Motion`]) and writing motions back, and the error type that says
-//! which file, which line and what was expected.
+//! [`crate::Motion`]) and writing motions back (AMC, or BVH for other tools),
+//! and the error type that says which file, which line and what was expected.
 
 pub mod amc;
 pub mod asf;
+pub mod bvh;
 
 use std::fmt;
 use std::io::{BufReader, Read};
@@ -15,6 +16,21 @@ use std::path::{Path, PathBuf};
 
 pub use amc::{format_number, parse_amc, read_amc, write_amc, write_amc_file};
 pub use asf::{parse_asf, read_asf};
+pub use bvh::{bvh_text, names_bvh, write_bvh};
+
+/// Writes a motion in the format its file name asks for: BVH for a name
+/// ending in `.bvh` or `.bvh.gz`, AMC (the course's 3-dof layout) for any
+/// other; gzip-compressed when the name ends in `.gz`.
+pub fn write_motion_file(
+    path: &Path,
+    skeleton: &crate::Skeleton,
+    motion: &crate::Motion,
+) -> Result<(), FormatError> {
+    match names_bvh(path) {
+        true => write_bvh(path, skeleton, motion),
+        false => write_amc_file(path, skeleton, motion),
+    }
+}
 
 /// An error while reading or writing a skeleton or motion file.
 ///
