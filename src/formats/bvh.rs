@@ -194,20 +194,48 @@ fn vector_text(vector: DVec3) -> String {
 fn channel_values(skeleton: &Skeleton, motion: &Motion, joint_order: &[usize]) -> Vec<f64> {
     let scale = skeleton.units.centimetres_per_unit();
     let frames = JointFrames::new(skeleton, joint_order);
-    let mut previous: Vec<Option<DVec3>> = vec![None; joint_order.len()];
-    let mut values = Vec::with_capacity(motion.frame_count() * (3 + 3 * joint_order.len()));
-    for pose in motion.poses() {
-        values.extend_from_slice(&(pose.root_translation() * scale).to_array());
-        for (slot, euler) in frames.rotations(pose).enumerate() {
-            let euler = match previous[slot] {
-                Some(reference) => nearest_equivalent_euler(euler, reference),
-                None => euler,
-            };
-            previous[slot] = Some(euler);
-            values.extend(ROTATION_CHANNELS.map(|axis| euler[axis.index()]));
+    let per_frame = 3 + 3 * joint_order.len();
+    let mut values = vec![0.0; motion.frame_count() * per_frame];
+    // The principal triples, frame by frame in parallel (the trigonometry
+    // is the cost) ...
+    values
+        .par_chunks_mut(per_frame)
+        .enumerate()
+        .for_each(|(frame, row)| {
+            let pose = motion.pose(frame);
+            row[..3].copy_from_slice(&(pose.root_translation() * scale).to_array());
+            for (slot, euler) in frames.rotations(pose).enumerate() {
+                set_triple(&mut row[3 + 3 * slot..6 + 3 * slot], euler);
+            }
+        });
+    // ... then each made the nearest to the one before it, in frame order.
+    for frame in 1..motion.frame_count() {
+        let (before, row) =
+            values[(frame - 1) * per_frame..(frame + 1) * per_frame].split_at_mut(per_frame);
+        for slot in 0..joint_order.len() {
+            let channels = 3 + 3 * slot..6 + 3 * slot;
+            let reference = triple(&before[channels.clone()]);
+            let nearest = nearest_equivalent_euler(triple(&row[channels.clone()]), reference);
+            set_triple(&mut row[channels], nearest);
         }
     }
     values
+}
+
+/// The `(x, y, z)` angles of three rotation channels in [`ROTATION_CHANNELS`] order.
+fn triple(channels: &[f64]) -> DVec3 {
+    let mut euler = DVec3::ZERO;
+    for (axis, &value) in ROTATION_CHANNELS.iter().zip(channels) {
+        euler[axis.index()] = value;
+    }
+    euler
+}
+
+/// Writes `(x, y, z)` angles into three channels in [`ROTATION_CHANNELS`] order.
+fn set_triple(channels: &mut [f64], euler: DVec3) {
+    for (axis, value) in ROTATION_CHANNELS.iter().zip(channels) {
+        *value = euler[axis.index()];
+    }
 }
 
 /// Each joint's axis frame `C_b` and its inverse, in the file's joint order.
