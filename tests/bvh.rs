@@ -347,7 +347,8 @@ fn bad_input_to_convert_is_explained_and_writes_nothing() {
     let broken = dir.path().join("broken.amc");
     std::fs::write(&broken, good.replace("hand 0 0\n", "hand 0 x\n")).unwrap();
     let out = dir.path().join("out.bvh");
-    let cases: [(&[&str], &str); 5] = [
+    let respelled = dir.path().join("missing/../tiny.amc");
+    let cases: [(&[&str], &str); 6] = [
         (
             &["convert", "nowhere.asf", path_str(&amc), path_str(&out)],
             "error: nowhere.asf: No such file",
@@ -368,6 +369,15 @@ fn bad_input_to_convert_is_explained_and_writes_nothing() {
                 path_str(dir.path()),
             ],
             path_str(dir.path()),
+        ),
+        (
+            &[
+                "convert",
+                path_str(&asf),
+                path_str(&amc),
+                path_str(&respelled),
+            ],
+            "inputs are never overwritten",
         ),
         (&["convert", path_str(&asf), path_str(&amc)], "Usage:"),
     ];
