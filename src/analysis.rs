@@ -1,8 +1,12 @@
-//! Error figures: how far an interpolated motion is from its input over the
-//! interpolated (non-key) frames — the joint-angle error as the geodesic
-//! angle between rotations, the joint-position error through forward
-//! kinematics, and the root-position error, in degrees and centimetres.
-//! Computing only: the report presents these numbers.
+//! Error figures: how far a candidate motion is from its input over a set of
+//! frames — the joint-angle error as the geodesic angle between rotations,
+//! the joint-position error through forward kinematics, and the
+//! root-position error, in degrees and centimetres. A scheme's figures are
+//! over the frames its schedule interpolates (non-key, not copied); a file
+//! from elsewhere (`compare`) is measured the same way, over all frames or a
+//! schedule's. Computing only: the report and `compare` present these numbers.
+
+use std::ops::Deref;
 
 use serde::Serialize;
 
@@ -32,28 +36,75 @@ pub struct BoneError {
     pub max_frame: usize,
 }
 
-/// How far one scheme's result is from the input.
+/// How far a candidate motion is from its input over a set of frames.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Measurement {
+    /// Frames the figures are over.
+    pub frames: usize,
+    /// Geodesic angle between candidate and input rotation, degrees, over
+    /// every bone with dofs (root included) and every measured frame.
+    pub joint_angle_degrees: Spread,
+    /// Per bone with dofs, worst RMS first.
+    pub bones: Vec<BoneError>,
+    /// Distance between candidate and input joint positions, cm, over
+    /// every joint and every measured frame.
+    pub joint_position_cm: Spread,
+    /// Distance between candidate and input root positions, cm.
+    pub root_position_cm: Spread,
+    /// The frame whose largest joint-position error is the largest: the
+    /// moment where the candidate pose is visibly furthest off (frame 0 when
+    /// no frame is measured).
+    pub worst_frame: usize,
+}
+
+/// How far one scheme's result is from the input, over the frames its
+/// schedule interpolates.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ErrorFigures {
     pub motion: String,
     pub scheme: Scheme,
     /// N.
     pub dropped: usize,
-    /// Frames the figures are over (the interpolated ones).
-    pub frames: usize,
-    /// Geodesic angle between interpolated and input rotation, degrees, over
-    /// every bone with dofs (root included) and every interpolated frame.
-    pub joint_angle_degrees: Spread,
-    /// Per bone with dofs, worst RMS first.
-    pub bones: Vec<BoneError>,
-    /// Distance between interpolated and input joint positions, cm, over
-    /// every joint and every interpolated frame.
-    pub joint_position_cm: Spread,
-    /// Distance between interpolated and input root positions, cm.
-    pub root_position_cm: Spread,
-    /// The frame whose largest joint-position error is the largest: the
-    /// moment where the interpolated pose is visibly furthest off.
-    pub worst_frame: usize,
+    /// The figures (their fields sit beside `motion` and `scheme` in JSON).
+    #[serde(flatten)]
+    pub measured: Measurement,
+}
+
+/// The figures are read as fields of the case (`figures.joint_position_cm`).
+impl Deref for ErrorFigures {
+    type Target = Measurement;
+
+    fn deref(&self) -> &Measurement {
+        &self.measured
+    }
+}
+
+/// How far a candidate motion from a file (another tool's output, say) is
+/// from the input: the same object as an [`ErrorFigures`], with the
+/// candidate's label and file in place of a scheme.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CandidateFigures {
+    pub motion: String,
+    /// What the candidate is called (by default its file name without extension).
+    pub candidate: String,
+    /// The candidate file, as given.
+    pub file: String,
+    /// N, when the figures are over the frames that the uniform schedule
+    /// for N interpolates; absent for all frames or explicit keyframes.
+    pub dropped: Option<usize>,
+    #[serde(flatten)]
+    pub measured: Measurement,
+}
+
+/// A candidate that cannot be measured against the input.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MeasureError {
+    #[error(
+        "the candidate has {candidate} frames but the input has {input}: a candidate holds one frame per input frame"
+    )]
+    FrameCount { input: usize, candidate: usize },
+    #[error("frame {frame} is beyond the motions' last frame {last}")]
+    FrameOutOfRange { frame: usize, last: usize },
 }
 
 /// Running sums for an RMS and a maximum.
@@ -95,20 +146,25 @@ impl Accumulator {
     }
 }
 
-/// Compares `interpolated` with `input` over the interpolated frames of `keys`.
+/// Measures `candidate` against `input` (both on `skeleton`) over `frames`
+/// (0-based, each counted as often as it is given).
 ///
 /// # Panics
-/// If the motions do not match the skeleton or the schedule.
-pub fn error_figures(
+/// If a motion does not have the skeleton's bones.
+pub fn measure(
     skeleton: &Skeleton,
-    motion_name: &str,
     input: &Motion,
-    interpolated: &Motion,
-    keys: &Keyframes,
-    scheme: Scheme,
-    dropped: usize,
-) -> ErrorFigures {
-    assert_eq!(input.frame_count(), interpolated.frame_count());
+    candidate: &Motion,
+    frames: impl IntoIterator<Item = usize>,
+) -> Result<Measurement, MeasureError> {
+    assert_eq!(input.bone_count(), skeleton.bone_count());
+    assert_eq!(candidate.bone_count(), skeleton.bone_count());
+    if input.frame_count() != candidate.frame_count() {
+        return Err(MeasureError::FrameCount {
+            input: input.frame_count(),
+            candidate: candidate.frame_count(),
+        });
+    }
     let kinematics = Kinematics::new(skeleton);
     let centimetres = skeleton.units.centimetres_per_unit();
     let moving: Vec<usize> = (0..skeleton.bone_count())
@@ -118,22 +174,31 @@ pub fn error_figures(
     let mut per_bone: Vec<Accumulator> = moving.iter().map(|_| Accumulator::default()).collect();
     let mut position = Accumulator::default();
     let mut root = Accumulator::default();
-    let (mut worst_frame, mut worst_distance) = (keys.frames()[0], f64::NEG_INFINITY);
-    let (mut placements_input, mut placements_result) = (Vec::new(), Vec::new());
-    let mut frames = 0;
-    for point in keys.interpolated_frames() {
-        let frame = point.frame;
-        frames += 1;
-        let (a, b) = (input.pose(frame), interpolated.pose(frame));
+    let (mut worst_frame, mut worst_distance) = (0, f64::NEG_INFINITY);
+    let (mut placements_input, mut placements_candidate) = (Vec::new(), Vec::new());
+    let mut measured = 0;
+    for frame in frames {
+        if frame >= input.frame_count() {
+            return Err(MeasureError::FrameOutOfRange {
+                frame,
+                last: input.frame_count().saturating_sub(1),
+            });
+        }
+        measured += 1;
+        let (a, b) = (input.pose(frame), candidate.pose(frame));
         for (slot, &bone) in moving.iter().enumerate() {
             let degrees = euler_angle_between(a.rotation(bone), b.rotation(bone));
             angle.add(degrees, frame, bone);
             per_bone[slot].add(degrees, frame, bone);
         }
         kinematics.solve_into(a, &mut placements_input);
-        kinematics.solve_into(b, &mut placements_result);
+        kinematics.solve_into(b, &mut placements_candidate);
         let mut frame_worst = 0.0f64;
-        for (bone, (p, q)) in placements_input.iter().zip(&placements_result).enumerate() {
+        for (bone, (p, q)) in placements_input
+            .iter()
+            .zip(&placements_candidate)
+            .enumerate()
+        {
             let distance = (p.end - q.end).length() * centimetres;
             position.add(distance, frame, bone);
             frame_worst = frame_worst.max(distance);
@@ -159,15 +224,36 @@ pub fn error_figures(
         .collect();
     bones.sort_by(|x, y| y.rms_degrees.total_cmp(&x.rms_degrees));
     let name = |bone: usize| skeleton.bone(bone).name.as_str();
-    ErrorFigures {
-        motion: motion_name.to_string(),
-        scheme,
-        dropped,
-        frames,
+    Ok(Measurement {
+        frames: measured,
         joint_angle_degrees: angle.spread(Some(name(angle.max_bone))),
         bones,
         joint_position_cm: position.spread(Some(name(position.max_bone))),
         root_position_cm: root.spread(None),
         worst_frame,
+    })
+}
+
+/// Compares `interpolated` with `input` over the interpolated frames of `keys`.
+///
+/// # Panics
+/// If the motions do not match the skeleton or the schedule.
+pub fn error_figures(
+    skeleton: &Skeleton,
+    motion_name: &str,
+    input: &Motion,
+    interpolated: &Motion,
+    keys: &Keyframes,
+    scheme: Scheme,
+    dropped: usize,
+) -> ErrorFigures {
+    let frames = keys.interpolated_frames().map(|point| point.frame);
+    let measured = measure(skeleton, input, interpolated, frames)
+        .expect("a scheme's result has the input's frames");
+    ErrorFigures {
+        motion: motion_name.to_string(),
+        scheme,
+        dropped,
+        measured,
     }
 }

@@ -33,6 +33,8 @@ enum Command {
     Plot(cli::plot::Args),
     /// Render a motion, or two overlaid (red and green), to PNGs and an MP4.
     Render(cli::render::Args),
+    /// Measure any AMC file against the input with the report's error figures.
+    Compare(cli::compare::Args),
 }
 
 fn main() -> ExitCode {
@@ -58,13 +60,14 @@ fn main() -> ExitCode {
         Some(Command::Report(args)) => cli::report::run(args),
         Some(Command::Plot(args)) => cli::plot::run(args),
         Some(Command::Render(args)) => cli::render::run(args),
+        Some(Command::Compare(args)) => cli::compare::run(args),
         None => cli::report::run(cli::report::Args::default()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("error: {}", cli::error_message(&error));
-            ExitCode::FAILURE
+            cli::exit_status(&error)
         }
     }
 }

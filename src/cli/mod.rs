@@ -1,5 +1,6 @@
 //! One module per command; each has `Args` (clap) and `run`.
 
+pub mod compare;
 pub mod info;
 pub mod interpolate;
 pub mod plot;
@@ -23,6 +24,15 @@ pub fn write_line(text: std::fmt::Arguments<'_>) {
         && error.kind() == std::io::ErrorKind::BrokenPipe
     {
         std::process::exit(0);
+    }
+}
+
+/// The exit status for a failed command: 3 for a candidate measured above
+/// `compare --max-rms-cm`, 1 for every other error.
+pub fn exit_status(error: &anyhow::Error) -> std::process::ExitCode {
+    match error.downcast_ref::<compare::AboveBound>() {
+        Some(_) => std::process::ExitCode::from(compare::ABOVE_BOUND_STATUS),
+        None => std::process::ExitCode::FAILURE,
     }
 }
 

@@ -1,0 +1,231 @@
+//! `mocap-interp compare`: measures any AMC file (another interpolator's
+//! output) against the input with the report's error figures, over all
+//! frames or over the frames a schedule interpolates.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use mocap_interp::Keyframes;
+use mocap_interp::analysis::{CandidateFigures, Measurement, Spread, measure};
+use mocap_interp::formats::{file_label, read_amc, read_asf};
+
+use super::say;
+
+/// The exit status when the joint-position RMS is above `--max-rms-cm`.
+pub const ABOVE_BOUND_STATUS: u8 = 3;
+
+/// A candidate measured, and found above the grader's bound.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: the joint-position RMS, {rms:.3} cm, is above --max-rms-cm {bound}")]
+pub struct AboveBound {
+    file: String,
+    rms: f64,
+    bound: f64,
+}
+
+#[derive(clap::Args)]
+#[command(after_help = "Examples:\n  \
+    mocap-interp compare 131-dance.asf 131_04-dance.amc mine.amc -n 20\n  \
+    mocap-interp compare 131-dance.asf 131_04-dance.amc mine.amc -n 20 --json --max-rms-cm 2\n\n\
+    Exit status: 0 when measured (and within --max-rms-cm), 1 on an error\n  \
+    (unreadable file, frame-count or skeleton mismatch), 3 when the joint-position\n  \
+    RMS is above --max-rms-cm (after printing the figures).")]
+pub struct Args {
+    /// Skeleton file (.asf).
+    pub skeleton: PathBuf,
+    /// The input motion (.amc): what the candidate is measured against.
+    pub input: PathBuf,
+    /// The candidate motion (.amc), one frame per input frame; 3-dof
+    /// (`:FORCE-ALL-JOINTS-BE-3DOF`) or the ASF's own dofs.
+    pub candidate: PathBuf,
+    /// Measure over the frames that N interpolates (keyframes 0, N+1,
+    /// 2(N+1), …; the frames the report measures for that N) instead of all.
+    #[arg(long = "dropped", short = 'n', value_name = "N")]
+    pub dropped: Option<usize>,
+    /// Measure over the frames between these 0-based keyframes
+    /// (comma-separated, increasing) instead of all.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "FRAMES",
+        conflicts_with = "dropped"
+    )]
+    pub keyframes: Vec<usize>,
+    /// What to call the candidate (default: its file name without extension).
+    #[arg(long)]
+    pub label: Option<String>,
+    /// Print the figures as one JSON object (a `summary.json` `errors[]`
+    /// entry, with `candidate` and `file` in place of `scheme`).
+    #[arg(long)]
+    pub json: bool,
+    /// Exit with status 3 when the joint-position RMS is above CM centimetres.
+    #[arg(long, value_name = "CM", value_parser = parse_bound)]
+    pub max_rms_cm: Option<f64>,
+}
+
+/// A bound in centimetres: a finite number ≥ 0.
+fn parse_bound(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(value) if value.is_finite() && value >= 0.0 => Ok(value),
+        _ => Err(format!(
+            "expected a distance in centimetres ≥ 0, found '{text}'"
+        )),
+    }
+}
+
+/// Which frames are measured.
+enum Frames {
+    All,
+    Uniform(usize),
+    Explicit(Vec<usize>),
+}
+
+impl Frames {
+    fn of(args: &Args) -> Frames {
+        match (args.dropped, args.keyframes.is_empty()) {
+            (Some(dropped), _) => Frames::Uniform(dropped),
+            (None, false) => Frames::Explicit(args.keyframes.clone()),
+            (None, true) => Frames::All,
+        }
+    }
+
+    /// The schedule whose interpolated frames are measured, if any.
+    fn keys(&self, frame_count: usize) -> Result<Option<Keyframes>> {
+        Ok(match self {
+            Frames::All => None,
+            Frames::Uniform(dropped) => Some(Keyframes::uniform(frame_count, *dropped)?),
+            Frames::Explicit(frames) => {
+                Some(Keyframes::explicit(frame_count, frames.clone()).context("--keyframes")?)
+            }
+        })
+    }
+
+    /// How the measured frames are chosen, in words.
+    fn describe(&self) -> String {
+        match self {
+            Frames::All => "all frames".to_string(),
+            Frames::Uniform(dropped) => format!("the frames {} interpolates", n_label(*dropped)),
+            Frames::Explicit(frames) => {
+                format!("the frames between the {} keyframes given", frames.len())
+            }
+        }
+    }
+
+    fn dropped(&self) -> Option<usize> {
+        match self {
+            Frames::Uniform(dropped) => Some(*dropped),
+            _ => None,
+        }
+    }
+}
+
+/// How N is shown (one place, for the schedule labels to come).
+fn n_label(dropped: usize) -> String {
+    format!("N = {dropped}")
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let skeleton = read_asf(&args.skeleton)?;
+    let input = read_amc(&args.input, &skeleton)?;
+    let candidate = read_amc(&args.candidate, &skeleton)?;
+    let frames = Frames::of(&args);
+    let keys = frames.keys(input.frame_count())?;
+    let measured = match &keys {
+        Some(keys) => measure(
+            &skeleton,
+            &input,
+            &candidate,
+            keys.interpolated_frames().map(|point| point.frame),
+        ),
+        None => measure(&skeleton, &input, &candidate, 0..input.frame_count()),
+    };
+    let measured = measured.with_context(|| {
+        format!(
+            "comparing {} with {}",
+            args.candidate.display(),
+            args.input.display()
+        )
+    })?;
+    let figures = CandidateFigures {
+        motion: file_label(&args.input).unwrap_or_default(),
+        candidate: args
+            .label
+            .clone()
+            .or_else(|| file_label(&args.candidate))
+            .unwrap_or_default(),
+        file: args.candidate.display().to_string(),
+        dropped: frames.dropped(),
+        measured,
+    };
+    if args.json {
+        say!("{}", serde_json::to_string(&figures)?);
+    } else {
+        print_figures(&args, &frames, input.frame_count(), &figures.measured);
+    }
+    let Some(bound) = args.max_rms_cm else {
+        return Ok(());
+    };
+    let rms = figures.measured.joint_position_cm.rms;
+    if rms > bound {
+        return Err(AboveBound {
+            file: figures.file,
+            rms,
+            bound,
+        }
+        .into());
+    }
+    if !args.json {
+        say!("joint-position RMS {rms:.3} cm is within --max-rms-cm {bound}");
+    }
+    Ok(())
+}
+
+fn print_figures(args: &Args, frames: &Frames, frame_count: usize, measured: &Measurement) {
+    say!(
+        "{} against {}: {} of {} frames ({})",
+        args.candidate.display(),
+        args.input.display(),
+        measured.frames,
+        frame_count,
+        frames.describe()
+    );
+    let spread = |spread: &Spread, unit: &str| {
+        let at = match &spread.max_bone {
+            Some(bone) => format!("frame {}, {bone}", spread.max_frame),
+            None => format!("frame {}", spread.max_frame),
+        };
+        format!(
+            "{:.3}{unit} RMS, {:.2}{unit} at most ({at})",
+            spread.rms, spread.max
+        )
+    };
+    say!(
+        "joint angle     {}",
+        spread(&measured.joint_angle_degrees, "°")
+    );
+    say!(
+        "joint position  {}",
+        spread(&measured.joint_position_cm, " cm")
+    );
+    say!(
+        "root position   {}",
+        spread(&measured.root_position_cm, " cm")
+    );
+    say!("worst frame     {}", measured.worst_frame);
+    say!("joint angle per bone, worst RMS first:");
+    let width = measured
+        .bones
+        .iter()
+        .map(|bone| bone.bone.chars().count())
+        .max()
+        .unwrap_or(0);
+    for bone in &measured.bones {
+        say!(
+            "  {:<width$}  {:8.3}° RMS  {:8.2}° at most (frame {})",
+            bone.bone,
+            bone.rms_degrees,
+            bone.max_degrees,
+            bone.max_frame
+        );
+    }
+}
