@@ -6,8 +6,10 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use mocap_interp::adaptive::{Budget, select_keys};
-use mocap_interp::formats::{read_amc, read_asf, write_amc_file};
-use mocap_interp::{Keyframes, Scheme, interpolate};
+use mocap_interp::analysis::measure;
+use mocap_interp::dofs::restrict_to_asf_dofs;
+use mocap_interp::formats::{DofLayout, read_amc, read_asf, write_amc_file_with};
+use mocap_interp::{Keyframes, Motion, Scheme, Skeleton, interpolate};
 
 use super::{millis, say};
 
@@ -55,6 +57,12 @@ pub struct Args {
     /// Output motion file (.amc).
     #[arg(long, short = 'o')]
     pub output: Option<PathBuf>,
+    /// Values per bone line: `3`, the course's :FORCE-ALL-JOINTS-BE-3DOF
+    /// (three on every bone); or `asf`, standard AMC with each bone's own
+    /// ASF dofs only, the nearest rotation they express (the joint-position
+    /// cost of that against the 3-dof result is printed).
+    #[arg(long, value_enum, default_value_t = DofLayout::ThreeDof)]
+    pub dofs: DofLayout,
 }
 
 /// Which frames are keyframes.
@@ -156,6 +164,22 @@ fn ensure_not_an_input(output: &Path, inputs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
+/// `result` with every bone kept to its ASF dofs, after saying how far
+/// that moves the joints from `result`.
+fn kept_to_asf_dofs(skeleton: &Skeleton, result: &Motion) -> Result<Motion> {
+    let restricted = restrict_to_asf_dofs(skeleton, result);
+    let cost = measure(skeleton, result, &restricted, 0..result.frame_count())?;
+    let worst = &cost.joint_position_cm;
+    say!(
+        "--dofs asf: each bone kept to its ASF dofs moves the joints from the 3-dof result by {:.4} cm RMS, {:.3} cm at most (frame {}, {})",
+        worst.rms,
+        worst.max,
+        worst.max_frame,
+        worst.max_bone.as_deref().unwrap_or("")
+    );
+    Ok(restricted)
+}
+
 /// Writes the keyframes as one comma-separated line, as `--keyframes` takes them.
 fn write_keyframes(path: &Path, keys: &Keyframes) -> Result<()> {
     let line: Vec<String> = keys
@@ -237,8 +261,12 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
 
+    let result = match args.dofs {
+        DofLayout::ThreeDof => result,
+        DofLayout::Asf => kept_to_asf_dofs(&skeleton, &result)?,
+    };
     let write_started = Instant::now();
-    write_amc_file(&request.output, &skeleton, &result)?;
+    write_amc_file_with(&request.output, &skeleton, &result, args.dofs)?;
     say!(
         "wrote {} in {:.1} ms (total {:.1} ms)",
         request.output.display(),

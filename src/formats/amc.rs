@@ -3,7 +3,8 @@
 //! The reader checks every line against the skeleton: bones known, the value
 //! count equal to the bone's dof count (3 under `:FORCE-ALL-JOINTS-BE-3DOF`),
 //! every bone with dofs present once per frame, frame numbers consecutive.
-//! The writer produces the course's `:FORCE-ALL-JOINTS-BE-3DOF` layout.
+//! The writer produces the course's `:FORCE-ALL-JOINTS-BE-3DOF` layout, or
+//! standard AMC with each bone's own ASF dofs only ([`DofLayout`]).
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -25,6 +26,19 @@ pub const MAX_ABS_VALUE: f64 = 1e9;
 
 /// The header keyword for files whose every dof-bearing bone has 3 values.
 pub const FORCE_3DOF: &str = ":FORCE-ALL-JOINTS-BE-3DOF";
+
+/// Which values an AMC file holds on each bone line.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum DofLayout {
+    /// The course's `:FORCE-ALL-JOINTS-BE-3DOF` files: three rotation values
+    /// for every bone with dofs (the course's player reads them).
+    #[default]
+    #[value(name = "3")]
+    ThreeDof,
+    /// Standard AMC: each bone's own ASF dofs only, as readers that follow
+    /// the ASF expect.
+    Asf,
+}
 
 /// Reads and parses an AMC file against a skeleton.
 pub fn read_amc(path: impl AsRef<Path>, skeleton: &Skeleton) -> Result<Motion, FormatError> {
@@ -436,13 +450,34 @@ pub fn write_amc(
     skeleton: &Skeleton,
     motion: &Motion,
 ) -> std::io::Result<()> {
+    write_amc_with(out, skeleton, motion, DofLayout::ThreeDof)
+}
+
+/// Writes `motion` as AMC text in `layout`: as [`write_amc`], or, for
+/// [`DofLayout::Asf`], under `:FULLY-SPECIFIED` and `:DEGREES` only, each
+/// bone line with its own dofs in ASF order. That layout leaves out the
+/// values of axes a bone has no dof for: keep the motion to the bones' dofs
+/// first ([`crate::dofs::restrict_to_asf_dofs`]) so that nothing is lost.
+pub fn write_amc_with(
+    out: &mut impl Write,
+    skeleton: &Skeleton,
+    motion: &Motion,
+    layout: DofLayout,
+) -> std::io::Result<()> {
     assert_eq!(
         motion.bone_count(),
         skeleton.bone_count(),
         "motion and skeleton must have the same bones"
     );
-    let layouts = bone_layouts(skeleton, true);
-    out.write_all(b":FULLY-SPECIFIED\n:FORCE-ALL-JOINTS-BE-3DOF\n:DEGREES\n")?;
+    let (header, forced_3dof): (&[u8], bool) = match layout {
+        DofLayout::ThreeDof => (
+            b":FULLY-SPECIFIED\n:FORCE-ALL-JOINTS-BE-3DOF\n:DEGREES\n",
+            true,
+        ),
+        DofLayout::Asf => (b":FULLY-SPECIFIED\n:DEGREES\n", false),
+    };
+    let layouts = bone_layouts(skeleton, forced_3dof);
+    out.write_all(header)?;
     // Formatting numbers is the cost: format blocks of frames in parallel,
     // then write them in order.
     const FRAMES_PER_BLOCK: usize = 256;
@@ -498,14 +533,24 @@ pub fn write_amc_file(
     skeleton: &Skeleton,
     motion: &Motion,
 ) -> Result<(), FormatError> {
+    write_amc_file_with(path, skeleton, motion, DofLayout::ThreeDof)
+}
+
+/// [`write_amc_file`] in `layout` (see [`write_amc_with`]).
+pub fn write_amc_file_with(
+    path: &Path,
+    skeleton: &Skeleton,
+    motion: &Motion,
+    layout: DofLayout,
+) -> Result<(), FormatError> {
     write_atomically(path, |out| {
         if super::names_gzip(path) {
             let mut compressed = GzEncoder::new(out, Compression::default());
-            write_amc(&mut compressed, skeleton, motion)?;
+            write_amc_with(&mut compressed, skeleton, motion, layout)?;
             compressed.finish()?;
             Ok(())
         } else {
-            write_amc(out, skeleton, motion)
+            write_amc_with(out, skeleton, motion, layout)
         }
     })
     .map_err(FormatError::from)

@@ -13,7 +13,10 @@ use std::io::{BufReader, Read};
 use flate2::bufread::MultiGzDecoder;
 use std::path::{Path, PathBuf};
 
-pub use amc::{format_number, parse_amc, read_amc, write_amc, write_amc_file};
+pub use amc::{
+    DofLayout, format_number, parse_amc, read_amc, write_amc, write_amc_file, write_amc_file_with,
+    write_amc_with,
+};
 pub use asf::{parse_asf, read_asf};
 
 /// An error while reading or writing a skeleton or motion file.
