@@ -5,14 +5,15 @@
 //!
 //! A bone's rotation is `Rz(rz) · Ry(ry) · Rx(rx)` with its missing axes at
 //! 0 (MOCAP.md), so a bone with dofs on axes A before B (in x, y, z order)
-//! turns by `q_B(b) · q_A(a)`. With `c = cos(·/2)`, `s = sin(·/2)` that
-//! quaternion is `(c_b, s_b) · K-basis · (c_a, s_a)`: a bilinear form in two
-//! unit 2-vectors over the orthonormal basis `1, e_A, e_B, e_B e_A`. Its
-//! alignment with a target `q` is `uᵀ K v`, `K` the target's components on
-//! that basis, so the nearest rotation is given exactly by the top singular
-//! pair of the 2×2 `K` (the geodesic angle is `2·acos σ_max`); one dof is
-//! the same with a single column. Angles are then chosen modulo 360°
-//! nearest a reference (the previous frame), so they stay continuous.
+//! turns by the quaternion `q_B(b) · q_A(a)`. Written with the half-angle
+//! pairs `u = (cos b/2, sin b/2)` and `v = (cos a/2, sin a/2)`, that product
+//! is `Σ u_i v_j E_ij` over the orthonormal quaternions `E = [[1, e_A],
+//! [e_B, e_B e_A]]`, so its alignment with a target `q` is `uᵀ K v` with
+//! `K_ij = q · E_ij`. The nearest rotation maximises `|uᵀ K v|`: exactly the
+//! top singular pair of the 2×2 `K` (the geodesic angle is then
+//! `2·acos σ_max`). One dof is the same with the single column `(q · 1,
+//! q · e_A)`. Each angle is then taken modulo 360° nearest a reference (the
+//! previous frame's), so angles stay continuous.
 
 use glam::{DQuat, DVec2, DVec3};
 
