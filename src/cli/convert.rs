@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
-use mocap_interp::formats::{names_bvh, read_amc, read_asf, write_motion_file};
+use mocap_interp::formats::{DofLayout, names_bvh, read_amc, read_asf, write_motion_file};
 
 use super::interpolate::ensure_not_an_input;
 use super::{millis, say};
@@ -41,7 +41,7 @@ pub fn run(args: Args) -> Result<()> {
         millis(started.elapsed())
     );
     let write_started = Instant::now();
-    write_motion_file(&args.output, &skeleton, &motion)?;
+    write_motion_file(&args.output, &skeleton, &motion, DofLayout::ThreeDof)?;
     let format = match names_bvh(&args.output) {
         true => "BVH: centimetres, Y up, 120 fps",
         false => "AMC",

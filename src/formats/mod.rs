@@ -14,7 +14,10 @@ use std::io::{BufReader, Read};
 use flate2::bufread::MultiGzDecoder;
 use std::path::{Path, PathBuf};
 
-pub use amc::{format_number, parse_amc, read_amc, write_amc, write_amc_file};
+pub use amc::{
+    DofLayout, format_number, parse_amc, read_amc, write_amc, write_amc_file, write_amc_file_with,
+    write_amc_with,
+};
 pub use asf::{parse_asf, read_asf};
 pub use bvh::{bvh_text, names_bvh, write_bvh};
 
@@ -25,10 +28,11 @@ pub fn write_motion_file(
     path: &Path,
     skeleton: &crate::Skeleton,
     motion: &crate::Motion,
+    layout: DofLayout,
 ) -> Result<(), FormatError> {
     match names_bvh(path) {
         true => write_bvh(path, skeleton, motion),
-        false => write_amc_file(path, skeleton, motion),
+        false => write_amc_file_with(path, skeleton, motion, layout),
     }
 }
 
