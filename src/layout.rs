@@ -8,6 +8,7 @@
 //! <out>/videos/<name>/frame-00000.png …   (see crate::video::frame_file_name)
 //! <out>/videos/<name>.mp4                 (see crate::video::mp4_path)
 //! <out>/report.html, report.md, summary.json
+//! <out>/.mocap-interp-manifest.json       (see crate::reuse)
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -32,3 +33,9 @@ pub fn video_folder(out: &Path, name: &str) -> PathBuf {
 
 /// The report's own files in the output folder: HTML, Markdown, JSON.
 pub const REPORT_FILES: [&str; 3] = ["report.html", "report.md", "summary.json"];
+
+/// The manifest of reusable outputs (see [`crate::reuse`]), in the output
+/// folder: `<out>/.mocap-interp-manifest.json`.
+pub fn manifest_path(out: &Path) -> PathBuf {
+    out.join(".mocap-interp-manifest.json")
+}

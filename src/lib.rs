@@ -19,6 +19,7 @@ pub mod pipeline;
 pub mod plot;
 pub mod render;
 pub mod report;
+pub mod reuse;
 pub mod rotation;
 pub mod skeleton;
 pub mod spec;

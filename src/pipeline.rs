@@ -3,7 +3,8 @@
 //! (`out/graphs/<name>.{png,svg,csv}`) and the videos
 //! (`out/videos/<name>/frame-00000.png` …, `out/videos/<name>.mp4`).
 //! [`check_outputs`] checks every output of the chosen stages before any
-//! stage writes (the rules are [`crate::output`]'s).
+//! stage writes (the rules are [`crate::output`]'s). Each output is made only
+//! when [`crate::reuse`] finds no up-to-date one from an earlier run.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -17,16 +18,29 @@ use crate::analysis::{ErrorFigures, error_figures};
 use crate::formats::file_label;
 use crate::graphs::{GraphSeries, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
-use crate::layout::{GRAPH_EXTENSIONS, REPORT_FILES, graph_path, graphs_folder, video_folder};
+use crate::layout::{
+    GRAPH_EXTENSIONS, REPORT_FILES, graph_path, graphs_folder, manifest_path, video_folder,
+};
 use crate::motion::Motion;
 use crate::output::{check_file, write_bytes_atomically};
 use crate::plot::{
     GraphLabels, RateDistortion, joint_angle_figure, line_chart_png, line_chart_svg,
 };
 use crate::render::Renderer;
+use crate::reuse::{OutputKind, Reuse};
 use crate::spec::{AnalysisCase, GraphSpec, Spec, VideoSpec};
 use crate::timing::{SchemeTiming, time_scheme};
-use crate::video::{Overlay, VideoOutput, VideoRequest, check_video_outputs, make_video};
+use crate::video::{
+    Overlay, VideoOutput, VideoRequest, check_video_outputs, frame_file_name, make_video,
+};
+
+/// An output of a stage: made in this run, or an earlier run's reused as it
+/// is (with the path that shows it: a graph's PNG, a video's frame folder).
+#[derive(Clone, Debug)]
+pub enum Made<T> {
+    Now(T),
+    Reused(PathBuf),
+}
 
 /// Interpolated motions, computed once per (motion, scheme, N) and shared by
 /// every graph (and later video and figure) that uses them.
@@ -119,32 +133,52 @@ pub fn write_graph(
     })
 }
 
-/// Writes every graph of the spec into `<out>/graphs/`.
+/// Writes every graph of the spec into `<out>/graphs/`, but for those
+/// `reuse` finds up to date.
 pub fn make_graphs(
     spec: &Spec,
     interpolations: &Interpolations,
     out: &Path,
-) -> Result<Vec<GraphOutput>> {
-    let folder = graphs_folder(out);
-    spec.graphs
+    reuse: &Reuse,
+) -> Result<Vec<Made<GraphOutput>>> {
+    let made = spec
+        .graphs
         .par_iter()
         .map(|graph| {
-            let motion = &spec.motions[graph.motion];
-            let axis = graph.axis.name();
-            let motion_label =
-                file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone());
-            let labels = GraphLabels {
-                motion: &motion_label,
-                joint: &motion.skeleton.bone(graph.joint).name,
-                axis,
-                dropped: graph.dropped,
-                title: graph.title.as_deref(),
-            };
-            let series = series_for(spec, graph, interpolations);
-            write_graph(&folder, &graph.name, series, &labels)
-                .with_context(|| format!("graph '{}'", graph.name))
+            let files = GRAPH_EXTENSIONS.map(|extension| graph_path(out, &graph.name, extension));
+            let key = reuse.graph_key(spec, graph);
+            if reuse.reuse(OutputKind::Graph, &graph.name, key.as_ref()) {
+                return Ok(Made::Reused(files[0].clone()));
+            }
+            let output = make_graph(spec, graph, interpolations, out)
+                .with_context(|| format!("graph '{}'", graph.name))?;
+            reuse.record(OutputKind::Graph, &graph.name, key, &files, &[], None);
+            Ok(Made::Now(output))
         })
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    reuse.save()?;
+    Ok(made)
+}
+
+/// Draws and writes one graph of the spec into `<out>/graphs/`.
+fn make_graph(
+    spec: &Spec,
+    graph: &GraphSpec,
+    interpolations: &Interpolations,
+    out: &Path,
+) -> Result<GraphOutput> {
+    let motion = &spec.motions[graph.motion];
+    let axis = graph.axis.name();
+    let motion_label = file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone());
+    let labels = GraphLabels {
+        motion: &motion_label,
+        joint: &motion.skeleton.bone(graph.joint).name,
+        axis,
+        dropped: graph.dropped,
+        title: graph.title.as_deref(),
+    };
+    let series = series_for(spec, graph, interpolations);
+    write_graph(&graphs_folder(out), &graph.name, series, &labels)
 }
 
 /// A keyframe study of the spec with its results.
@@ -153,114 +187,182 @@ pub struct StudyOutput {
     /// Index into [`Spec::motions`].
     pub motion: usize,
     pub result: StudyResult,
+    /// Whether the results are an earlier run's, reused.
+    pub reused: bool,
 }
 
-/// Runs every keyframe study of the spec (each in parallel inside).
-pub fn run_studies(spec: &Spec) -> Result<Vec<StudyOutput>> {
-    spec.studies
-        .iter()
-        .map(|study| {
-            let motion = &spec.motions[study.motion];
-            let result = keyframe_study(
-                &motion.skeleton,
-                &motion.motion,
-                &study.schemes,
-                &study.key_counts,
-                &study.bounds_cm,
-            )
-            .with_context(|| format!("keyframe study '{}'", study.name))?;
-            Ok(StudyOutput {
-                name: study.name.clone(),
-                motion: study.motion,
-                result,
-            })
-        })
-        .collect()
-}
-
-/// Writes each study's rate–distortion figure into `<out>/graphs/`.
-pub fn write_studies(spec: &Spec, studies: &[StudyOutput], out: &Path) -> Result<Vec<PathBuf>> {
-    let mut written = Vec::new();
-    for study in studies {
-        let motion = &spec.motions[study.motion];
-        let title = format!("Keys against error, {}", motion.name);
-        let figure = RateDistortion {
-            title: &title,
-            study: &study.result,
+/// Runs every keyframe study of the spec (each in parallel inside), but
+/// for those whose results `reuse` holds up to date.
+pub fn run_studies(spec: &Spec, reuse: &Reuse) -> Result<Vec<StudyOutput>> {
+    let mut outputs = Vec::new();
+    for study in &spec.studies {
+        let kind = OutputKind::StudyResults;
+        let key = reuse.study_key(spec, study, kind);
+        let reused = reuse.reuse_results::<StudyResult>(kind, &study.name, key.as_ref());
+        let output = |result, reused| StudyOutput {
+            name: study.name.clone(),
+            motion: study.motion,
+            result,
+            reused,
         };
-        let [png, svg, csv] =
-            GRAPH_EXTENSIONS.map(|extension| graph_path(out, &study.name, extension));
-        let outputs = [
-            (&png, figure.png()?),
-            (&svg, figure.svg()?.into_bytes()),
-            (&csv, figure.csv().into_bytes()),
-        ];
-        for (path, bytes) in outputs {
-            write_bytes_atomically(path, &bytes)
-                .with_context(|| format!("keyframe study '{}'", study.name))?;
+        if let Some(result) = reused {
+            outputs.push(output(result, true));
+            continue;
         }
-        written.push(png);
+        let motion = &spec.motions[study.motion];
+        let result = keyframe_study(
+            &motion.skeleton,
+            &motion.motion,
+            &study.schemes,
+            &study.key_counts,
+            &study.bounds_cm,
+        )
+        .with_context(|| format!("keyframe study '{}'", study.name))?;
+        let kept = serde_json::to_value(&result).ok();
+        reuse.record(kind, &study.name, key, &[], &[], kept);
+        outputs.push(output(result, false));
     }
-    Ok(written)
+    reuse.save()?;
+    Ok(outputs)
 }
 
-/// The videos a run rendered, and the adapter it rendered them with.
+/// Writes each study's rate–distortion figure into `<out>/graphs/`, but
+/// for those `reuse` finds up to date.
+pub fn write_studies(
+    spec: &Spec,
+    studies: &[StudyOutput],
+    out: &Path,
+    reuse: &Reuse,
+) -> Result<Vec<Made<PathBuf>>> {
+    let mut made = Vec::new();
+    for (study, output) in spec.studies.iter().zip(studies) {
+        let files = GRAPH_EXTENSIONS.map(|extension| graph_path(out, &study.name, extension));
+        let key = reuse.study_key(spec, study, OutputKind::StudyFigure);
+        if reuse.reuse(OutputKind::StudyFigure, &study.name, key.as_ref()) {
+            made.push(Made::Reused(files[0].clone()));
+            continue;
+        }
+        write_study(spec, output, &files)
+            .with_context(|| format!("keyframe study '{}'", study.name))?;
+        reuse.record(OutputKind::StudyFigure, &study.name, key, &files, &[], None);
+        made.push(Made::Now(files[0].clone()));
+    }
+    reuse.save()?;
+    Ok(made)
+}
+
+/// Writes one study's figure as its PNG, SVG and CSV.
+fn write_study(spec: &Spec, study: &StudyOutput, [png, svg, csv]: &[PathBuf; 3]) -> Result<()> {
+    let motion = &spec.motions[study.motion];
+    let title = format!("Keys against error, {}", motion.name);
+    let figure = RateDistortion {
+        title: &title,
+        study: &study.result,
+    };
+    let outputs = [
+        (png, figure.png()?),
+        (svg, figure.svg()?.into_bytes()),
+        (csv, figure.csv().into_bytes()),
+    ];
+    for (path, bytes) in outputs {
+        write_bytes_atomically(path, &bytes)?;
+    }
+    Ok(())
+}
+
+/// The videos of a run, and the adapter it rendered them with (if any
+/// was rendered).
 pub struct VideosOutput {
-    pub videos: Vec<VideoOutput>,
+    pub videos: Vec<Made<VideoOutput>>,
     pub adapter: Option<String>,
 }
 
 /// Renders every video of the spec into `<out>/videos/`, one progress bar
-/// each; `extra_stride` multiplies each video's stride (a quick preview).
+/// each, but for those `reuse` finds up to date; `extra_stride` multiplies
+/// each video's stride (a quick preview). The manifest is saved after each
+/// video, so an interrupted run keeps the videos it finished.
 pub fn make_videos(
     spec: &Spec,
     interpolations: &Interpolations,
     out: &Path,
     extra_stride: usize,
     progress: &indicatif::MultiProgress,
+    reuse: &Reuse,
 ) -> Result<VideosOutput> {
-    if spec.videos.is_empty() {
-        return Ok(VideosOutput {
-            videos: Vec::new(),
-            adapter: None,
-        });
-    }
-    let mut renderer = Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?;
+    let mut renderer: Option<Renderer> = None;
     let mut outputs = Vec::new();
     for video in &spec.videos {
-        let motion = &spec.motions[video.motion];
-        let overlay = video.scheme.as_ref().map(|overlay| Overlay::Interpolated {
-            motion: interpolations.get(video.motion, overlay.scheme, overlay.dropped),
-            scheme: overlay.scheme,
-            dropped: overlay.dropped,
-            keys: &overlay.keys,
-        });
         let frames = video_frames(video, extra_stride)?;
-        let bar = progress.add(video_progress_bar(&video.name, frames.len()));
-        let input_label = motion
-            .motion_path
-            .file_name()
-            .map(|name| name.to_string_lossy().into_owned())
-            .unwrap_or_else(|| motion.name.clone());
-        let request = VideoRequest {
-            folder: video_folder(out, &video.name),
-            skeleton: &motion.skeleton,
-            input: &motion.motion,
-            input_label: &input_label,
-            overlay,
-            frames,
-            motion_fps: crate::FRAMES_PER_SECOND,
-            write_mp4: video.mp4,
+        let folder = video_folder(out, &video.name);
+        let key = reuse.video_key(spec, video, &frames, VIDEO_SIZE);
+        if reuse.reuse(OutputKind::Video, &video.name, key.as_ref()) {
+            outputs.push(Made::Reused(folder));
+            continue;
+        }
+        let renderer = match &mut renderer {
+            Some(renderer) => renderer,
+            None => renderer.insert(Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?),
         };
-        let output = make_video(&mut renderer, &request, &bar)
+        let mut files: Vec<PathBuf> = frames
+            .iter()
+            .map(|&frame| folder.join(frame_file_name(frame)))
+            .collect();
+        let output = make_spec_video(spec, interpolations, video, frames, out, renderer, progress)
             .with_context(|| format!("video '{}'", video.name))?;
-        bar.finish_with_message(format!("{:.0} frames/s", output.frames_per_second()));
-        outputs.push(output);
+        files.extend(output.mp4.clone());
+        reuse.record(
+            OutputKind::Video,
+            &video.name,
+            key,
+            &files,
+            &[&folder],
+            None,
+        );
+        reuse.save()?;
+        outputs.push(Made::Now(output));
     }
     Ok(VideosOutput {
         videos: outputs,
-        adapter: Some(renderer.adapter().to_string()),
+        adapter: renderer.map(|renderer| renderer.adapter().to_string()),
     })
+}
+
+/// Renders one video of the spec (these frames of it), with a progress bar.
+fn make_spec_video(
+    spec: &Spec,
+    interpolations: &Interpolations,
+    video: &VideoSpec,
+    frames: Vec<usize>,
+    out: &Path,
+    renderer: &mut Renderer,
+    progress: &indicatif::MultiProgress,
+) -> Result<VideoOutput> {
+    let motion = &spec.motions[video.motion];
+    let overlay = video.scheme.as_ref().map(|overlay| Overlay::Interpolated {
+        motion: interpolations.get(video.motion, overlay.scheme, overlay.dropped),
+        scheme: overlay.scheme,
+        dropped: overlay.dropped,
+        keys: &overlay.keys,
+    });
+    let bar = progress.add(video_progress_bar(&video.name, frames.len()));
+    let input_label = motion
+        .motion_path
+        .file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .unwrap_or_else(|| motion.name.clone());
+    let request = VideoRequest {
+        folder: video_folder(out, &video.name),
+        skeleton: &motion.skeleton,
+        input: &motion.motion,
+        input_label: &input_label,
+        overlay,
+        frames,
+        motion_fps: crate::FRAMES_PER_SECOND,
+        write_mp4: video.mp4,
+    };
+    let output = make_video(renderer, &request, &bar)?;
+    bar.finish_with_message(format!("{:.0} frames/s", output.frames_per_second()));
+    Ok(output)
 }
 
 /// The frames a video shows with `extra_stride` (`--preview-stride`) on
@@ -285,8 +387,10 @@ pub struct Writing {
 
 /// Checks every output the chosen stages will write, before any is
 /// written: none is (or would replace) an input, no frame folder holds
-/// anything but frame PNGs, and every video's strides fit.
+/// anything but frame PNGs, and every video's strides fit. The manifest of
+/// reusable outputs is written by every run.
 pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: usize) -> Result<()> {
+    check_file(&manifest_path(out)).context("the manifest of reusable outputs")?;
     if writing.graphs {
         let names = spec.graphs.iter().map(|graph| &graph.name);
         for name in names.chain(spec.studies.iter().map(|study| &study.name)) {

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use common::*;
 use mocap_interp::pipeline::{Interpolations, make_graphs};
 use mocap_interp::plot::{GRAPH_SIZE, INPUT_COLOUR, scheme_colour};
+use mocap_interp::reuse::Reuse;
 use mocap_interp::rotation::{euler_angle_between, nearest_equivalent_euler};
 use mocap_interp::spec::Spec;
 use mocap_interp::{Keyframes, Scheme, interpolate};
@@ -214,7 +215,7 @@ fn render_shipped_graphs(out: &Path) -> Spec {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
     let spec = Spec::load(&path, Some(&data_dir())).unwrap();
     let interpolations = Interpolations::for_cases(&spec, &spec.graph_cases());
-    make_graphs(&spec, &interpolations, out).unwrap();
+    make_graphs(&spec, &interpolations, out, &Reuse::disabled()).unwrap();
     spec
 }
 

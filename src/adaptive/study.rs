@@ -3,7 +3,7 @@
 //! keep every joint within a few bounds.
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{Budget, Problem, SelectionError};
 use crate::interpolation::{Keyframes, Scheme};
@@ -11,7 +11,7 @@ use crate::motion::Motion;
 use crate::skeleton::Skeleton;
 
 /// The joint-position error of a schedule over all frames, cm.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Error {
     pub rms_cm: f64,
     pub max_cm: f64,
@@ -19,7 +19,7 @@ pub struct Error {
 
 /// One key count of the rate–distortion curve, for one scheme: adaptive keys
 /// against the assignment's uniform schedule with about as many keys.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct KeyCountResult {
     pub scheme: Scheme,
     /// The adaptive keys' count.
@@ -33,7 +33,7 @@ pub struct KeyCountResult {
 }
 
 /// The keys a scheme needs to keep every joint within `bound_cm`.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct BoundKeys {
     pub scheme: Scheme,
     pub bound_cm: f64,
@@ -45,7 +45,7 @@ pub struct BoundKeys {
 }
 
 /// A study's results.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct StudyResult {
     pub points: Vec<KeyCountResult>,
     pub bounds: Vec<BoundKeys>,

@@ -5,11 +5,13 @@ use std::time::Instant;
 
 use anyhow::Result;
 use mocap_interp::pipeline::{
-    Interpolations, StageTime, Writing, analyse, check_outputs, make_graphs, make_videos,
-    run_studies, time_schemes, timed, write_studies,
+    GraphOutput, Interpolations, Made, StageTime, Writing, analyse, check_outputs, make_graphs,
+    make_videos, run_studies, time_schemes, timed, write_studies,
 };
 use mocap_interp::report::{Report, RunResults};
+use mocap_interp::reuse::Reuse;
 use mocap_interp::spec::Spec;
+use mocap_interp::video::{VideoOutput, mp4_path};
 
 use super::{millis, say};
 
@@ -42,6 +44,10 @@ pub struct Args {
     /// the spec's own stride).
     #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub preview_stride: u64,
+    /// Make every output anew, also those an earlier run left up to date
+    /// (see the manifest, out/.mocap-interp-manifest.json).
+    #[arg(long)]
+    pub force: bool,
 }
 
 impl Default for Args {
@@ -52,6 +58,7 @@ impl Default for Args {
             out: PathBuf::from("out"),
             only: Vec::new(),
             preview_stride: 1,
+            force: false,
         }
     }
 }
@@ -77,6 +84,10 @@ pub fn run(args: Args) -> Result<()> {
         report: wants(Stage::Report),
     };
     check_outputs(&spec, &args.out, writing, args.preview_stride as usize)?;
+    let reuse = Reuse::load(&args.out, args.force);
+    for note in reuse.notes() {
+        say!("  {note}");
+    }
     // Interpolate what the chosen stages show (the report measures all).
     let cases = if wants(Stage::Report) {
         spec.analysis_cases()
@@ -96,46 +107,42 @@ pub fn run(args: Args) -> Result<()> {
     let mut videos = Vec::new();
     let mut adapter = None;
     let studies = if (wants(Stage::Graphs) || wants(Stage::Report)) && !spec.studies.is_empty() {
-        timed("keyframe studies", &mut times, || run_studies(&spec))?
+        timed("keyframe studies", &mut times, || {
+            run_studies(&spec, &reuse)
+        })?
     } else {
         Vec::new()
     };
+    for study in studies.iter().filter(|study| study.reused) {
+        say!("  reused the results of keyframe study '{}'", study.name);
+    }
     if wants(Stage::Graphs) {
         let graphs = timed("graphs", &mut times, || {
-            make_graphs(&spec, &interpolations, &args.out)
+            make_graphs(&spec, &interpolations, &args.out, &reuse)
         })?;
-        for graph in &graphs {
-            say!("  wrote {} (and .svg, .csv)", graph.png.display());
-        }
-        for png in write_studies(&spec, &studies, &args.out)? {
-            say!("  wrote {} (and .svg, .csv)", png.display());
-        }
+        let figures = write_studies(&spec, &studies, &args.out, &reuse)?;
+        say_graphs(graphs, figures);
     }
     if wants(Stage::Videos) && !spec.videos.is_empty() {
         let progress = indicatif::MultiProgress::new();
         let stride = args.preview_stride as usize;
         let rendered = timed("videos", &mut times, || {
-            make_videos(&spec, &interpolations, &args.out, stride, &progress)
+            make_videos(&spec, &interpolations, &args.out, stride, &progress, &reuse)
         })?;
         adapter = rendered.adapter;
-        videos = rendered.videos;
-        for video in &videos {
-            say!(
-                "  wrote {}/ ({} frames, {:.1} KB per PNG{}) at {:.0} frames/s",
-                video.folder.display(),
-                video.frames,
-                video.png_bytes as f64 / video.frames as f64 / 1024.0,
-                video
-                    .mp4
-                    .as_ref()
-                    .map(|path| format!(
-                        ", {} {:.2} MB",
-                        path.display(),
-                        video.mp4_bytes as f64 / 1e6
-                    ))
-                    .unwrap_or_default(),
-                video.frames_per_second()
-            );
+        for (video, made) in spec.videos.iter().zip(rendered.videos) {
+            match made {
+                Made::Now(output) => {
+                    say_rendered(&output);
+                    videos.push(output);
+                }
+                Made::Reused(folder) => {
+                    let mp4 = video
+                        .mp4
+                        .then(|| format!(" and {}", mp4_path(&folder).display()));
+                    say!("  reused {}/{}", folder.display(), mp4.unwrap_or_default());
+                }
+            }
         }
     }
     if wants(Stage::Report) {
@@ -155,6 +162,7 @@ pub fn run(args: Args) -> Result<()> {
                 timings,
                 studies: &studies,
                 stages: &stages,
+                reused: &reuse.reused(),
             },
         );
         let written = timed("report", &mut times, || report.write(&args.out))?;
@@ -172,4 +180,39 @@ pub fn run(args: Args) -> Result<()> {
         summary.join(", ")
     );
     Ok(())
+}
+
+/// The lines for the graphs and study figures, written now or reused.
+fn say_graphs(graphs: Vec<Made<GraphOutput>>, figures: Vec<Made<PathBuf>>) {
+    let pngs = graphs.into_iter().map(|graph| match graph {
+        Made::Now(graph) => Made::Now(graph.png),
+        Made::Reused(png) => Made::Reused(png),
+    });
+    for png in pngs.chain(figures) {
+        let (verb, png) = match png {
+            Made::Now(png) => ("wrote", png),
+            Made::Reused(png) => ("reused", png),
+        };
+        say!("  {verb} {} (and .svg, .csv)", png.display());
+    }
+}
+
+/// The line for a video rendered in this run.
+fn say_rendered(video: &VideoOutput) {
+    say!(
+        "  wrote {}/ ({} frames, {:.1} KB per PNG{}) at {:.0} frames/s",
+        video.folder.display(),
+        video.frames,
+        video.png_bytes as f64 / video.frames as f64 / 1024.0,
+        video
+            .mp4
+            .as_ref()
+            .map(|path| format!(
+                ", {} {:.2} MB",
+                path.display(),
+                video.mp4_bytes as f64 / 1e6
+            ))
+            .unwrap_or_default(),
+        video.frames_per_second()
+    );
 }

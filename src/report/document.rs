@@ -408,15 +408,64 @@ fn this_run(report: &Report) -> Option<Section> {
     (!report.stages.is_empty()).then(|| Section {
         id: "run".to_string(),
         heading: "This run".to_string(),
-        blocks: vec![Block::Table(Table {
-            columns: vec![("stage", true), ("seconds", false)],
-            rows: report
-                .stages
-                .iter()
-                .map(|stage| vec![stage.stage.clone(), fixed(stage.seconds, 2)])
-                .collect(),
-        })],
+        blocks: vec![
+            Block::Table(Table {
+                columns: vec![("stage", true), ("seconds", false)],
+                rows: report
+                    .stages
+                    .iter()
+                    .map(|stage| vec![stage.stage.clone(), fixed(stage.seconds, 2)])
+                    .collect(),
+            }),
+            Block::Paragraph(vec![text(reused_outputs(report))]),
+        ],
     })
+}
+
+/// Which outputs this run reused from an earlier one.
+fn reused_outputs(report: &Report) -> String {
+    let names = |kind: &str, names: Vec<&str>| {
+        (!names.is_empty()).then(|| format!("{kind} {}", names.join(", ")))
+    };
+    let groups: Vec<String> = [
+        names(
+            "graphs",
+            report
+                .graphs
+                .iter()
+                .filter(|g| g.reused)
+                .map(|g| g.name.as_str())
+                .collect(),
+        ),
+        names(
+            "videos",
+            report
+                .videos
+                .iter()
+                .filter(|v| v.reused)
+                .map(|v| v.name.as_str())
+                .collect(),
+        ),
+        names(
+            "keyframe study results",
+            report
+                .studies
+                .iter()
+                .filter(|s| s.reused)
+                .map(|s| s.name.as_str())
+                .collect(),
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    match groups.is_empty() {
+        true => "No output was reused from an earlier run.".to_string(),
+        false => format!(
+            "Reused from an earlier run (inputs, settings and tool unchanged): {}.",
+            groups.join("; ")
+        ),
+    }
 }
 
 fn figures_file() -> Option<Section> {

@@ -20,6 +20,7 @@ use crate::analysis::ErrorFigures;
 use crate::interpolation::Scheme;
 use crate::layout::{REPORT_FILES, graph_path, video_folder};
 use crate::pipeline::{StageTime, StudyOutput};
+use crate::reuse::{OutputKind, ReusedOutputs};
 use crate::spec::{Spec, VideoSpec};
 use crate::timing::{Machine, SchemeTiming};
 use crate::video::{VideoOutput, frame_file_name, mp4_path};
@@ -46,6 +47,9 @@ pub struct GraphSummary {
     pub png: String,
     pub svg: String,
     pub csv: String,
+    /// Whether this run reused the files an earlier run made (inputs,
+    /// settings and tool unchanged) instead of drawing them.
+    pub reused: bool,
 }
 
 /// A frame of a video, by motion frame and PNG path (relative).
@@ -73,6 +77,8 @@ pub struct VideoSummary {
     pub worst_frame: Option<usize>,
     /// Measurements of this run's rendering (absent if not rendered now).
     pub rendered: Option<RenderStats>,
+    /// Whether this run reused the frames and MP4 an earlier run made.
+    pub reused: bool,
 }
 
 impl VideoSummary {
@@ -146,6 +152,9 @@ pub struct StudySummary {
     pub png: Option<String>,
     pub svg: Option<String>,
     pub csv: Option<String>,
+    /// Whether the results are an earlier run's, reused (inputs, settings
+    /// and tool unchanged).
+    pub reused: bool,
     #[serde(flatten)]
     pub result: StudyResult,
 }
@@ -159,6 +168,8 @@ pub struct RunResults<'a> {
     pub timings: Vec<SchemeTiming>,
     pub studies: &'a [StudyOutput],
     pub stages: &'a [StageTime],
+    /// The outputs this run reused from an earlier one.
+    pub reused: &'a ReusedOutputs,
 }
 
 fn relative(out: &Path, path: &Path) -> String {
@@ -225,7 +236,7 @@ fn motion_summaries(spec: &Spec) -> Vec<MotionSummary> {
 }
 
 /// The graphs whose files are in the output folder (made now or earlier).
-fn graph_summaries(spec: &Spec, out: &Path) -> Vec<GraphSummary> {
+fn graph_summaries(spec: &Spec, out: &Path, reused: &ReusedOutputs) -> Vec<GraphSummary> {
     spec.graphs
         .iter()
         .filter(|graph| graph_path(out, &graph.name, "png").exists())
@@ -243,6 +254,7 @@ fn graph_summaries(spec: &Spec, out: &Path) -> Vec<GraphSummary> {
                 png: path("png"),
                 svg: path("svg"),
                 csv: path("csv"),
+                reused: reused.contains(OutputKind::Graph, &graph.name),
             }
         })
         .collect()
@@ -265,6 +277,7 @@ fn study_summaries(spec: &Spec, run: &RunResults<'_>) -> Vec<StudySummary> {
                 png: existing("png"),
                 svg: existing("svg"),
                 csv: existing("csv"),
+                reused: study.reused,
                 result: study.result.clone(),
             }
         })
@@ -329,6 +342,7 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         strip,
         worst_frame,
         rendered,
+        reused: run.reused.contains(OutputKind::Video, &video.name),
     }
 }
 
@@ -336,7 +350,7 @@ impl Report {
     pub fn build(spec: &Spec, run: RunResults<'_>) -> Report {
         let out = run.out;
         let motions = motion_summaries(spec);
-        let graphs = graph_summaries(spec, out);
+        let graphs = graph_summaries(spec, out, run.reused);
         let videos = spec
             .videos
             .iter()

@@ -231,9 +231,7 @@ pub fn make_video(
     let kinematics = Kinematics::new(request.skeleton);
     let head = request.skeleton.bone_index("head");
     let partial = PartialFolder::create(&request.folder, is_frame_file_name, FRAME_FILES)?;
-    let mp4_fps = (request.motion_fps / step_of(&request.frames) as f64)
-        .round()
-        .max(1.0) as u32;
+    let mp4_fps = mp4_frames_per_second(&request.frames, request.motion_fps);
 
     let (to_png, png_frames) = sync_channel::<(usize, Vec<u8>)>(QUEUE_DEPTH);
     let png_frames = Mutex::new(png_frames);
@@ -338,6 +336,11 @@ pub fn check_video_outputs(folder: &Path, write_mp4: bool) -> Result<(), OutputE
         check_file(&mp4_path(folder))?;
     }
     Ok(())
+}
+
+/// The MP4's frame rate for these motion frames: real-time playback.
+pub fn mp4_frames_per_second(frames: &[usize], motion_fps: f64) -> u32 {
+    (motion_fps / step_of(frames) as f64).round().max(1.0) as u32
 }
 
 /// The step between consecutive frames (1 for a single frame).
