@@ -260,6 +260,8 @@ fn adding_an_analysis_or_a_graph_renders_no_video_and_leaves_every_frame() {
         return;
     };
     assert!(!first.contains("reused"), "nothing to reuse yet:\n{first}");
+    let markdown = std::fs::read_to_string(project.out().join("report.md")).unwrap();
+    assert!(markdown.contains("No output was reused from an earlier run."));
     let before = project.outputs();
     let first_summary = project.summary();
 

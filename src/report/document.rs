@@ -348,6 +348,8 @@ fn video_blocks(video: &VideoSummary) -> Vec<Block> {
     ];
     if let Some(stats) = &video.rendered {
         files.push(text(format!(" Rendered {}.", stats.describe())));
+    } else if video.reused {
+        files.push(text(" Reused from an earlier run."));
     }
     blocks.push(Block::Paragraph(files));
     if !video.strip.is_empty() {
@@ -424,36 +426,18 @@ fn this_run(report: &Report) -> Option<Section> {
 
 /// Which outputs this run reused from an earlier one.
 fn reused_outputs(report: &Report) -> String {
-    let names = |kind: &str, names: Vec<&str>| {
+    let group = |kind: &str, names: Vec<&str>| {
         (!names.is_empty()).then(|| format!("{kind} {}", names.join(", ")))
     };
+    let graphs = report.graphs.iter().filter(|graph| graph.reused);
+    let videos = report.videos.iter().filter(|video| video.reused);
+    let studies = report.studies.iter().filter(|study| study.reused);
     let groups: Vec<String> = [
-        names(
-            "graphs",
-            report
-                .graphs
-                .iter()
-                .filter(|g| g.reused)
-                .map(|g| g.name.as_str())
-                .collect(),
-        ),
-        names(
-            "videos",
-            report
-                .videos
-                .iter()
-                .filter(|v| v.reused)
-                .map(|v| v.name.as_str())
-                .collect(),
-        ),
-        names(
+        group("graphs", graphs.map(|graph| graph.name.as_str()).collect()),
+        group("videos", videos.map(|video| video.name.as_str()).collect()),
+        group(
             "keyframe study results",
-            report
-                .studies
-                .iter()
-                .filter(|s| s.reused)
-                .map(|s| s.name.as_str())
-                .collect(),
+            studies.map(|study| study.name.as_str()).collect(),
         ),
     ]
     .into_iter()
