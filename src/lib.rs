@@ -20,6 +20,7 @@ pub mod pipeline;
 pub mod plot;
 pub mod render;
 pub mod report;
+pub mod reuse;
 pub mod rotation;
 pub mod schedule;
 pub mod skeleton;

@@ -348,6 +348,8 @@ fn video_blocks(video: &VideoSummary) -> Vec<Block> {
     ];
     if let Some(stats) = &video.rendered {
         files.push(text(format!(" Rendered {}.", stats.describe())));
+    } else if video.reused {
+        files.push(text(" Reused from an earlier run."));
     }
     blocks.push(Block::Paragraph(files));
     if !video.strip.is_empty() {
@@ -408,15 +410,46 @@ fn this_run(report: &Report) -> Option<Section> {
     (!report.stages.is_empty()).then(|| Section {
         id: "run".to_string(),
         heading: "This run".to_string(),
-        blocks: vec![Block::Table(Table {
-            columns: vec![("stage", true), ("seconds", false)],
-            rows: report
-                .stages
-                .iter()
-                .map(|stage| vec![stage.stage.clone(), fixed(stage.seconds, 2)])
-                .collect(),
-        })],
+        blocks: vec![
+            Block::Table(Table {
+                columns: vec![("stage", true), ("seconds", false)],
+                rows: report
+                    .stages
+                    .iter()
+                    .map(|stage| vec![stage.stage.clone(), fixed(stage.seconds, 2)])
+                    .collect(),
+            }),
+            Block::Paragraph(vec![text(reused_outputs(report))]),
+        ],
     })
+}
+
+/// Which outputs this run reused from an earlier one.
+fn reused_outputs(report: &Report) -> String {
+    let group = |kind: &str, names: Vec<&str>| {
+        (!names.is_empty()).then(|| format!("{kind} {}", names.join(", ")))
+    };
+    let graphs = report.graphs.iter().filter(|graph| graph.reused);
+    let videos = report.videos.iter().filter(|video| video.reused);
+    let studies = report.studies.iter().filter(|study| study.reused);
+    let groups: Vec<String> = [
+        group("graphs", graphs.map(|graph| graph.name.as_str()).collect()),
+        group("videos", videos.map(|video| video.name.as_str()).collect()),
+        group(
+            "keyframe study results",
+            studies.map(|study| study.name.as_str()).collect(),
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    match groups.is_empty() {
+        true => "No output was reused from an earlier run.".to_string(),
+        false => format!(
+            "Reused from an earlier run (inputs, settings and tool unchanged): {}.",
+            groups.join("; ")
+        ),
+    }
 }
 
 fn figures_file() -> Option<Section> {
