@@ -71,7 +71,7 @@ fn render(c: &mut Criterion) {
             input_label: "135_06-martialArts.amc.gz",
             overlay: Some(Overlay::Interpolated {
                 motion: &interpolated,
-                scheme: Scheme::BezierSlerp,
+                title: Scheme::BezierSlerp.title(),
                 setting: "N = 40",
                 keys: &keys,
             }),

@@ -10,7 +10,8 @@ use std::ops::Deref;
 
 use serde::Serialize;
 
-use crate::interpolation::{Keyframes, Scheme};
+use crate::candidate::Candidate;
+use crate::interpolation::Keyframes;
 use crate::kinematics::Kinematics;
 use crate::motion::Motion;
 use crate::rotation::euler_angle_between;
@@ -58,19 +59,40 @@ pub struct Measurement {
     pub worst_frame: usize,
 }
 
-/// How far one scheme's result is from the input, over the frames its
-/// schedule interpolates.
+/// How far one scheme's result (or a motion file) is from the input, over
+/// the frames its schedule interpolates: a `summary.json` `errors[]` entry,
+/// and what `compare --json` prints.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ErrorFigures {
     pub motion: String,
-    pub scheme: Scheme,
-    /// How the keys were chosen.
-    pub schedule: Schedule,
-    /// How many keys that gave.
+    /// The scheme or motion file measured (`scheme`, `label` and `file` in JSON).
+    #[serde(flatten)]
+    pub scheme: Candidate,
+    /// How the keys were chosen; `None` (null) when `compare` measured all
+    /// frames or explicit keyframes.
+    pub schedule: Option<Schedule>,
+    /// How many keys there were (0 when all frames were measured).
     pub keys: usize,
     /// The figures (their fields sit beside `motion` and `scheme` in JSON).
     #[serde(flatten)]
     pub measured: Measurement,
+}
+
+impl ErrorFigures {
+    /// N, for figures over a uniform schedule's interpolated frames.
+    pub fn uniform_n(&self) -> Option<usize> {
+        self.schedule?.uniform_n()
+    }
+
+    /// How the measured frames were chosen: "N = 40", "80 adaptive keys",
+    /// "all frames".
+    pub fn schedule_label(&self) -> String {
+        match self.schedule {
+            Some(schedule) => schedule.label(),
+            None if self.keys == 0 => "all frames".to_string(),
+            None => format!("{} explicit keys", self.keys),
+        }
+    }
 }
 
 /// The figures are read as fields of the case (`figures.joint_position_cm`).
@@ -80,23 +102,6 @@ impl Deref for ErrorFigures {
     fn deref(&self) -> &Measurement {
         &self.measured
     }
-}
-
-/// How far a candidate motion from a file (another tool's output, say) is
-/// from the input: the same object as an [`ErrorFigures`], with the
-/// candidate's label and file in place of a scheme.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct CandidateFigures {
-    pub motion: String,
-    /// What the candidate is called (by default its file name without extension).
-    pub candidate: String,
-    /// The candidate file, as given.
-    pub file: String,
-    /// N, when the figures are over the frames that the uniform schedule
-    /// for N interpolates; absent for all frames or explicit keyframes.
-    pub dropped: Option<usize>,
-    #[serde(flatten)]
-    pub measured: Measurement,
 }
 
 /// A candidate that cannot be measured against the input.
@@ -247,7 +252,7 @@ pub fn error_figures(
     input: &Motion,
     interpolated: &Motion,
     keys: &Keyframes,
-    scheme: Scheme,
+    scheme: Candidate,
     schedule: Schedule,
 ) -> ErrorFigures {
     let frames = keys.interpolated_frames().map(|point| point.frame);
@@ -256,7 +261,7 @@ pub fn error_figures(
     ErrorFigures {
         motion: motion_name.to_string(),
         scheme,
-        schedule,
+        schedule: Some(schedule),
         keys: keys.len(),
         measured,
     }

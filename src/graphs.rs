@@ -5,14 +5,16 @@
 use std::fmt::Write as _;
 use std::ops::RangeInclusive;
 
-use crate::interpolation::{Keyframes, Scheme};
+use crate::candidate::Candidate;
+use crate::interpolation::Keyframes;
 use crate::motion::Motion;
 use crate::rotation::{Axis, nearest_equivalent_euler};
 
 /// One curve's values, one per frame of the range.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SchemeSeries {
-    pub scheme: Scheme,
+    /// The scheme, or the motion file, this curve shows.
+    pub scheme: Candidate,
     pub values: Vec<f64>,
     /// The scheme's keyframes within the range.
     pub keyframes: Vec<usize>,
@@ -25,17 +27,17 @@ pub struct GraphSeries {
     pub frames: Vec<usize>,
     /// The input's angle (degrees) at each frame, exactly as the AMC gives it.
     pub input: Vec<f64>,
-    /// Each scheme's angle at each frame. Quaternion results are shown as the
-    /// Euler triple equivalent to the scheme's rotation that is nearest the
+    /// Each scheme's angle at each frame. Quaternion results (and motion
+    /// files) are shown as the Euler triple equivalent to the rotation that is nearest the
     /// input's triple at that frame, so curves overlay instead of jumping by
     /// 360° (or to the flipped triple). Euler results are their channel values.
     pub schemes: Vec<SchemeSeries>,
 }
 
 /// One scheme's result on its keyframes.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct SchemeResult<'a> {
-    pub scheme: Scheme,
+    pub scheme: Candidate,
     pub motion: &'a Motion,
     pub keys: &'a Keyframes,
 }
@@ -59,33 +61,28 @@ pub fn graph_series(
         .collect();
     let schemes = results
         .iter()
-        .map(
-            |&SchemeResult {
-                 scheme,
-                 motion: result,
-                 keys,
-             }| SchemeSeries {
-                scheme,
-                keyframes: keys
-                    .frames()
-                    .iter()
-                    .copied()
-                    .filter(|frame| frames.contains(frame))
-                    .collect(),
-                values: frame_list
-                    .iter()
-                    .map(|&frame| {
-                        let euler = result.pose(frame).rotation(bone);
-                        let shown = if scheme.uses_quaternions() {
-                            nearest_equivalent_euler(euler, input.pose(frame).rotation(bone))
-                        } else {
-                            euler
-                        };
-                        shown[axis.index()]
-                    })
-                    .collect(),
-            },
-        )
+        .map(|result| SchemeSeries {
+            scheme: result.scheme.clone(),
+            keyframes: result
+                .keys
+                .frames()
+                .iter()
+                .copied()
+                .filter(|frame| frames.contains(frame))
+                .collect(),
+            values: frame_list
+                .iter()
+                .map(|&frame| {
+                    let euler = result.motion.pose(frame).rotation(bone);
+                    let shown = if result.scheme.shows_nearest_equivalent() {
+                        nearest_equivalent_euler(euler, input.pose(frame).rotation(bone))
+                    } else {
+                        euler
+                    };
+                    shown[axis.index()]
+                })
+                .collect(),
+        })
         .collect();
     GraphSeries {
         frames: frame_list,

@@ -8,6 +8,7 @@
 pub mod adaptive;
 pub mod analysis;
 pub mod camera;
+pub mod candidate;
 pub mod dofs;
 pub mod formats;
 pub mod graphs;

@@ -15,6 +15,7 @@ use rayon::prelude::*;
 
 use crate::adaptive::{StudyResult, keyframe_study};
 use crate::analysis::{ErrorFigures, error_figures};
+use crate::candidate::Candidate;
 use crate::formats::file_label;
 use crate::graphs::{GraphSeries, SchemeResult, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
@@ -60,35 +61,25 @@ impl Interpolations {
     /// Resolves the keys of these cases (adaptive ones are selected here)
     /// and interpolates them, in parallel.
     pub fn for_cases(spec: &Spec, cases: &[AnalysisCase]) -> Result<Interpolations> {
-        let mut wanted: Vec<AnalysisCase> = Vec::new();
+        let mut wanted: Vec<&AnalysisCase> = Vec::new();
         for case in cases {
-            if !wanted.contains(case) {
-                wanted.push(*case);
+            if !wanted.contains(&case) {
+                wanted.push(case);
             }
         }
         let results = wanted
             .into_par_iter()
             .map(|case| {
                 let motion = &spec.motions[case.motion];
-                let keys = case
-                    .schedule
-                    .keys_for(&motion.skeleton, &motion.motion, case.scheme)
-                    .with_context(|| {
-                        format!(
-                            "motion '{}', {} with {}",
-                            motion.name,
-                            case.scheme,
-                            case.schedule.label()
-                        )
-                    })?;
-                let result = interpolate(&motion.motion, &keys, case.scheme);
-                Ok((
-                    case,
-                    Interpolated {
-                        keys,
-                        motion: result,
-                    },
-                ))
+                let interpolated = interpolate_case(spec, case).with_context(|| {
+                    format!(
+                        "motion '{}', {} with {}",
+                        motion.name,
+                        case.scheme,
+                        case.schedule.label()
+                    )
+                })?;
+                Ok((case.clone(), interpolated))
             })
             .collect::<Result<_>>()?;
         Ok(Interpolations { results })
@@ -101,6 +92,33 @@ impl Interpolations {
     pub fn get(&self, case: &AnalysisCase) -> &Interpolated {
         &self.results[case]
     }
+}
+
+/// A case's keys, and its scheme's result on them (or its file's motion).
+fn interpolate_case(spec: &Spec, case: &AnalysisCase) -> Result<Interpolated> {
+    let motion = &spec.motions[case.motion];
+    Ok(match &case.scheme {
+        Candidate::Scheme(scheme) => {
+            let keys = case
+                .schedule
+                .keys_for(&motion.skeleton, &motion.motion, *scheme)?;
+            let result = interpolate(&motion.motion, &keys, *scheme);
+            Interpolated {
+                keys,
+                motion: result,
+            }
+        }
+        Candidate::File(file) => {
+            let dropped = case
+                .schedule
+                .uniform_n()
+                .context("a motion file goes with uniform keys (the spec checks this)")?;
+            Interpolated {
+                keys: Keyframes::uniform(motion.motion.frame_count(), dropped)?,
+                motion: spec.file_result(case.motion, file).clone(),
+            }
+        }
+    })
 }
 
 /// The files one graph was written to.
@@ -119,14 +137,14 @@ pub fn series_for(spec: &Spec, graph: &GraphSpec, interpolations: &Interpolation
     let results: Vec<SchemeResult<'_>> = graph
         .schemes
         .iter()
-        .map(|&scheme| {
+        .map(|scheme| {
             let interpolated = interpolations.get(&AnalysisCase {
                 motion: graph.motion,
-                scheme,
+                scheme: scheme.clone(),
                 schedule: graph.schedule,
             });
             SchemeResult {
-                scheme,
+                scheme: scheme.clone(),
                 motion: &interpolated.motion,
                 keys: &interpolated.keys,
             }
@@ -383,7 +401,7 @@ fn make_spec_video(
         let interpolated = interpolations.get(&video.case(overlay));
         Overlay::Interpolated {
             motion: &interpolated.motion,
-            scheme: overlay.scheme,
+            title: overlay.scheme.title(),
             setting: setting.as_deref().unwrap_or_default(),
             keys: &interpolated.keys,
         }

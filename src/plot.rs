@@ -8,6 +8,7 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::candidate::Candidate;
 use crate::graphs::GraphSeries;
 use crate::interpolation::Scheme;
 use crate::schedule::Schedule;
@@ -21,7 +22,12 @@ pub const INPUT_COLOUR: RGBColor = RGBColor(0x33, 0x33, 0x33);
 /// Each scheme's colour (the registry's, from the Okabe–Ito colour-blind-safe
 /// palette; the assignment's pairs, graphs 1–4, get clearly different hues).
 pub fn scheme_colour(scheme: Scheme) -> RGBColor {
-    let [red, green, blue] = scheme.info().colour;
+    candidate_colour(&Candidate::Scheme(scheme))
+}
+
+/// A scheme's (or a motion file's) plot colour.
+pub fn candidate_colour(candidate: &Candidate) -> RGBColor {
+    let [red, green, blue] = candidate.colour();
     RGBColor(red, green, blue)
 }
 
@@ -289,7 +295,7 @@ fn keyframe_marks(series: &GraphSeries, first: usize) -> Vec<Marks> {
         .iter()
         .map(|scheme_series| Marks {
             label: format!("{} keys", scheme_series.scheme.title()),
-            colour: scheme_colour(scheme_series.scheme),
+            colour: candidate_colour(&scheme_series.scheme),
             points: on_input(&scheme_series.keyframes),
         })
         .collect()
@@ -323,7 +329,7 @@ pub fn joint_angle_figure(
     let quaternion_note = if series
         .schemes
         .iter()
-        .any(|series| series.scheme.uses_quaternions())
+        .any(|series| series.scheme.shows_nearest_equivalent())
     {
         "; quaternion results shown as the equivalent angle nearest the input"
     } else {
@@ -357,7 +363,7 @@ pub fn joint_angle_figure(
     for scheme_series in &series.schemes {
         curves.push(Curve {
             label: scheme_series.scheme.title().to_string(),
-            colour: scheme_colour(scheme_series.scheme),
+            colour: candidate_colour(&scheme_series.scheme),
             stroke_width: 3,
             points: points(&scheme_series.values),
         });

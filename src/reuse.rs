@@ -36,6 +36,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::camera::Camera;
+use crate::candidate::Candidate;
 use crate::layout::manifest_path;
 use crate::output::{OutputError, write_bytes_atomically};
 use crate::spec::{GraphSpec, Spec, StudySpec, VideoSpec};
@@ -352,18 +353,30 @@ impl Reuse {
 // ------------------------------------------------------- keys of outputs
 
 impl Reuse {
-    /// A motion's input files and the names its outputs show.
-    fn motion_identity(spec: &Spec, motion: usize) -> ([&Path; 2], &str) {
-        let motion = &spec.motions[motion];
-        (
-            [motion.skeleton_path.as_path(), motion.motion_path.as_path()],
-            motion.name.as_str(),
-        )
+    /// A motion's input files (with the motion files among `candidates`)
+    /// and the name its outputs show.
+    fn motion_identity<'s>(
+        spec: &'s Spec,
+        motion: usize,
+        candidates: impl IntoIterator<Item = &'s Candidate>,
+    ) -> (Vec<&'s Path>, &'s str) {
+        let entry = &spec.motions[motion];
+        let mut inputs = vec![entry.skeleton_path.as_path(), entry.motion_path.as_path()];
+        for candidate in candidates {
+            if let Candidate::File(file) = candidate {
+                let read = spec
+                    .files
+                    .iter()
+                    .find(|read| read.motion == motion && read.candidate == *file);
+                inputs.extend(read.map(|read| read.path.as_path()));
+            }
+        }
+        (inputs, entry.name.as_str())
     }
 
     /// A graph's key: its motion's files and the graph as checked.
     pub fn graph_key(&self, spec: &Spec, graph: &GraphSpec) -> Option<Key> {
-        let (inputs, motion) = Self::motion_identity(spec, graph.motion);
+        let (inputs, motion) = Self::motion_identity(spec, graph.motion, &graph.schemes);
         self.key(OutputKind::Graph, &inputs, &[&motion, graph])
     }
 
@@ -377,7 +390,8 @@ impl Reuse {
         frames: &[usize],
         size: (u32, u32),
     ) -> Option<Key> {
-        let (inputs, motion) = Self::motion_identity(spec, video.motion);
+        let overlay = video.scheme.as_ref().map(|overlay| &overlay.scheme);
+        let (inputs, motion) = Self::motion_identity(spec, video.motion, overlay);
         let camera = Camera::course_default(size.0, size.1);
         let fps = mp4_frames_per_second(frames, crate::FRAMES_PER_SECOND);
         let encoder = video
@@ -390,7 +404,7 @@ impl Reuse {
     /// A keyframe study's key (results and figure alike): its motion's
     /// files and the study as checked.
     pub fn study_key(&self, spec: &Spec, study: &StudySpec, kind: OutputKind) -> Option<Key> {
-        let (inputs, motion) = Self::motion_identity(spec, study.motion);
+        let (inputs, motion) = Self::motion_identity(spec, study.motion, []);
         self.key(kind, &inputs, &[&motion, study])
     }
 }

@@ -32,6 +32,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::adaptive::Budget;
+use crate::candidate::{Candidate, FileCandidate};
 use crate::formats::{FormatError, read_amc, read_asf};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
@@ -124,7 +125,7 @@ struct AnalysisEntry {
     max_error: Option<Spanned<Vec<Spanned<Number>>>>,
     /// The schemes (default: every scheme).
     #[serde(default)]
-    schemes: Option<Spanned<Vec<Spanned<String>>>>,
+    schemes: Option<Spanned<Vec<Spanned<toml::Value>>>>,
 }
 
 fn default_data() -> String {
@@ -164,8 +165,9 @@ struct GraphEntry {
     /// Adaptive keys: the fewest that keep every joint within this many cm.
     #[serde(default, rename = "max_error")]
     max_error: Option<Spanned<Number>>,
-    /// The schemes to compare with the input (the input is always drawn).
-    schemes: Spanned<Vec<Spanned<String>>>,
+    /// The schemes to compare with the input (the input is always drawn);
+    /// `{ file = "…", label = "…" }` for a motion file instead of a scheme.
+    schemes: Spanned<Vec<Spanned<toml::Value>>>,
     /// A title to use instead of the generated one.
     #[serde(default)]
     title: Option<Spanned<String>>,
@@ -181,7 +183,7 @@ struct VideoEntry {
     /// The scheme whose result is drawn green over the input; without it
     /// the input is rendered alone.
     #[serde(default)]
-    scheme: Option<Spanned<String>>,
+    scheme: Option<Spanned<toml::Value>>,
     /// N for the scheme (with `scheme`: one of `n`, `keys`, `max_error`).
     #[serde(default)]
     n: Option<Spanned<usize>>,
@@ -224,14 +226,14 @@ pub struct GraphSpec {
     pub frames: RangeInclusive<usize>,
     /// Which frames are keys (each scheme's own, when adaptive).
     pub schedule: Schedule,
-    pub schemes: Vec<Scheme>,
+    pub schemes: Vec<Candidate>,
     pub title: Option<String>,
 }
 
 /// A scheme on a keyframe schedule: what a video overlays.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SchemeSchedule {
-    pub scheme: Scheme,
+    pub scheme: Candidate,
     pub schedule: Schedule,
 }
 
@@ -258,19 +260,29 @@ impl VideoSpec {
     pub fn case(&self, overlay: &SchemeSchedule) -> AnalysisCase {
         AnalysisCase {
             motion: self.motion,
-            scheme: overlay.scheme,
+            scheme: overlay.scheme.clone(),
             schedule: overlay.schedule,
         }
     }
 }
 
-/// One motion × scheme × schedule whose error the report measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// One motion × scheme (or file) × schedule whose error the report measures.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct AnalysisCase {
     /// Index into [`Spec::motions`].
     pub motion: usize,
-    pub scheme: Scheme,
+    pub scheme: Candidate,
     pub schedule: Schedule,
+}
+
+/// A `{ file, label }` candidate of the spec, read on its motion's skeleton.
+#[derive(Debug)]
+pub struct CandidateMotion {
+    /// Index into [`Spec::motions`].
+    pub motion: usize,
+    pub candidate: FileCandidate,
+    pub path: PathBuf,
+    pub result: Motion,
 }
 
 /// A keyframe study of the spec, checked against its motion.
@@ -298,15 +310,30 @@ pub struct Spec {
     pub analyses: Vec<AnalysisCase>,
     /// The `[[keyframe_study]]` tables.
     pub studies: Vec<StudySpec>,
+    /// The `{ file, label }` candidates, each read once per motion.
+    pub files: Vec<CandidateMotion>,
 }
 
 impl Spec {
+    /// A file candidate's motion.
+    ///
+    /// # Panics
+    /// If the candidate is not one of this spec's, on this motion.
+    pub fn file_result(&self, motion: usize, candidate: &FileCandidate) -> &Motion {
+        &self
+            .files
+            .iter()
+            .find(|file| file.motion == motion && file.candidate == *candidate)
+            .expect("a file candidate of this spec")
+            .result
+    }
+
     /// The motion × scheme × schedule of every graph curve.
     pub fn graph_cases(&self) -> Vec<AnalysisCase> {
         let cases = self.graphs.iter().flat_map(|graph| {
-            graph.schemes.iter().map(move |&scheme| AnalysisCase {
+            graph.schemes.iter().map(move |scheme| AnalysisCase {
                 motion: graph.motion,
-                scheme,
+                scheme: scheme.clone(),
                 schedule: graph.schedule,
             })
         });
@@ -643,6 +670,176 @@ fn check_scheme(locator: &Locator<'_>, name: &Spanned<String>) -> Result<Scheme,
         .map_err(|error| locator.at(name, error))
 }
 
+/// How a file candidate is written, for messages.
+const FILE_CANDIDATE_EXAMPLE: &str = "{ file = \"mine.amc\", label = \"mine\" }";
+
+/// A scheme name, or a `{ file, label }` table: a motion file read as that
+/// scheme's output.
+fn check_candidate(
+    locator: &Locator<'_>,
+    value: &Spanned<toml::Value>,
+    motion: (usize, &SpecMotion),
+    files: &mut FileCandidates<'_>,
+) -> Result<Candidate, SpecError> {
+    match value.get_ref() {
+        toml::Value::String(name) => name
+            .parse::<Scheme>()
+            .map(Candidate::Scheme)
+            .map_err(|error| locator.at(value, error)),
+        toml::Value::Table(table) => files.check(locator, value, table, motion),
+        other => Err(locator.at(
+            value,
+            format_args!(
+                "expected a scheme name ({}) or a motion file {FILE_CANDIDATE_EXAMPLE}, found {}",
+                Scheme::names_in_words(),
+                other.type_str()
+            ),
+        )),
+    }
+}
+
+/// The spec's `{ file, label }` candidates, read as they are met.
+struct FileCandidates<'d> {
+    data_dir: &'d Path,
+    read: Vec<CandidateMotion>,
+}
+
+impl FileCandidates<'_> {
+    /// A `{ file, label }` table, checked, its file read on `motion`'s
+    /// skeleton (once per motion) and matched frame for frame.
+    fn check(
+        &mut self,
+        locator: &Locator<'_>,
+        value: &Spanned<toml::Value>,
+        table: &toml::Table,
+        (motion_index, motion): (usize, &SpecMotion),
+    ) -> Result<Candidate, SpecError> {
+        if let Some(key) = table
+            .keys()
+            .find(|key| !matches!(key.as_str(), "file" | "label"))
+        {
+            return Err(locator.at(
+                value,
+                format_args!(
+                    "unknown key `{key}` in a motion file: expected file and label, as in {FILE_CANDIDATE_EXAMPLE}"
+                ),
+            ));
+        }
+        let text = |key: &str| match table.get(key) {
+            Some(toml::Value::String(text)) => Ok(text.clone()),
+            Some(other) => Err(locator.at(
+                value,
+                format_args!("{key} must be a string, found {}", other.type_str()),
+            )),
+            None => Err(locator.at(
+                value,
+                format_args!("a motion file needs {key}, as in {FILE_CANDIDATE_EXAMPLE}"),
+            )),
+        };
+        let (file, label) = (text("file")?, text("label")?);
+        check_label(locator, value, &label)?;
+        let slot = match self
+            .read
+            .iter()
+            .find(|known| known.candidate.label == label)
+        {
+            Some(known) if known.candidate.file != file => {
+                return Err(locator.at(
+                    value,
+                    format_args!(
+                        "label '{label}' already names {}: give each file its own label",
+                        known.candidate.file
+                    ),
+                ));
+            }
+            Some(known) => known.candidate.slot,
+            None => self.label_count(),
+        };
+        let candidate = FileCandidate { label, file, slot };
+        let known = self
+            .read
+            .iter()
+            .any(|read| read.motion == motion_index && read.candidate == candidate);
+        if !known {
+            let read = self.read_file(locator, value, &candidate, (motion_index, motion))?;
+            self.read.push(read);
+        }
+        Ok(Candidate::File(candidate))
+    }
+
+    /// How many different labels have been met.
+    fn label_count(&self) -> usize {
+        let mut labels: Vec<&str> = self
+            .read
+            .iter()
+            .map(|read| read.candidate.label.as_str())
+            .collect();
+        labels.sort_unstable();
+        labels.dedup();
+        labels.len()
+    }
+
+    fn read_file(
+        &self,
+        locator: &Locator<'_>,
+        value: &Spanned<toml::Value>,
+        candidate: &FileCandidate,
+        (motion_index, motion): (usize, &SpecMotion),
+    ) -> Result<CandidateMotion, SpecError> {
+        let path = self.data_dir.join(&candidate.file);
+        let result = read_amc(&path, &motion.skeleton)
+            .map_err(|error| data_file_error(locator, value, error, self.data_dir))?;
+        let (found, expected) = (result.frame_count(), motion.motion.frame_count());
+        if found != expected {
+            return Err(locator.at(
+                value,
+                format_args!(
+                    "{} has {found} frames, but motion '{}' ({}) has {expected}: a motion file must be the same motion, frame for frame",
+                    path.display(),
+                    motion.name,
+                    motion.motion_path.display()
+                ),
+            ));
+        }
+        Ok(CandidateMotion {
+            motion: motion_index,
+            candidate: candidate.clone(),
+            path,
+            result,
+        })
+    }
+}
+
+/// A file candidate's label: plain text that names a CSV column and table
+/// rows, and no scheme's name.
+fn check_label(
+    locator: &Locator<'_>,
+    value: &Spanned<toml::Value>,
+    label: &str,
+) -> Result<(), SpecError> {
+    let problem = if label.trim().is_empty() {
+        Some("is empty".to_string())
+    } else if label.chars().count() > 40 {
+        Some("is longer than 40 characters".to_string())
+    } else if let Some(c) = label
+        .chars()
+        .find(|c| c.is_control() || matches!(c, ',' | '"'))
+    {
+        Some(format!(
+            "holds {}, which a CSV column name cannot",
+            c.escape_default()
+        ))
+    } else if label.parse::<Scheme>().is_ok() || matches!(label, "input" | "frame") {
+        Some("is taken by a built-in column or scheme".to_string())
+    } else {
+        None
+    };
+    match problem {
+        Some(problem) => Err(locator.at(value, format_args!("label '{label}' {problem}"))),
+        None => Ok(()),
+    }
+}
+
 /// An optional list of schemes: every scheme when left out.
 fn schemes_or_all(
     locator: &Locator<'_>,
@@ -655,6 +852,74 @@ fn schemes_or_all(
             list,
             "schemes lists no scheme (leave it out for every scheme)",
         ),
+    }
+}
+
+/// A list of schemes and motion files: not empty, none twice.
+fn check_candidates(
+    locator: &Locator<'_>,
+    list: &Spanned<Vec<Spanned<toml::Value>>>,
+    empty: &str,
+    motion: (usize, &SpecMotion),
+    files: &mut FileCandidates<'_>,
+) -> Result<Vec<Candidate>, SpecError> {
+    if list.get_ref().is_empty() {
+        return Err(locator.at(list, empty));
+    }
+    let mut candidates = Vec::new();
+    for value in list.get_ref() {
+        let candidate = check_candidate(locator, value, motion, files)?;
+        if candidates.contains(&candidate) {
+            return Err(locator.at(value, format_args!("scheme '{candidate}' is listed twice")));
+        }
+        candidates.push(candidate);
+    }
+    Ok(candidates)
+}
+
+/// An optional list of schemes and motion files: every scheme when left out.
+fn candidates_or_all(
+    locator: &Locator<'_>,
+    list: &Option<Spanned<Vec<Spanned<toml::Value>>>>,
+    motion: (usize, &SpecMotion),
+    files: &mut FileCandidates<'_>,
+) -> Result<Vec<Candidate>, SpecError> {
+    match list {
+        None => Ok(Scheme::ALL.map(Candidate::Scheme).to_vec()),
+        Some(list) => check_candidates(
+            locator,
+            list,
+            "schemes lists no scheme (leave it out for every scheme)",
+            motion,
+            files,
+        ),
+    }
+}
+
+/// Motion files go with uniform keys only: adaptive keys are chosen for a
+/// scheme, and a file's maker is unknown.
+fn check_files_are_uniform(
+    locator: &Locator<'_>,
+    values: &[Spanned<toml::Value>],
+    candidates: &[Candidate],
+    schedule: Schedule,
+) -> Result<(), SpecError> {
+    if !schedule.is_adaptive() {
+        return Ok(());
+    }
+    match candidates
+        .iter()
+        .zip(values)
+        .find(|(candidate, _)| candidate.scheme().is_none())
+    {
+        Some((candidate, value)) => Err(locator.at(
+            value,
+            format_args!(
+                "motion file '{candidate}' needs n (its keys, every N+1 frames): adaptive keys ({}) are chosen for a scheme",
+                schedule.label()
+            ),
+        )),
+        None => Ok(()),
     }
 }
 
@@ -713,9 +978,14 @@ impl Spec {
             None => spec_dir.join(&file.data),
         };
         let motions = read_motions(&locator, &file.motions, &data_dir)?;
-        let graphs = check_graphs(&locator, &file.graphs, &motions)?;
-        let videos = check_videos(&locator, &file.videos, &motions)?;
-        let analyses = check_analyses(&locator, &file.analyses, &motions)?;
+        let mut files = FileCandidates {
+            data_dir: &data_dir,
+            read: Vec::new(),
+        };
+        let graphs = check_graphs(&locator, &file.graphs, &motions, &mut files)?;
+        let videos = check_videos(&locator, &file.videos, &motions, &mut files)?;
+        let analyses = check_analyses(&locator, &file.analyses, &motions, &mut files)?;
+        let files = files.read;
         let studies = check_studies(&locator, &file.studies, &motions, &graphs)?;
         Ok(Spec {
             path: path.to_path_buf(),
@@ -725,6 +995,7 @@ impl Spec {
             videos,
             analyses,
             studies,
+            files,
         })
     }
 }
@@ -766,9 +1037,9 @@ fn read_motions(
 }
 
 /// A data file named at `spanned` could not be read.
-fn data_file_error(
+fn data_file_error<T>(
     locator: &Locator<'_>,
-    spanned: &Spanned<String>,
+    spanned: &Spanned<T>,
     source: FormatError,
     data_dir: &Path,
 ) -> SpecError {
@@ -798,6 +1069,7 @@ fn check_graphs(
     locator: &Locator<'_>,
     entries: &[Spanned<GraphEntry>],
     motions: &[SpecMotion],
+    files: &mut FileCandidates<'_>,
 ) -> Result<Vec<GraphSpec>, SpecError> {
     let mut graphs: Vec<GraphSpec> = Vec::new();
     for spanned in entries {
@@ -821,7 +1093,14 @@ fn check_graphs(
         .check(locator, motion.motion.frame_count())?
         .ok_or_else(|| locator.at(spanned, format_args!("a graph needs {SCHEDULE_FIELDS}")))?;
         let empty = format!("schemes lists no scheme ({})", Scheme::names_in_words());
-        let schemes = check_schemes(locator, &entry.schemes, &empty)?;
+        let schemes = check_candidates(
+            locator,
+            &entry.schemes,
+            &empty,
+            (motion_index, motion),
+            files,
+        )?;
+        check_files_are_uniform(locator, entry.schemes.get_ref(), &schemes, schedule)?;
         graphs.push(GraphSpec {
             name: entry.name.get_ref().clone(),
             motion: motion_index,
@@ -885,6 +1164,7 @@ fn check_videos(
     locator: &Locator<'_>,
     entries: &[Spanned<VideoEntry>],
     motions: &[SpecMotion],
+    files: &mut FileCandidates<'_>,
 ) -> Result<Vec<VideoSpec>, SpecError> {
     let mut videos: Vec<VideoSpec> = Vec::new();
     for entry in entries {
@@ -913,7 +1193,7 @@ fn check_videos(
         videos.push(VideoSpec {
             name: entry.name.get_ref().clone(),
             motion: motion_index,
-            scheme: check_overlay(locator, entry, motion)?,
+            scheme: check_overlay(locator, entry, (motion_index, motion), files)?,
             frames,
             stride,
             mp4: entry.mp4.unwrap_or(true),
@@ -926,7 +1206,8 @@ fn check_videos(
 fn check_overlay(
     locator: &Locator<'_>,
     entry: &VideoEntry,
-    motion: &SpecMotion,
+    (motion_index, motion): (usize, &SpecMotion),
+    files: &mut FileCandidates<'_>,
 ) -> Result<Option<SchemeSchedule>, SpecError> {
     let fields = ScheduleFields {
         n: &entry.n,
@@ -935,10 +1216,14 @@ fn check_overlay(
     };
     let schedule = fields.check(locator, motion.motion.frame_count())?;
     match (&entry.scheme, schedule) {
-        (Some(scheme), Some(schedule)) => Ok(Some(SchemeSchedule {
-            scheme: check_scheme(locator, scheme)?,
-            schedule,
-        })),
+        (Some(scheme), Some(schedule)) => {
+            let candidate = check_candidate(locator, scheme, (motion_index, motion), files)?;
+            let candidates = [candidate];
+            let values = std::slice::from_ref(scheme);
+            check_files_are_uniform(locator, values, &candidates, schedule)?;
+            let [scheme] = candidates;
+            Ok(Some(SchemeSchedule { scheme, schedule }))
+        }
         (Some(scheme), None) => Err(locator.at(
             scheme,
             format_args!("a video with a scheme needs {SCHEDULE_FIELDS}"),
@@ -956,18 +1241,23 @@ fn check_analyses(
     locator: &Locator<'_>,
     entries: &[Spanned<AnalysisEntry>],
     motions: &[SpecMotion],
+    files: &mut FileCandidates<'_>,
 ) -> Result<Vec<AnalysisCase>, SpecError> {
     let mut analyses: Vec<AnalysisCase> = Vec::new();
     for spanned in entries {
         let entry = spanned.get_ref();
         let motion = find_motion(locator, motions, &entry.motion)?;
         let schedules = analysis_schedules(locator, spanned, motions[motion].motion.frame_count())?;
-        let schemes = schemes_or_all(locator, &entry.schemes)?;
+        let schemes =
+            candidates_or_all(locator, &entry.schemes, (motion, &motions[motion]), files)?;
         for schedule in schedules {
-            for &scheme in &schemes {
+            if let Some(list) = &entry.schemes {
+                check_files_are_uniform(locator, list.get_ref(), &schemes, schedule)?;
+            }
+            for scheme in &schemes {
                 let case = AnalysisCase {
                     motion,
-                    scheme,
+                    scheme: scheme.clone(),
                     schedule,
                 };
                 if !analyses.contains(&case) {

@@ -129,14 +129,17 @@ fn compare_reproduces_the_reports_figures_for_every_scheme() {
             &input,
             &result,
             &keys,
-            scheme,
+            scheme.into(),
             Schedule::Uniform(dropped),
         );
         same_figures(&json, &expected);
         assert_eq!(json["motion"], "131_04-dance");
-        assert_eq!(json["candidate"], scheme.name());
+        // The same object as a summary.json errors[] entry, for a file.
+        assert_eq!(json["label"], scheme.name());
+        assert!(json["scheme"].is_null());
         assert_eq!(json["file"], path_text(&written));
-        assert_eq!(json["dropped"], dropped);
+        assert_eq!(json["schedule"]["n"], dropped);
+        assert_eq!(json["keys"], keys.len());
     }
 }
 
@@ -160,11 +163,12 @@ fn compare_with_explicit_keyframes_measures_the_frames_they_interpolate() {
         &input,
         &result,
         &keys,
-        Scheme::Squad,
+        Scheme::Squad.into(),
         Schedule::Uniform(0),
     );
     same_figures(&json, &expected);
-    assert!(json["dropped"].is_null());
+    assert!(json["schedule"].is_null());
+    assert_eq!(json["keys"], 9);
     // Over all frames, the copied frames (before 3 and after 1000) and the
     // keys add nothing but count.
     let all = compare_json(&asf, &amc, &written, &[]);
@@ -227,7 +231,7 @@ fn the_readable_form_names_the_figures_and_a_bound_sets_the_exit_status() {
     );
     let rms = json["joint_position_cm"]["rms"].as_f64().unwrap();
     assert_eq!(json["frames"], 2, "N = 1 interpolates frames 1 and 3");
-    assert_eq!(json["candidate"], "mine");
+    assert_eq!(json["label"], "mine");
 
     let above = format!("{}", rms * 0.99);
     let output = mocap_interp(&[
@@ -270,8 +274,8 @@ fn the_readable_form_names_the_figures_and_a_bound_sets_the_exit_status() {
 
     let output = mocap_interp(&["compare", asf, input, mine, "--label", "mine, v2", "--json"]);
     let parsed: Value = serde_json::from_slice(&output.stdout).unwrap();
-    assert_eq!(parsed["candidate"], "mine, v2");
-    assert!(parsed["dropped"].is_null());
+    assert_eq!(parsed["label"], "mine, v2");
+    assert!(parsed["schedule"].is_null());
 }
 
 /// Runs compare on a broken candidate; it must fail with status 1 and a

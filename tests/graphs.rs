@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 
 use common::*;
 use mocap_interp::adaptive::Budget;
+use mocap_interp::candidate::Candidate;
 use mocap_interp::pipeline::{Interpolations, make_graphs};
-use mocap_interp::plot::{GRAPH_SIZE, INPUT_COLOUR, scheme_colour};
+use mocap_interp::plot::{GRAPH_SIZE, INPUT_COLOUR, candidate_colour};
 use mocap_interp::reuse::Reuse;
 use mocap_interp::rotation::{euler_angle_between, nearest_equivalent_euler};
 use mocap_interp::schedule::Schedule;
@@ -80,7 +81,7 @@ fn the_shipped_spec_holds_the_assignments_four_graphs() {
         assert_eq!(graph.axis.index(), axis);
         assert_eq!(graph.frames, frames);
         assert_eq!(graph.schedule, Schedule::Uniform(20));
-        assert_eq!(graph.schemes, schemes);
+        assert_eq!(graph.schemes, schemes.map(Candidate::Scheme));
     }
     // And graph 1's joint on adaptive keys: as many (52) as N = 20 gives.
     let adaptive = &spec.graphs[4];
@@ -249,7 +250,8 @@ fn csv_series_equal_the_schemes_values_at_every_frame() {
         let results: Vec<_> = graph
             .schemes
             .iter()
-            .map(|&scheme| {
+            .map(|candidate| {
+                let scheme = candidate.scheme().expect("the shipped graphs show schemes");
                 let keys = graph.schedule.keys_for(skeleton, input, scheme).unwrap();
                 interpolate(input, &keys, scheme)
             })
@@ -265,7 +267,7 @@ fn csv_series_equal_the_schemes_values_at_every_frame() {
             );
             for (column, (scheme, result)) in graph.schemes.iter().zip(&results).enumerate() {
                 let triple = result.pose(frame).rotation(graph.joint);
-                let expected = if scheme.uses_quaternions() {
+                let expected = if scheme.shows_nearest_equivalent() {
                     nearest_equivalent_euler(triple, input_triple)[axis]
                 } else {
                     triple[axis]
@@ -312,9 +314,9 @@ fn pngs_decode_at_size_with_every_curve_and_text() {
             "{}: input curve",
             graph.name
         );
-        for &scheme in &graph.schemes {
+        for scheme in &graph.schemes {
             assert!(
-                has_colour(&png, scheme_colour(scheme)) > 500,
+                has_colour(&png, candidate_colour(scheme)) > 500,
                 "{} {scheme} curve",
                 graph.name
             );
@@ -341,7 +343,7 @@ fn svgs_parse_and_hold_three_series_and_the_title() {
             std::fs::read_to_string(dir.path().join(format!("graphs/{}.svg", graph.name))).unwrap();
         let document = roxmltree::Document::parse(&text).unwrap();
         let colours: Vec<String> = std::iter::once(INPUT_COLOUR)
-            .chain(graph.schemes.iter().map(|&scheme| scheme_colour(scheme)))
+            .chain(graph.schemes.iter().map(candidate_colour))
             .map(|colour| format!("#{:02X}{:02X}{:02X}", colour.0, colour.1, colour.2))
             .collect();
         let frame_count = graph.frames.clone().count();

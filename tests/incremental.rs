@@ -286,7 +286,7 @@ fn adding_an_analysis_or_a_graph_renders_no_video_and_leaves_every_frame() {
         .as_array()
         .unwrap()
         .iter()
-        .filter(|figures| figures["motion"] == "walk" && figures["dropped"] == 5)
+        .filter(|figures| figures["motion"] == "walk" && figures["schedule"]["n"] == 5)
         .count();
     assert_eq!(walk_n5, mocap_interp::Scheme::ALL.len());
     // The reused study results are the computed ones, to the last bit.

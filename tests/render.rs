@@ -319,7 +319,7 @@ fn a_video_writes_named_pngs_and_a_playable_mp4() {
         input_label: "09_06-run.amc.gz",
         overlay: Some(Overlay::Interpolated {
             motion: &interpolated,
-            scheme: Scheme::Slerp,
+            title: Scheme::Slerp.title(),
             setting: "N = 40",
             keys: &keys,
         }),

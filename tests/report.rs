@@ -39,7 +39,7 @@ fn a_bone_turned_ten_degrees_off_gives_ten_degrees_and_known_centimetres() {
         &input,
         &interpolated,
         &keys,
-        Scheme::Slerp,
+        Scheme::Slerp.into(),
         Schedule::Uniform(3),
     );
     assert_eq!(figures.frames, 3);
@@ -90,7 +90,7 @@ fn a_root_offset_gives_a_known_root_error() {
         &input,
         &interpolated,
         &keys,
-        Scheme::LinearEuler,
+        Scheme::LinearEuler.into(),
         Schedule::Uniform(1),
     );
     let expected = 5.0 * 2.54 / 0.45;

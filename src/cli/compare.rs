@@ -6,8 +6,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use mocap_interp::Keyframes;
-use mocap_interp::analysis::{CandidateFigures, Measurement, Spread, measure};
+use mocap_interp::analysis::{ErrorFigures, Measurement, Spread, measure};
+use mocap_interp::candidate::{Candidate, FileCandidate};
 use mocap_interp::formats::{file_label, read_amc, read_asf};
+use mocap_interp::schedule::Schedule;
 
 use super::say;
 
@@ -146,15 +148,20 @@ pub fn run(args: Args) -> Result<()> {
             args.input.display()
         )
     })?;
-    let figures = CandidateFigures {
+    let label = args
+        .label
+        .clone()
+        .or_else(|| file_label(&args.candidate))
+        .unwrap_or_default();
+    let figures = ErrorFigures {
         motion: file_label(&args.input).unwrap_or_default(),
-        candidate: args
-            .label
-            .clone()
-            .or_else(|| file_label(&args.candidate))
-            .unwrap_or_default(),
-        file: args.candidate.display().to_string(),
-        dropped: frames.dropped(),
+        scheme: Candidate::File(FileCandidate {
+            label,
+            file: args.candidate.display().to_string(),
+            slot: 0,
+        }),
+        schedule: frames.dropped().map(Schedule::Uniform),
+        keys: keys.as_ref().map_or(0, Keyframes::len),
         measured,
     };
     if args.json {
@@ -168,7 +175,7 @@ pub fn run(args: Args) -> Result<()> {
     let rms = figures.measured.joint_position_cm.rms;
     if rms > bound {
         return Err(AboveBound {
-            file: figures.file,
+            file: args.candidate.display().to_string(),
             rms,
             bound,
         }

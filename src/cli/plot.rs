@@ -121,7 +121,7 @@ pub fn run(args: Args) -> Result<()> {
     let borrowed: Vec<SchemeResult<'_>> = results
         .iter()
         .map(|(scheme, result)| SchemeResult {
-            scheme: *scheme,
+            scheme: (*scheme).into(),
             motion: result,
             keys: &keys,
         })

@@ -492,7 +492,7 @@ pub fn error_table(report: &Report) -> Table {
             let angle = &figures.joint_angle_degrees;
             vec![
                 figures.motion.clone(),
-                figures.schedule.label(),
+                figures.schedule_label(),
                 figures.scheme.name().to_string(),
                 figures.frames.to_string(),
                 fixed(angle.rms, 2),

@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::adaptive::StudyResult;
 use crate::analysis::ErrorFigures;
-use crate::interpolation::Scheme;
+use crate::candidate::Candidate;
 use crate::layout::{REPORT_FILES, graph_path, video_folder};
 use crate::pipeline::{StageTime, StudyOutput};
 use crate::reuse::{OutputKind, ReusedOutputs};
@@ -25,6 +25,24 @@ use crate::schedule::Schedule;
 use crate::spec::{Spec, VideoSpec};
 use crate::timing::{Machine, SchemeTiming};
 use crate::video::{VideoOutput, frame_file_name, mp4_path};
+
+/// Candidates in `summary.json`: by name (a scheme's, a file's label).
+fn candidate_names<S: serde::Serializer>(
+    candidates: &[Candidate],
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serializer.collect_seq(candidates.iter().map(Candidate::name))
+}
+
+fn candidate_name<S: serde::Serializer>(
+    candidate: &Option<Candidate>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    match candidate {
+        Some(candidate) => serializer.serialize_some(candidate.name()),
+        None => serializer.serialize_none(),
+    }
+}
 
 #[derive(Clone, Debug, Serialize)]
 pub struct MotionSummary {
@@ -43,7 +61,9 @@ pub struct GraphSummary {
     pub axis: String,
     pub frames: [usize; 2],
     pub schedule: Schedule,
-    pub schemes: Vec<Scheme>,
+    /// Scheme names and motion files' labels, in JSON.
+    #[serde(serialize_with = "candidate_names")]
+    pub schemes: Vec<Candidate>,
     /// Paths relative to the output folder.
     pub png: String,
     pub svg: String,
@@ -64,7 +84,9 @@ pub struct StripFrame {
 pub struct VideoSummary {
     pub name: String,
     pub motion: String,
-    pub scheme: Option<Scheme>,
+    /// The scheme's name or the motion file's label, in JSON.
+    #[serde(serialize_with = "candidate_name")]
+    pub scheme: Option<Candidate>,
     pub schedule: Option<Schedule>,
     /// Relative paths; `None` where the file is not there.
     pub mp4: Option<String>,
@@ -85,7 +107,7 @@ pub struct VideoSummary {
 impl VideoSummary {
     /// "martial-slerp: martial-arts with SLERP, N = 40".
     pub fn title(&self) -> String {
-        match (self.scheme, self.schedule) {
+        match (&self.scheme, self.schedule) {
             (Some(scheme), Some(schedule)) => format!(
                 "{}: {} with {}, {}",
                 self.name,
@@ -301,7 +323,7 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         run.errors.iter().find(|figures| {
             figures.motion == motion.name
                 && figures.scheme == overlay.scheme
-                && figures.schedule == overlay.schedule
+                && figures.schedule == Some(overlay.schedule)
         })
     });
     let worst_frame = figures.map(|figures| figures.worst_frame);
@@ -336,7 +358,7 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
     VideoSummary {
         name: video.name.clone(),
         motion: motion.name.clone(),
-        scheme: video.scheme.as_ref().map(|overlay| overlay.scheme),
+        scheme: video.scheme.as_ref().map(|overlay| overlay.scheme.clone()),
         schedule: video.scheme.as_ref().map(|overlay| overlay.schedule),
         mp4: (video.mp4 && mp4.exists()).then(|| relative(out, &mp4)),
         frames_folder: relative(out, &folder),
@@ -370,8 +392,12 @@ impl Report {
         let mut errors = run.errors;
         let motion_order = |name: &str| spec.motions.iter().position(|motion| motion.name == name);
         errors.sort_by(|a, b| {
-            let key =
-                |figures: &ErrorFigures| (motion_order(&figures.motion), figures.schedule.order());
+            let key = |figures: &ErrorFigures| {
+                (
+                    motion_order(&figures.motion),
+                    figures.schedule.map(|schedule| schedule.order()),
+                )
+            };
             key(a)
                 .partial_cmp(&key(b))
                 .unwrap_or(std::cmp::Ordering::Equal)

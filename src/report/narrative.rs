@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 
 use crate::analysis::ErrorFigures;
+use crate::candidate::Candidate;
 use crate::interpolation::Scheme;
 use crate::report::StudySummary;
 use crate::rotation::{euler_angle_between, nearest_equivalent_euler};
@@ -23,7 +24,7 @@ fn percent_change(from: f64, to: f64) -> f64 {
 fn by_case(errors: &[ErrorFigures]) -> Vec<((String, usize), Vec<&ErrorFigures>)> {
     let mut groups: Vec<((String, usize), Vec<&ErrorFigures>)> = Vec::new();
     for figures in errors {
-        let Some(dropped) = figures.schedule.uniform_n() else {
+        let Some(dropped) = figures.uniform_n() else {
             continue;
         };
         let key = (figures.motion.clone(), dropped);
@@ -39,7 +40,7 @@ fn find<'a>(group: &[&'a ErrorFigures], scheme: Scheme) -> Option<&'a ErrorFigur
     group
         .iter()
         .copied()
-        .find(|figures| figures.scheme == scheme)
+        .find(|figures| figures.scheme == Candidate::Scheme(scheme))
 }
 
 /// Why Euler interpolation went wrong at a frame: the keys around it.
@@ -112,7 +113,7 @@ fn primary_n(spec: &Spec, motion: &str, errors: &[ErrorFigures]) -> Option<usize
             errors
                 .iter()
                 .filter(|figures| figures.motion == motion)
-                .filter_map(|figures| figures.schedule.uniform_n())
+                .filter_map(|figures| figures.uniform_n())
                 .min()
         })
 }
@@ -240,8 +241,46 @@ pub fn findings(
     for &motion in &motions {
         findings.extend(growth_with_n(&run, motion));
     }
+    findings.extend(motion_files(&run));
     findings.extend(computation_times(timings, machine));
     findings.into_iter().map(capitalised).collect()
+}
+
+/// How each motion file (a `{ file, label }` candidate) did against the
+/// built-in schemes at the same motion and N.
+fn motion_files(run: &Run<'_>) -> Vec<String> {
+    let mut findings = Vec::new();
+    for ((motion, n), group) in &run.groups {
+        for figures in group {
+            let Candidate::File(file) = &figures.scheme else {
+                continue;
+            };
+            let position = &figures.joint_position_cm;
+            let mut sentence = format!(
+                "{} ({}) on {motion} at N = {n} is {:.2} cm RMS from the input's joints, {:.1} cm at worst (frame {}, {})",
+                file.label,
+                file.file,
+                position.rms,
+                position.max,
+                position.max_frame,
+                position.max_bone.as_deref().unwrap_or("a joint")
+            );
+            let best = group
+                .iter()
+                .filter(|other| other.scheme.scheme().is_some())
+                .min_by(|x, y| x.joint_position_cm.rms.total_cmp(&y.joint_position_cm.rms));
+            if let Some(best) = best {
+                let ratio = position.rms / best.joint_position_cm.rms.max(1e-12);
+                sentence += &format!(
+                    ": {ratio:.2}× the RMS of {}, the closest built-in scheme there ({:.2} cm)",
+                    best.scheme.title(),
+                    best.joint_position_cm.rms
+                );
+            }
+            findings.push(sentence + ".");
+        }
+    }
+    findings
 }
 
 /// Which scheme keeps the joints closest, by position and by angle, and what
@@ -456,9 +495,9 @@ fn alternative_rotation_curves(run: &Run<'_>, motion: &str) -> Vec<String> {
 fn growth_with_n(run: &Run<'_>, motion: &str) -> Option<String> {
     let mut series: BTreeMap<Scheme, Vec<(usize, f64)>> = BTreeMap::new();
     for figures in run.errors.iter().filter(|figures| figures.motion == motion) {
-        if let Some(dropped) = figures.schedule.uniform_n() {
+        if let (Some(dropped), Some(scheme)) = (figures.uniform_n(), figures.scheme.scheme()) {
             series
-                .entry(figures.scheme)
+                .entry(scheme)
                 .or_default()
                 .push((dropped, figures.joint_position_cm.rms));
         }

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow};
 
-use crate::interpolation::{Keyframes, Scheme};
+use crate::interpolation::Keyframes;
 use crate::kinematics::Kinematics;
 use crate::motion::Motion;
 use crate::output::{
@@ -39,7 +39,8 @@ pub enum Overlay<'a> {
     /// A scheme's result, with its keyframes (for the caption).
     Interpolated {
         motion: &'a Motion,
-        scheme: Scheme,
+        /// What the green skeleton is: "Bezier SLERP", a file's label.
+        title: &'a str,
         /// The key schedule, as the caption names it ("N = 40").
         setting: &'a str,
         keys: &'a Keyframes,
@@ -117,7 +118,7 @@ fn caption_lines(request: &VideoRequest<'_>, frame: usize) -> Vec<Vec<Span>> {
     }];
     match request.overlay {
         Some(Overlay::Interpolated {
-            scheme,
+            title,
             setting,
             keys,
             ..
@@ -127,13 +128,10 @@ fn caption_lines(request: &VideoRequest<'_>, frame: usize) -> Vec<Vec<Span>> {
             } else {
                 "interpolated"
             };
-            first.push(plain(format!(
-                "  ·  {}, {setting}  ·  {kind}",
-                scheme.title()
-            )));
+            first.push(plain(format!("  ·  {}, {setting}  ·  {kind}", title)));
             second.push(plain("   ".to_string()));
             second.push(Span {
-                text: format!("green: {}", scheme.title()),
+                text: format!("green: {title}"),
                 colour: interpolated_colour(),
             });
         }

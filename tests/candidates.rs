@@ -1,0 +1,176 @@
+//! Motion files as candidates: `{ file = "…", label = "…" }` wherever a
+//! scheme name goes in the spec gives a graph column, an overlay video and
+//! error rows, measured exactly as a built-in scheme's result would be.
+
+mod common;
+
+use std::path::Path;
+
+use common::*;
+use mocap_interp::spec::Spec;
+use serde_json::Value;
+
+/// A data folder holding the run clip and `mine.amc`: SLERP's result at
+/// N = 10, written by `interpolate`, as a student's own output would be.
+fn data_with_a_candidate() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["09-run.asf.gz", "09_06-run.amc.gz"] {
+        std::fs::copy(data_file(name), dir.path().join(name)).unwrap();
+    }
+    let output = mocap_interp(&[
+        "interpolate",
+        &dir.path().join("09-run.asf.gz").display().to_string(),
+        &dir.path().join("09_06-run.amc.gz").display().to_string(),
+        "--method",
+        "slerp",
+        "-n",
+        "10",
+        "-o",
+        &dir.path().join("mine.amc").display().to_string(),
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    dir
+}
+
+const RUN: &str =
+    "[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n";
+const MINE: &str = "{ file = \"mine.amc\", label = \"mine\" }";
+
+#[test]
+fn a_motion_file_gets_a_graph_column_an_overlay_video_and_error_rows() {
+    let data = data_with_a_candidate();
+    let spec = format!(
+        "{RUN}\n[[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 140]\nn = 10\nschemes = [\"slerp\", {MINE}]\n\n\
+         [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = {MINE}\nn = 10\nframes = [0, 40]\n\n\
+         [[analysis]]\nmotion = \"run\"\nn = [10]\nschemes = [\"slerp\", {MINE}]\n"
+    );
+    let spec_path = data.path().join("spec.toml");
+    std::fs::write(&spec_path, spec).unwrap();
+    let out = data.path().join("out");
+    let output = mocap_interp(&[
+        "report",
+        &spec_path.display().to_string(),
+        "--data",
+        &data.path().display().to_string(),
+        "--out",
+        &out.display().to_string(),
+        "--preview-stride",
+        "8",
+    ]);
+    assert!(output.status.success(), "{output:?}");
+
+    // The graph's CSV: a column named by the label, equal to SLERP's (the
+    // file is SLERP's result, written exactly).
+    let csv = std::fs::read_to_string(out.join("graphs/g.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("frame,input,slerp,mine"));
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[2], cells[3], "row {line}");
+    }
+
+    // The overlay video: frames and MP4.
+    assert!(out.join("videos/v/frame-00000.png").is_file());
+    assert!(out.join("videos/v/frame-00040.png").is_file());
+    assert!(out.join("videos/v.mp4").is_file());
+
+    // The error rows: the file's figures are SLERP's, named by label and file.
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let errors = summary["errors"].as_array().unwrap();
+    let row = |label: &str| {
+        errors
+            .iter()
+            .find(|figures| figures["label"] == label)
+            .unwrap_or_else(|| panic!("an errors[] row for {label}"))
+    };
+    let (mine, slerp) = (row("mine"), row("slerp"));
+    assert!(mine["scheme"].is_null());
+    assert_eq!(mine["file"], "mine.amc");
+    assert_eq!(mine["schedule"]["n"], 10);
+    for figure in [
+        "joint_angle_degrees",
+        "joint_position_cm",
+        "root_position_cm",
+        "frames",
+        "worst_frame",
+    ] {
+        assert_eq!(mine[figure], slerp[figure], "{figure}");
+    }
+    assert_eq!(summary["videos"][0]["scheme"], "mine");
+    assert_eq!(summary["graphs"][0]["schemes"][1], "mine");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("Mine (mine.amc) on run at N = 10"),
+        "a finding names the file"
+    );
+}
+
+fn spec_error(data: &Path, text: &str) -> String {
+    Spec::parse(Path::new("spec.toml"), text, Some(data))
+        .map(|_| String::from("(no error)"))
+        .unwrap_or_else(|error| error.to_string())
+}
+
+#[test]
+fn a_bad_motion_file_entry_is_an_error_at_its_place_in_the_spec() {
+    let data = data_with_a_candidate();
+    // The first two frames of mine.amc: a motion file that is too short.
+    let text = std::fs::read_to_string(data.path().join("mine.amc")).unwrap();
+    let short = &text[..text.find("\n3\n").unwrap() + 1];
+    std::fs::write(data.path().join("short.amc"), short).unwrap();
+    let analysis = |schemes: &str| {
+        format!("{RUN}\n[[analysis]]\nmotion = \"run\"\nn = [10]\nschemes = [{schemes}]\n")
+    };
+    let cases = [
+        (
+            analysis("{ file = \"mine.amc\" }"),
+            "spec.toml:9:12: a motion file needs label, as in { file = \"mine.amc\", label = \"mine\" }",
+        ),
+        (
+            analysis("{ file = \"mine.amc\", label = \"slerp\" }"),
+            "spec.toml:9:12: label 'slerp' is taken by a built-in column or scheme",
+        ),
+        (
+            analysis("{ file = \"mine.amc\", label = \"a,b\" }"),
+            "spec.toml:9:12: label 'a,b' holds ,, which a CSV column name cannot",
+        ),
+        (
+            analysis("{ file = \"mine.amc\", label = \"m\", n = 3 }"),
+            "spec.toml:9:12: unknown key `n` in a motion file: expected file and label, as in { file = \"mine.amc\", label = \"mine\" }",
+        ),
+        (
+            analysis("{ file = \"theirs.amc\", label = \"m\" }"),
+            "spec.toml:9:12: no such file: DATA/theirs.amc (data folder DATA)",
+        ),
+        (
+            analysis("{ file = \"short.amc\", label = \"m\" }"),
+            "spec.toml:9:12: DATA/short.amc has 2 frames, but motion 'run' (DATA/09_06-run.amc.gz) has 141: a motion file must be the same motion, frame for frame",
+        ),
+        (
+            analysis(
+                "{ file = \"mine.amc\", label = \"m\" }, { file = \"short.amc\", label = \"m\" }",
+            ),
+            "spec.toml:9:48: label 'm' already names mine.amc: give each file its own label",
+        ),
+        (
+            analysis("3"),
+            "spec.toml:9:12: expected a scheme name (linear-euler, bezier-euler, slerp, bezier-slerp or squad) or a motion file { file = \"mine.amc\", label = \"mine\" }, found integer",
+        ),
+        (
+            format!(
+                "{RUN}\n[[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = {MINE}\nkeys = 20\n"
+            ),
+            "spec.toml:9:10: motion file 'mine' needs n (its keys, every N+1 frames): adaptive keys (20 adaptive keys) are chosen for a scheme",
+        ),
+    ];
+    let folder = data.path().display().to_string();
+    let mismatches: Vec<String> = cases
+        .iter()
+        .filter_map(|(text, expected)| {
+            let actual = spec_error(data.path(), text).replace(&folder, "DATA");
+            (actual != *expected).then(|| format!("expected: {expected}\n  actual: {actual}"))
+        })
+        .collect();
+    assert!(mismatches.is_empty(), "{}", mismatches.join("\n\n"));
+}
