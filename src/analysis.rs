@@ -54,6 +54,11 @@ pub struct ErrorFigures {
     /// The frame whose largest joint-position error is the largest: the
     /// moment where the interpolated pose is visibly furthest off.
     pub worst_frame: usize,
+    /// For every frame of the motion, its largest joint-position error, cm
+    /// (0 at keyframes): the curve the report draws beside a video. Left out
+    /// of `summary.json` (it is as long as the motion).
+    #[serde(skip)]
+    pub frame_max_cm: Vec<f32>,
 }
 
 /// Running sums for an RMS and a maximum.
@@ -121,6 +126,7 @@ pub fn error_figures(
     let (mut worst_frame, mut worst_distance) = (keys.frames()[0], f64::NEG_INFINITY);
     let (mut placements_input, mut placements_result) = (Vec::new(), Vec::new());
     let mut frames = 0;
+    let mut frame_max_cm = vec![0.0f32; input.frame_count()];
     for point in keys.interpolated_frames() {
         let frame = point.frame;
         frames += 1;
@@ -138,6 +144,7 @@ pub fn error_figures(
             position.add(distance, frame, bone);
             frame_worst = frame_worst.max(distance);
         }
+        frame_max_cm[frame] = frame_worst as f32;
         if frame_worst > worst_distance {
             (worst_frame, worst_distance) = (frame, frame_worst);
         }
@@ -169,5 +176,6 @@ pub fn error_figures(
         joint_position_cm: position.spread(Some(name(position.max_bone))),
         root_position_cm: root.spread(None),
         worst_frame,
+        frame_max_cm,
     }
 }

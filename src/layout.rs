@@ -5,6 +5,9 @@
 //!
 //! ```text
 //! <out>/graphs/<name>.{png,svg,csv}
+//! <out>/graphs/error-against-n-<motion>.{png,svg,csv}   (summary charts)
+//! <out>/graphs/bone-error-<motion>.{png,svg,csv}
+//! <out>/thumbnails/<scheme>/frame-00000.png   (each scheme's worst frame)
 //! <out>/videos/<name>/frame-00000.png …   (see crate::video::frame_file_name)
 //! <out>/videos/<name>.mp4                 (see crate::video::mp4_path)
 //! <out>/report.html, report.md, summary.json
@@ -32,3 +35,19 @@ pub fn video_folder(out: &Path, name: &str) -> PathBuf {
 
 /// The report's own files in the output folder: HTML, Markdown, JSON.
 pub const REPORT_FILES: [&str; 3] = ["report.html", "report.md", "summary.json"];
+
+/// The name of a motion's error-against-N chart (under [`graphs_folder`]).
+pub fn error_growth_chart_name(motion: &str) -> String {
+    format!("error-against-n-{motion}")
+}
+
+/// The name of a motion's per-bone error chart (under [`graphs_folder`]).
+pub fn bone_error_chart_name(motion: &str) -> String {
+    format!("bone-error-{motion}")
+}
+
+/// Where a scheme's worst-frame thumbnail goes: `<out>/thumbnails/<name>/`
+/// (a frame folder, see [`crate::video::frame_file_name`]).
+pub fn thumbnail_folder(out: &Path, name: &str) -> PathBuf {
+    out.join("thumbnails").join(name)
+}

@@ -8,6 +8,7 @@
 pub mod adaptive;
 pub mod analysis;
 pub mod camera;
+pub mod charts;
 pub mod formats;
 pub mod graphs;
 pub mod interpolation;

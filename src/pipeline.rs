@@ -14,16 +14,21 @@ use rayon::prelude::*;
 
 use crate::adaptive::{StudyResult, keyframe_study};
 use crate::analysis::{ErrorFigures, error_figures};
+use crate::charts::{BoneErrors, ErrorGrowth};
 use crate::formats::file_label;
 use crate::graphs::{GraphSeries, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
-use crate::layout::{GRAPH_EXTENSIONS, REPORT_FILES, graph_path, graphs_folder, video_folder};
+use crate::layout::{
+    GRAPH_EXTENSIONS, REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path,
+    graphs_folder, thumbnail_folder, video_folder,
+};
 use crate::motion::Motion;
 use crate::output::{check_file, write_bytes_atomically};
 use crate::plot::{
     GraphLabels, RateDistortion, joint_angle_figure, line_chart_png, line_chart_svg,
 };
 use crate::render::Renderer;
+use crate::report::review::{Headline, at_headline, worst_moment};
 use crate::spec::{AnalysisCase, GraphSpec, Spec, VideoSpec};
 use crate::timing::{SchemeTiming, time_scheme};
 use crate::video::{Overlay, VideoOutput, VideoRequest, check_video_outputs, make_video};
@@ -307,8 +312,152 @@ pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: us
         for name in REPORT_FILES {
             check_file(&out.join(name))?;
         }
+        check_summary_charts(spec, out)?;
+    }
+    if writing.report && writing.videos {
+        for scheme in Scheme::ALL {
+            check_video_outputs(&thumbnail_folder(out, scheme.name()), false)
+                .with_context(|| format!("the thumbnail of {}", scheme.title()))?;
+        }
     }
     Ok(())
+}
+
+/// The summary charts' names, per motion of the spec.
+fn summary_chart_names(spec: &Spec) -> Vec<String> {
+    spec.motions
+        .iter()
+        .flat_map(|motion| {
+            [
+                error_growth_chart_name(&motion.name),
+                bone_error_chart_name(&motion.name),
+            ]
+        })
+        .collect()
+}
+
+/// The summary charts may be written, and no graph or study of the spec
+/// has one's name (it would be overwritten).
+fn check_summary_charts(spec: &Spec, out: &Path) -> Result<()> {
+    let taken = spec.graphs.iter().map(|graph| (&graph.name, "graph"));
+    let taken = taken.chain(
+        spec.studies
+            .iter()
+            .map(|study| (&study.name, "keyframe study")),
+    );
+    let charts = summary_chart_names(spec);
+    for (name, what) in taken {
+        anyhow::ensure!(
+            !charts.contains(name),
+            "{what} '{name}' in {}: the name is the report's own summary chart's; give it another name",
+            spec.path.display()
+        );
+    }
+    for name in &charts {
+        for extension in GRAPH_EXTENSIONS {
+            check_file(&graph_path(out, name, extension))
+                .with_context(|| format!("summary chart '{name}'"))?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes the summary charts into `<out>/graphs/`: each motion's error
+/// against N, and its per-bone error at its headline N.
+pub fn make_summary_charts(
+    spec: &Spec,
+    errors: &[ErrorFigures],
+    headlines: &[Headline],
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    for motion in &spec.motions {
+        let mut files: Vec<(String, [Vec<u8>; 3])> = Vec::new();
+        if let Some(chart) = ErrorGrowth::of(&motion.name, errors) {
+            let files_of = [
+                chart.png()?,
+                chart.svg()?.into_bytes(),
+                chart.csv().into_bytes(),
+            ];
+            files.push((error_growth_chart_name(&motion.name), files_of));
+        }
+        let headline = headlines.iter().find(|h| h.motion == motion.name);
+        if let Some(headline) = headline {
+            let title = format!(
+                "{}: RMS joint-angle error of the worst bones at N = {}",
+                motion.name, headline.n
+            );
+            if let Some(chart) = BoneErrors::of(title, at_headline(errors, headline)) {
+                let files_of = [
+                    chart.png()?,
+                    chart.svg()?.into_bytes(),
+                    chart.csv().into_bytes(),
+                ];
+                files.push((bone_error_chart_name(&motion.name), files_of));
+            }
+        }
+        for (name, contents) in files {
+            for (extension, bytes) in GRAPH_EXTENSIONS.iter().zip(&contents) {
+                write_bytes_atomically(&graph_path(out, &name, extension), bytes)
+                    .with_context(|| format!("summary chart '{name}'"))?;
+            }
+            written.push(graph_path(out, &name, "png"));
+        }
+    }
+    Ok(written)
+}
+
+/// Renders each scheme's worst frame at a headline N (input red, scheme
+/// green) into `<out>/thumbnails/<scheme>/frame-*.png`.
+pub fn make_thumbnails(
+    spec: &Spec,
+    interpolations: &Interpolations,
+    errors: &[ErrorFigures],
+    headlines: &[Headline],
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    let cases = spec.analysis_cases();
+    let mut renderer: Option<Renderer> = None;
+    let mut written = Vec::new();
+    for scheme in Scheme::ALL {
+        let Some(worst) = worst_moment(errors, headlines, scheme.title()) else {
+            continue;
+        };
+        let Some(motion_index) = spec.motions.iter().position(|m| m.name == worst.motion) else {
+            continue;
+        };
+        let Some(case) = cases
+            .iter()
+            .find(|case| case.id() == (motion_index, scheme, worst.n))
+        else {
+            continue;
+        };
+        let renderer = match &mut renderer {
+            Some(renderer) => renderer,
+            None => renderer.insert(Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?),
+        };
+        let motion = &spec.motions[motion_index];
+        let input_label = file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone());
+        let request = VideoRequest {
+            folder: thumbnail_folder(out, scheme.name()),
+            skeleton: &motion.skeleton,
+            input: &motion.motion,
+            input_label: &input_label,
+            overlay: Some(Overlay::Interpolated {
+                motion: interpolations.get(motion_index, scheme, worst.n),
+                scheme,
+                dropped: worst.n,
+                keys: &case.keys,
+            }),
+            frames: vec![worst.frame],
+            motion_fps: crate::FRAMES_PER_SECOND,
+            write_mp4: false,
+        };
+        let output = make_video(renderer, &request, &indicatif::ProgressBar::hidden())
+            .with_context(|| format!("the thumbnail of {}", scheme.title()))?;
+        written.push(output.folder);
+    }
+    Ok(written)
 }
 
 /// Error figures for every analysis case of the spec (in parallel).

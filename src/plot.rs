@@ -24,10 +24,10 @@ pub fn scheme_colour(scheme: Scheme) -> RGBColor {
     RGBColor(red, green, blue)
 }
 
-const FONT: &str = "sans-serif";
-const TITLE_FONT_SIZE: u32 = 34;
-const LABEL_FONT_SIZE: u32 = 24;
-const TICK_FONT_SIZE: u32 = 20;
+pub(crate) const FONT: &str = "sans-serif";
+pub(crate) const TITLE_FONT_SIZE: u32 = 34;
+pub(crate) const LABEL_FONT_SIZE: u32 = 24;
+pub(crate) const TICK_FONT_SIZE: u32 = 20;
 const CAPTION_FONT_SIZE: u32 = 20;
 const CAPTION_HEIGHT: u32 = 44;
 

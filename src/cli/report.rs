@@ -5,9 +5,10 @@ use std::time::Instant;
 
 use anyhow::Result;
 use mocap_interp::pipeline::{
-    Interpolations, StageTime, Writing, analyse, check_outputs, make_graphs, make_videos,
-    run_studies, time_schemes, timed, write_studies,
+    Interpolations, StageTime, Writing, analyse, check_outputs, make_graphs, make_summary_charts,
+    make_thumbnails, make_videos, run_studies, time_schemes, timed, write_studies,
 };
+use mocap_interp::report::review::headlines;
 use mocap_interp::report::{Report, RunResults};
 use mocap_interp::spec::Spec;
 
@@ -143,6 +144,25 @@ pub fn run(args: Args) -> Result<()> {
             Ok(analyse(&spec, &interpolations))
         })?;
         let timings = timed("timing", &mut times, || Ok(time_schemes(&spec)))?;
+        let headlines = headlines(&spec, &errors);
+        let charts = timed("summary charts", &mut times, || {
+            make_summary_charts(&spec, &errors, &headlines, &args.out)
+        })?;
+        for png in charts {
+            say!("  wrote {} (and .svg, .csv)", png.display());
+        }
+        if wants(Stage::Videos) {
+            let thumbnails = timed("thumbnails", &mut times, || {
+                make_thumbnails(&spec, &interpolations, &errors, &headlines, &args.out)
+            })?;
+            if let Some(first) = thumbnails.first().and_then(|folder| folder.parent()) {
+                say!(
+                    "  wrote {}/ ({} worst frames)",
+                    first.display(),
+                    thumbnails.len()
+                );
+            }
+        }
         // The report lists the stages before it (its own time is printed below).
         let stages = times.clone();
         let report = Report::build(

@@ -6,7 +6,7 @@
 //!
 //! Adding a section is adding one function to [`Document::of`]'s list.
 
-use super::{GraphSummary, Report, StudySummary, VideoSummary, fixed};
+use super::{ErrorCurve, GraphSummary, Report, StudySummary, VideoSummary, fixed};
 
 /// A table both writers present: the same cells, in their own syntax.
 pub struct Table {
@@ -61,14 +61,18 @@ pub enum Block {
         text: String,
     },
     Figure(Figure),
-    /// A playable MP4, with the frame shown before it plays.
+    /// A playable MP4, with the frame shown before it plays, and the
+    /// per-frame error beside it.
     Video {
         mp4: String,
         poster: Option<String>,
         size: (u32, u32),
+        curve: Option<ErrorCurve>,
     },
     /// Small frames side by side.
     Strip(Vec<Figure>),
+    /// One small frame with its caption.
+    Thumbnail(Figure),
     Table(Table),
 }
 
@@ -85,14 +89,14 @@ pub struct Document {
 }
 
 /// Size of the graphs' PNGs and of the video frames.
-const GRAPH_SIZE: (u32, u32) = crate::plot::GRAPH_SIZE;
-const FRAME_SIZE: (u32, u32) = (640, 480);
+pub(super) const GRAPH_SIZE: (u32, u32) = crate::plot::GRAPH_SIZE;
+pub(super) const FRAME_SIZE: (u32, u32) = (640, 480);
 
-fn text(words: impl Into<String>) -> Inline {
+pub(super) fn text(words: impl Into<String>) -> Inline {
     Inline::Text(words.into())
 }
 
-fn link(words: impl Into<String>, href: impl Into<String>) -> Inline {
+pub(super) fn link(words: impl Into<String>, href: impl Into<String>) -> Inline {
     Inline::Link {
         text: words.into(),
         href: href.into(),
@@ -102,16 +106,20 @@ fn link(words: impl Into<String>, href: impl Into<String>) -> Inline {
 impl Document {
     /// The document for a report; sections without content are left out.
     pub fn of(report: &Report) -> Document {
-        let sections = [
-            findings(report),
+        let mut sections = vec![
+            super::glance::summary(report),
+            super::glance::charts(report),
+        ];
+        sections.extend(super::glance::scheme_sections(report));
+        sections.extend([
             graphs(report),
-            keyframe_studies(report),
             videos(report),
+            keyframe_studies(report),
             error_figures(report),
             computation_time(report),
             this_run(report),
             figures_file(),
-        ];
+        ]);
         Document {
             title: "Motion capture interpolation".to_string(),
             byline: byline(report),
@@ -143,20 +151,6 @@ fn byline(report: &Report) -> Vec<Inline> {
     }
     byline.push(text("."));
     byline
-}
-
-fn findings(report: &Report) -> Option<Section> {
-    (!report.findings.is_empty()).then(|| Section {
-        id: "findings".to_string(),
-        heading: "Findings".to_string(),
-        blocks: vec![Block::List(
-            report
-                .findings
-                .iter()
-                .map(|finding| vec![text(finding.clone())])
-                .collect(),
-        )],
-    })
 }
 
 fn graphs(report: &Report) -> Option<Section> {
@@ -201,6 +195,15 @@ fn keyframe_studies(report: &Report) -> Option<Section> {
     let mut blocks = vec![Block::Paragraph(vec![text(
         "Adaptive keys are chosen from the error they leave (the first and last frame always among them); the uniform schedule is the assignment's, with about as many keys (its frames after the last key are copied). Errors are joint positions over all frames.",
     )])];
+    let findings = super::narrative::adaptive_findings(&report.studies);
+    if !findings.is_empty() {
+        blocks.push(Block::List(
+            findings
+                .into_iter()
+                .map(|finding| vec![text(finding)])
+                .collect(),
+        ));
+    }
     for study in &report.studies {
         blocks.extend(study_blocks(study));
     }
@@ -211,34 +214,44 @@ fn keyframe_studies(report: &Report) -> Option<Section> {
     })
 }
 
+/// A keyframe study's rate–distortion figure, if on disk.
+pub(super) fn study_figure(study: &StudySummary) -> Option<Block> {
+    let png = study.png.as_ref()?;
+    let mut caption = vec![
+        Inline::Strong(study.name.clone()),
+        text(
+            ": joint-position error against the number of keys, adaptive (thick) and uniform (thin).",
+        ),
+    ];
+    if let (Some(csv), Some(svg)) = (&study.csv, &study.svg) {
+        caption.extend([
+            text(" Data: "),
+            link("CSV", csv),
+            text(", "),
+            link("SVG", svg),
+            text("."),
+        ]);
+    }
+    Some(Block::Figure(Figure {
+        id: Some(format!("graph-{}", study.name)),
+        image: png.clone(),
+        alt: format!("error against key count, {}", study.motion),
+        size: GRAPH_SIZE,
+        caption,
+    }))
+}
+
 fn study_blocks(study: &StudySummary) -> Vec<Block> {
     let mut blocks = vec![Block::Subheading {
         id: format!("study-{}", study.name),
         text: format!("{}: {} ({} frames)", study.name, study.motion, study.frames),
     }];
-    if let Some(png) = &study.png {
-        let mut caption = vec![
-            Inline::Strong(study.name.clone()),
-            text(
-                ": joint-position error against the number of keys, adaptive (thick) and uniform (thin).",
-            ),
-        ];
-        if let (Some(csv), Some(svg)) = (&study.csv, &study.svg) {
-            caption.extend([
-                text(" Data: "),
-                link("CSV", csv),
-                text(", "),
-                link("SVG", svg),
-                text("."),
-            ]);
-        }
-        blocks.push(Block::Figure(Figure {
-            id: Some(format!("graph-{}", study.name)),
-            image: png.clone(),
-            alt: format!("error against key count, {}", study.motion),
-            size: GRAPH_SIZE,
-            caption,
-        }));
+    if study.png.is_some() {
+        blocks.push(Block::Paragraph(vec![
+            text("Its figure is in "),
+            link("Charts", format!("#graph-{}", study.name)),
+            text("."),
+        ]));
     }
     blocks.push(Block::Table(Table {
         columns: vec![
@@ -333,6 +346,7 @@ fn video_blocks(video: &VideoSummary) -> Vec<Block> {
             mp4: mp4.clone(),
             poster: video.poster.as_ref().map(|frame| frame.png.clone()),
             size: FRAME_SIZE,
+            curve: video.curve.clone(),
         }),
         None => blocks.push(Block::Paragraph(vec![text(
             "No MP4 for this video in this output folder.",

@@ -6,17 +6,46 @@
 
 use maud::{DOCTYPE, Markup, PreEscaped, html};
 
+use super::ErrorCurve;
 use super::document::{Block, Document, Figure, Inline, Section, Swatch, Table};
 
 const STYLE: &str = "\
-body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1100px;margin:2rem auto;padding:0 1rem;color:#222;line-height:1.45}\
-h1{font-size:1.8rem;margin-bottom:.2rem}h2{margin-top:2.2rem;border-bottom:1px solid #ddd;padding-bottom:.2rem}\
+*,*::before,*::after{box-sizing:border-box}\
+body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1100px;margin:2rem auto;padding:0 1rem;color:#222;line-height:1.45;overflow-wrap:break-word}\
+h1{font-size:1.8rem;margin-bottom:.2rem}h2{margin-top:2.2rem;border-bottom:1px solid #ddd;padding-bottom:.2rem}h3{margin:1.2rem 0 .3rem}\
 .meta{color:#666;font-size:.9rem}figure{margin:1rem 0}figure img{max-width:100%;height:auto;border:1px solid #eee}\
-figcaption{color:#555;font-size:.9rem}table{border-collapse:collapse;margin:.6rem 0;font-size:.9rem}\
-th,td{border:1px solid #ddd;padding:.25rem .55rem;text-align:right;white-space:nowrap}.table{overflow-x:auto}th{background:#f6f6f6}td.l,th.l{text-align:left}\
+figcaption{color:#555;font-size:.9rem}table{border-collapse:collapse;margin:.6rem 0;font-size:.85rem;max-width:100%}\
+th,td{border:1px solid #ddd;padding:.25rem .45rem;text-align:right}th{background:#f6f6f6;font-weight:600;vertical-align:bottom}td{white-space:nowrap}td.l,th.l{text-align:left}\
 .strip{display:flex;gap:4px;flex-wrap:wrap}.strip figure{margin:0;width:19%}.strip img{width:100%;height:auto}\
-video{max-width:100%;height:auto;border:1px solid #eee;background:#fff}ul.findings li{margin:.35rem 0}\
-.red{color:#db211f;font-weight:600}.green{color:#1aa838;font-weight:600}";
+figure.thumb{max-width:400px}\
+video{display:block;max-width:100%;height:auto;border:1px solid #eee;background:#fff}ul li{margin:.35rem 0}\
+.player{display:flex;flex-wrap:wrap;gap:1rem;align-items:flex-start}.player video{flex:0 1 480px;min-width:0;width:480px}\
+.curve{flex:1 1 300px;min-width:0}.curve svg{display:block;width:100%;height:160px;border:1px solid #ddd;background:#fafafa;cursor:crosshair}\
+.curve polyline{fill:none;stroke:#1aa838;stroke-width:1.5;vector-effect:non-scaling-stroke}.curve .key{stroke:#555;stroke-width:1;vector-effect:non-scaling-stroke}\
+.curve .cursor{stroke:#db211f;stroke-width:2;vector-effect:non-scaling-stroke}.curve p{margin:.2rem 0;color:#555;font-size:.85rem}\
+.print-only{display:none}\
+.red{color:#db211f;font-weight:600}.green{color:#1aa838;font-weight:600}\
+@media (max-width:1000px){table.wide,table.wide tbody,table.wide tr,table.wide td{display:block}table.wide thead{display:none}\
+table.wide tr{display:flex;flex-wrap:wrap;gap:0 .9rem;border:1px solid #ddd;margin:.3rem 0;padding:.2rem .4rem}\
+table.wide td{display:inline;border:none;text-align:left;white-space:nowrap;padding:0}table.wide td::before{content:attr(data-label) ' ';color:#777}}\
+@media print{body{max-width:none;margin:0;font-size:10.5pt}video,.curve,.player{display:none}.print-only{display:block;max-width:60%;height:auto}\
+section{break-before:page}section#summary{break-before:auto}figure,table,tr,img{break-inside:avoid}\
+figure img{max-width:100%;max-height:24cm;height:auto}a{color:inherit}}";
+
+/// Moves each video's cursor along its error curve and seeks the video where
+/// the curve is clicked (plain JavaScript, nothing fetched).
+const SCRIPT: &str = "\
+document.querySelectorAll('.player').forEach(function(player){\
+var video=player.querySelector('video'),svg=player.querySelector('svg'),cursor=svg.querySelector('.cursor'),d=svg.dataset;\
+var first=+d.first,step=+d.step,fps=+d.fps,from=+d.from,to=+d.to,span=Math.max(1,to-from);\
+function frameAt(t){return first+Math.floor(t*fps+1e-6)*step;}\
+function show(){var x=(frameAt(video.currentTime)-from)/span*1000;cursor.setAttribute('x1',x);cursor.setAttribute('x2',x);}\
+function follow(){show();if(!video.paused&&!video.ended){requestAnimationFrame(follow);}}\
+video.addEventListener('timeupdate',show);video.addEventListener('seeked',show);video.addEventListener('play',follow);\
+svg.addEventListener('click',function(event){var box=svg.getBoundingClientRect();\
+var frame=from+(event.clientX-box.left)/box.width*span;var t=Math.max(0,((frame-first)/step+0.5)/fps);\
+if(isFinite(video.duration)){t=Math.min(t,video.duration);}video.currentTime=t;show();});\
+show();});";
 
 /// The page's HTML.
 pub fn render(document: &Document) -> String {
@@ -33,6 +62,7 @@ pub fn render(document: &Document) -> String {
                 h1 { (document.title) }
                 p.meta { (inlines(&document.byline)) }
                 @for section in &document.sections { (section_html(section)) }
+                script { (PreEscaped(SCRIPT)) }
             }
         }
     }
@@ -56,11 +86,28 @@ fn block_html(block: &Block) -> Markup {
         },
         Block::Subheading { id, text } => html! { h3 id=(id) { (text) } },
         Block::Figure(figure) => figure_html(figure),
-        Block::Video { mp4, poster, size } => html! {
-            video controls preload="metadata" width=(size.0) height=(size.1) poster=[poster] {
-                source src=(mp4) type="video/mp4";
+        Block::Video {
+            mp4,
+            poster,
+            size,
+            curve,
+        } => {
+            let video = html! {
+                video controls preload="metadata" width=(size.0) height=(size.1) poster=[poster] {
+                    source src=(mp4) type="video/mp4";
+                }
+                @if let Some(poster) = poster {
+                    img.print-only src=(poster) alt="the video's worst frame" width=(size.0) height=(size.1);
+                }
+            };
+            match curve {
+                Some(curve) => html! { div.player { (video) (curve_html(curve)) } },
+                None => video,
             }
-        },
+        }
+        Block::Thumbnail(figure) => {
+            html! { div.thumb-wrap { (figure_html_class(figure, Some("thumb"))) } }
+        }
         Block::Strip(figures) => html! {
             div.strip { @for figure in figures { (figure_html(figure)) } }
         },
@@ -69,8 +116,12 @@ fn block_html(block: &Block) -> Markup {
 }
 
 fn figure_html(figure: &Figure) -> Markup {
+    figure_html_class(figure, None)
+}
+
+fn figure_html_class(figure: &Figure, class: Option<&str>) -> Markup {
     html! {
-        figure id=[&figure.id] {
+        figure id=[&figure.id] class=[class] {
             img src=(figure.image) alt=(figure.alt) width=(figure.size.0) height=(figure.size.1) loading="lazy";
             figcaption { (inlines(&figure.caption)) }
         }
@@ -79,17 +130,67 @@ fn figure_html(figure: &Figure) -> Markup {
 
 fn table_html(table: &Table) -> Markup {
     let class = |text: bool| text.then_some("l");
+    // Tables of many columns reflow into one block per row on narrow pages.
+    let wide = (table.columns.len() > WIDE_TABLE_COLUMNS).then_some("wide");
     html! {
-        div.table {
-            table {
+        table class=[wide] {
+            thead {
                 tr { @for (heading, text) in &table.columns { th class=[class(*text)] { (heading) } } }
+            }
+            tbody {
                 @for row in &table.rows {
                     tr {
-                        @for (value, (_, text)) in row.iter().zip(&table.columns) {
-                            td class=[class(*text)] { (value) }
+                        @for (value, (heading, text)) in row.iter().zip(&table.columns) {
+                            td class=[class(*text)] data-label=(heading) { (value) }
                         }
                     }
                 }
+            }
+        }
+    }
+}
+
+/// Tables with more columns than this reflow on narrow pages.
+const WIDE_TABLE_COLUMNS: usize = 7;
+
+/// Width and height of an error curve's drawing, in its own units.
+const CURVE_BOX: (f64, f64) = (1000.0, 200.0);
+
+/// A video's per-frame error as an inline SVG (frames across, keyframes as
+/// ticks, a cursor the script moves), under a line that says what it shows.
+fn curve_html(curve: &ErrorCurve) -> Markup {
+    let [from, to] = curve.frames;
+    let span = (to - from).max(1) as f64;
+    let top = curve
+        .values
+        .iter()
+        .copied()
+        .fold(0.0f32, f32::max)
+        .max(1e-3) as f64;
+    let x = |frame: usize| (frame - from) as f64 / span * CURVE_BOX.0;
+    let y = |value: f32| CURVE_BOX.1 - value as f64 / top * (CURVE_BOX.1 * 0.92);
+    let points: Vec<String> = curve
+        .values
+        .iter()
+        .enumerate()
+        .map(|(index, &value)| format!("{:.1},{:.1}", x(from + index), y(value)))
+        .collect();
+    let view_box = format!("0 0 {} {}", CURVE_BOX.0, CURVE_BOX.1);
+    html! {
+        div.curve {
+            svg viewBox=(view_box) preserveAspectRatio="none" role="img"
+                aria-label="largest joint-position error per frame; click to seek"
+                data-first=(curve.first) data-step=(curve.step) data-fps=(curve.fps)
+                data-from=(from) data-to=(to) {
+                @for &key in &curve.keys {
+                    line.key x1=(format!("{:.1}", x(key))) x2=(format!("{:.1}", x(key))) y1=(CURVE_BOX.1) y2=(CURVE_BOX.1 - 14.0) {}
+                }
+                polyline points=(points.join(" ")) {}
+                line.cursor x1="0" x2="0" y1="0" y2=(CURVE_BOX.1) {}
+            }
+            p {
+                "Largest joint-position error of each frame, 0 to " (format!("{top:.1}")) " cm, frames "
+                (from) "–" (to) "; ticks: the " (curve.keys.len()) " keyframes; red line: the video's frame. Click the curve to go to a frame."
             }
         }
     }

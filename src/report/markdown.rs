@@ -35,15 +35,22 @@ fn block_markdown(md: &mut String, block: &Block) {
         Block::Subheading { text, .. } => {
             let _ = writeln!(md, "### {text}");
         }
-        Block::Figure(figure) => figure_markdown(md, figure),
-        Block::Video { mp4, poster, .. } => match poster {
-            Some(poster) => {
-                let _ = writeln!(md, "[![the video's first frame shown]({poster})]({mp4})");
+        Block::Figure(figure) | Block::Thumbnail(figure) => figure_markdown(md, figure),
+        Block::Video {
+            mp4, poster, curve, ..
+        } => {
+            match poster {
+                Some(poster) => {
+                    let _ = writeln!(md, "[![the video's worst frame]({poster})]({mp4})");
+                }
+                None => {
+                    let _ = writeln!(md, "[MP4]({mp4})");
+                }
             }
-            None => {
-                let _ = writeln!(md, "[MP4]({mp4})");
+            if let Some(curve) = curve {
+                let _ = writeln!(md, "\n{}", curve_summary(curve));
             }
-        },
+        }
         Block::Strip(figures) => strip_markdown(md, figures),
         Block::Table(table) => table_markdown(md, table),
     }
@@ -104,6 +111,24 @@ fn inlines(content: &[Inline]) -> String {
             Inline::Swatch { text, .. } => format!("**{text}**"),
         })
         .collect()
+}
+
+/// The error curve in words (the page draws it beside the video).
+fn curve_summary(curve: &super::ErrorCurve) -> String {
+    let (at, worst) = curve
+        .values
+        .iter()
+        .enumerate()
+        .fold((0, 0.0f32), |best, (index, &value)| {
+            if value > best.1 { (index, value) } else { best }
+        });
+    format!(
+        "Largest joint-position error per frame over frames {}–{}: up to {worst:.1} cm (frame {}); {} keyframes in the range.",
+        curve.frames[0],
+        curve.frames[1],
+        curve.frames[0] + at,
+        curve.keys.len()
+    )
 }
 
 /// Makes text safe inside a Markdown table cell.

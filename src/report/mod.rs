@@ -7,9 +7,11 @@
 //! pipeline's own measurements, and the findings are phrased from them.
 
 pub mod document;
+pub mod glance;
 pub mod html;
 pub mod markdown;
 pub mod narrative;
+pub mod review;
 
 use std::path::{Path, PathBuf};
 
@@ -18,11 +20,15 @@ use serde::Serialize;
 use crate::adaptive::StudyResult;
 use crate::analysis::ErrorFigures;
 use crate::interpolation::Scheme;
-use crate::layout::{REPORT_FILES, graph_path, video_folder};
+use crate::layout::{
+    REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path, thumbnail_folder,
+    video_folder,
+};
 use crate::pipeline::{StageTime, StudyOutput};
 use crate::spec::{Spec, VideoSpec};
 use crate::timing::{Machine, SchemeTiming};
 use crate::video::{VideoOutput, frame_file_name, mp4_path};
+use review::{Headline, ReviewInput, SchemeReview};
 
 #[derive(Clone, Debug, Serialize)]
 pub struct MotionSummary {
@@ -73,6 +79,26 @@ pub struct VideoSummary {
     pub worst_frame: Option<usize>,
     /// Measurements of this run's rendering (absent if not rendered now).
     pub rendered: Option<RenderStats>,
+    /// The per-frame error beside the video (left out of `summary.json`).
+    #[serde(skip)]
+    pub curve: Option<ErrorCurve>,
+}
+
+/// A video's per-frame joint-position error, and how its MP4 maps time to
+/// motion frames.
+#[derive(Clone, Debug)]
+pub struct ErrorCurve {
+    /// The motion frames the curve spans (the video's range).
+    pub frames: [usize; 2],
+    /// The largest joint-position error of each frame of the range, cm.
+    pub values: Vec<f32>,
+    /// Keyframes within the range.
+    pub keys: Vec<usize>,
+    /// The MP4's first motion frame, motion frames per MP4 frame, and MP4
+    /// frames per second.
+    pub first: usize,
+    pub step: usize,
+    pub fps: f64,
 }
 
 impl VideoSummary {
@@ -133,7 +159,40 @@ pub struct Report {
     pub timings: Vec<SchemeTiming>,
     pub studies: Vec<StudySummary>,
     pub stages: Vec<StageSummary>,
+    /// The N each motion's headline figures are at.
+    pub headlines: Vec<Headline>,
+    /// The lines at the top of the report.
+    pub summary: Vec<String>,
+    /// A review per scheme.
+    pub reviews: Vec<SchemeReview>,
+    /// The summary charts in the output folder.
+    pub charts: Vec<ChartSummary>,
+    /// Every sentence the report states: the summary, the reviews', and the
+    /// keyframe studies' findings.
     pub findings: Vec<String>,
+}
+
+/// What a summary chart shows.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChartKind {
+    /// Joint-position error against N, per scheme.
+    ErrorGrowth,
+    /// Joint-angle error of the worst bones, per scheme, at a headline N.
+    BoneErrors,
+}
+
+/// A summary chart and its files (relative paths).
+#[derive(Clone, Debug, Serialize)]
+pub struct ChartSummary {
+    pub name: String,
+    pub kind: ChartKind,
+    pub motion: String,
+    /// The N of a per-bone chart.
+    pub n: Option<usize>,
+    pub png: String,
+    pub svg: String,
+    pub csv: String,
 }
 
 /// A keyframe study: its figure (when in the output folder) and results.
@@ -290,6 +349,16 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         })
     });
     let worst_frame = figures.map(|figures| figures.worst_frame);
+    let curve = figures
+        .zip(video.scheme.as_ref())
+        .map(|(figures, overlay)| {
+            error_curve(
+                video,
+                &figures.frame_max_cm,
+                overlay.keys.frames(),
+                &in_range,
+            )
+        });
     let centre = worst_frame.unwrap_or(*video.frames.start());
     let strip_frame = |frame: usize| StripFrame {
         frame,
@@ -329,6 +398,84 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         strip,
         worst_frame,
         rendered,
+        curve,
+    }
+}
+
+/// The error curve of a video's frame range, with the MP4's timing as the
+/// frames on disk give it (the MP4 plays every rendered frame, at 120 fps
+/// divided by the step).
+fn error_curve(
+    video: &VideoSpec,
+    frame_max_cm: &[f32],
+    keys: &[usize],
+    rendered: &[usize],
+) -> ErrorCurve {
+    let (first, last) = (*video.frames.start(), *video.frames.end());
+    let last = last.min(frame_max_cm.len().saturating_sub(1));
+    let step = match rendered {
+        [a, b, ..] => b - a,
+        _ => 1,
+    };
+    ErrorCurve {
+        frames: [first, last],
+        values: frame_max_cm.get(first..=last).unwrap_or_default().to_vec(),
+        keys: keys
+            .iter()
+            .copied()
+            .filter(|key| (first..=last).contains(key))
+            .collect(),
+        first: rendered.first().copied().unwrap_or(first),
+        step,
+        fps: (crate::FRAMES_PER_SECOND / step as f64).round().max(1.0),
+    }
+}
+
+/// The summary charts whose files are in the output folder.
+fn chart_summaries(spec: &Spec, headlines: &[Headline], out: &Path) -> Vec<ChartSummary> {
+    let mut charts = Vec::new();
+    for motion in &spec.motions {
+        let headline = headlines.iter().find(|h| h.motion == motion.name);
+        let kinds = [
+            (
+                ChartKind::ErrorGrowth,
+                error_growth_chart_name(&motion.name),
+                None,
+            ),
+            (
+                ChartKind::BoneErrors,
+                bone_error_chart_name(&motion.name),
+                headline.map(|h| h.n),
+            ),
+        ];
+        for (kind, name, n) in kinds {
+            if !graph_path(out, &name, "png").exists() {
+                continue;
+            }
+            let path = |extension: &str| relative(out, &graph_path(out, &name, extension));
+            charts.push(ChartSummary {
+                kind,
+                motion: motion.name.clone(),
+                n,
+                png: path("png"),
+                svg: path("svg"),
+                csv: path("csv"),
+                name,
+            });
+        }
+    }
+    charts
+}
+
+/// Each review's worst-frame thumbnail, where its PNG is on disk.
+fn add_thumbnails(reviews: &mut [SchemeReview], out: &Path) {
+    for review in reviews {
+        let Some(worst) = &review.worst else { continue };
+        let folder = thumbnail_folder(out, &review::thumbnail_name(review));
+        let png = folder.join(frame_file_name(worst.frame));
+        if png.exists() {
+            review.thumbnail = Some(relative(out, &png));
+        }
     }
 }
 
@@ -361,8 +508,20 @@ impl Report {
             )
         });
         let machine = Machine::this();
-        let mut findings = narrative::findings(&errors, &run.timings, spec, &machine);
+        let headlines = review::headlines(spec, &errors);
+        let input = ReviewInput {
+            spec,
+            errors: &errors,
+            timings: &run.timings,
+            headlines: &headlines,
+        };
+        let summary = review::summary_lines(&input, &studies);
+        let mut reviews = review::scheme_reviews(&input);
+        add_thumbnails(&mut reviews, out);
+        let mut findings = summary.clone();
+        findings.extend(reviews.iter().flat_map(|r| r.sentences().cloned()));
         findings.extend(narrative::adaptive_findings(&studies));
+        let charts = chart_summaries(spec, &headlines, out);
         Report {
             generated_by: format!("mocap-interp {}", env!("CARGO_PKG_VERSION")),
             spec: spec.path.display().to_string(),
@@ -375,6 +534,10 @@ impl Report {
             timings: run.timings,
             studies,
             stages,
+            headlines,
+            summary,
+            reviews,
+            charts,
             findings,
         }
     }
@@ -395,6 +558,10 @@ impl Report {
                     .cloned(),
             );
         }
+        for chart in &self.charts {
+            files.extend([chart.png.clone(), chart.svg.clone(), chart.csv.clone()]);
+        }
+        files.extend(self.reviews.iter().filter_map(|r| r.thumbnail.clone()));
         for video in &self.videos {
             files.extend(video.mp4.clone());
             files.extend(video.poster.iter().map(|frame| frame.png.clone()));
