@@ -197,13 +197,13 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
         let md_row = format!("| run | {n} | {scheme} | {} | {rms} |", figures["frames"]);
         assert!(markdown.contains(&md_row), "Markdown has {md_row}");
         let html_row = format!(
-            "<tr><td class=\"l\">run</td><td>{n}</td><td class=\"l\">{scheme}</td><td>{}</td><td>{rms}</td>",
+            "<tr><td class=\"l\" data-label=\"motion\">run</td><td data-label=\"N\">{n}</td><td class=\"l\" data-label=\"scheme\">{scheme}</td><td data-label=\"frames\">{}</td><td data-label=\"angle RMS °\">{rms}</td>",
             figures["frames"]
         );
         assert!(html.contains(&html_row), "HTML has {html_row}");
         for shown in [&position, &root] {
             assert!(
-                html.contains(&format!("<td>{shown}</td>"))
+                html.contains(&format!(">{shown}</td>"))
                     && markdown.contains(&format!("| {shown} |"))
             );
         }
@@ -266,4 +266,79 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     for path in listed {
         assert!(Path::new(&out).join(&path).exists(), "{path}");
     }
+    at_a_glance_parts_are_there(&out, &html, &markdown, &summary);
+}
+
+/// The summary, the charts, a section per scheme with its parts and worst
+/// frame, each video's error curve; the Markdown has the same sections.
+fn at_a_glance_parts_are_there(
+    out: &Path,
+    html: &str,
+    markdown: &str,
+    summary: &serde_json::Value,
+) {
+    let lines = summary["summary"].as_array().unwrap();
+    assert!(
+        (3..=5).contains(&lines.len()),
+        "three to five summary lines: {lines:?}"
+    );
+    assert_eq!(
+        summary["headlines"][0]["n"], 10,
+        "the graph's and video's N"
+    );
+    assert!(html.contains("<section id=\"summary\"><h2>At a glance</h2>"));
+    let kinds: Vec<&str> = summary["charts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|chart| chart["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(kinds, ["error-growth", "bone-errors"]);
+    for name in ["error-against-n-run", "bone-error-run"] {
+        for extension in ["png", "svg", "csv"] {
+            assert!(out.join(format!("graphs/{name}.{extension}")).exists());
+        }
+        assert!(html.contains(&format!("src=\"graphs/{name}.png\"")));
+        assert!(markdown.contains(&format!("(graphs/{name}.png)")));
+    }
+    let reviews = summary["reviews"].as_array().unwrap();
+    assert_eq!(reviews.len(), Scheme::ALL.len());
+    for (review, scheme) in reviews.iter().zip(Scheme::ALL) {
+        assert_eq!(review["label"], scheme.title());
+        let id = format!("scheme-{}", scheme.name());
+        let section = &html[html.find(&format!("<section id=\"{id}\">")).unwrap()..];
+        let section = &section[..section.find("</section>").unwrap()];
+        for part in [
+            "Strengths",
+            "Weaknesses",
+            "Where it fails",
+            scheme.info().method,
+        ] {
+            assert!(section.contains(part), "{id} has {part}");
+        }
+        let thumbnail = review["thumbnail"].as_str().unwrap();
+        assert!(out.join(thumbnail).exists(), "{thumbnail}");
+        assert!(section.contains(&format!("src=\"{thumbnail}\"")));
+        assert!(markdown.contains(&format!("## Scheme: {}", scheme.title())));
+    }
+    // One error curve per video, spanning its frames, with its keyframes.
+    assert_eq!(html.matches("<div class=\"player\">").count(), 1);
+    assert!(html.contains("data-from=\"0\" data-to=\"60\""));
+    let headings = |text: &str, mark: &str| -> Vec<String> {
+        text.lines()
+            .filter_map(|line| line.strip_prefix(mark))
+            .map(str::to_string)
+            .collect()
+    };
+    let html_headings: Vec<String> = html
+        .split("<h2>")
+        .skip(1)
+        .map(|rest| rest[..rest.find("</h2>").unwrap()].to_string())
+        .collect();
+    assert_eq!(
+        headings(markdown, "## "),
+        html_headings,
+        "the same sections"
+    );
+    assert!(!markdown.contains("<script"), "no script in Markdown");
 }

@@ -706,10 +706,75 @@ pub fn summary_lines(input: &ReviewInput<'_>, studies: &[super::StudySummary]) -
         .take(2)
         .filter_map(|headline| closest_line(input, headline))
         .collect();
-    lines.extend(euler_line(input));
-    lines.extend(cost_line(input));
-    lines.extend(adaptive_line(studies));
+    let more = [
+        euler_line(input),
+        adaptive_line(studies),
+        smooth_line(input),
+        growth_line(input),
+        cost_line(input),
+    ];
+    lines.extend(more.into_iter().flatten());
+    lines.truncate(5);
     lines
+}
+
+/// What the smooth schemes change against their linear counterparts at the
+/// headline N.
+fn smooth_line(input: &ReviewInput<'_>) -> Option<String> {
+    let mut changes = Vec::new();
+    for headline in input.headlines {
+        let group = at_headline(input.errors, headline);
+        for smooth in &group {
+            let Some(linear) = smooth.scheme.linear_counterpart() else {
+                continue;
+            };
+            if let Some(base) = group.iter().find(|f| f.scheme == linear) {
+                let ratio = smooth.joint_position_cm.rms / base.joint_position_cm.rms.max(1e-12);
+                changes.push(100.0 * (ratio - 1.0));
+            }
+        }
+    }
+    let low = changes.iter().copied().fold(f64::INFINITY, f64::min);
+    let high = changes.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (!changes.is_empty()).then(|| {
+        format!(
+            "Smooth curves through the keys change the RMS joint-position error by {low:+.0}% to {high:+.0}% against the linear scheme of the same rotation representation (negative: closer to the input)."
+        )
+    })
+}
+
+/// How fast the error grows from the smallest to the largest analysed N.
+fn growth_line(input: &ReviewInput<'_>) -> Option<String> {
+    let mut factors = Vec::new();
+    let (mut smallest, mut largest) = (usize::MAX, 0);
+    for headline in input.headlines {
+        for scheme in Scheme::ALL {
+            let series = input.series(&headline.motion, scheme.title());
+            if let (Some(first), Some(last)) = (series.first(), series.last())
+                && series.len() > 1
+            {
+                smallest = smallest.min(figures_n(first));
+                largest = largest.max(figures_n(last));
+                factors.push(last.joint_position_cm.rms / first.joint_position_cm.rms.max(1e-12));
+            }
+        }
+    }
+    let low = factors.iter().copied().fold(f64::INFINITY, f64::min);
+    let high = factors.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // Keys `largest + 1` frames apart instead of `smallest + 1`.
+    let spacing = (largest + 1) as f64 / (smallest + 1) as f64;
+    let verdict = if low > spacing {
+        "faster than the gap between keys"
+    } else if high < spacing {
+        "slower than the gap between keys"
+    } else {
+        "about as fast as the gap between keys"
+    };
+    (!factors.is_empty()).then(|| {
+        format!(
+            "The error grows {verdict}: from N = {smallest} to N = {largest} (keys {spacing:.1}× as far apart) the RMS joint-position error grows ×{low:.1} to ×{high:.1}, scheme by scheme."
+        )
+    })
 }
 
 fn closest_line(input: &ReviewInput<'_>, headline: &Headline) -> Option<String> {
