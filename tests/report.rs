@@ -250,6 +250,10 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
             .any(|path| path.starts_with("graphs/") && path.ends_with(".png"))
     );
     for path in referenced {
+        if let Some(anchor) = path.strip_prefix('#') {
+            assert!(html.contains(&format!("id=\"{anchor}\"")), "{path} is on the page");
+            continue;
+        }
         let target = out.join(path.trim_end_matches('/'));
         assert!(
             target.exists(),

@@ -26,7 +26,7 @@ pub fn summary(report: &Report) -> Option<Section> {
             .map(|headline| format!("{} at {}", headline.motion, headline.label()))
             .collect();
         blocks.push(Block::Paragraph(vec![text(format!(
-            "Each scheme on each motion at the spec's N ({}): joint-position error over the interpolated frames, and the median time to interpolate the whole motion.",
+            "Each scheme on each motion at the spec's N ({}): rank by RMS joint-position error (1: closest to the input), RMS and largest joint-position error over the interpolated frames, the frame of the largest, and the median time to interpolate the whole motion.",
             at.join("; ")
         ))]));
         blocks.push(Block::Table(summary_table(report)));
@@ -45,6 +45,7 @@ pub fn summary_table(report: &Report) -> Table {
         ("motion", true),
         ("N", false),
         ("scheme", true),
+        ("rank", false),
         ("RMS cm", false),
         ("max cm", false),
         ("worst frame", false),
@@ -52,8 +53,13 @@ pub fn summary_table(report: &Report) -> Table {
     ];
     let mut rows = Vec::new();
     for headline in &report.headlines {
-        for figures in at_headline(&report.errors, headline) {
+        let group = at_headline(&report.errors, headline);
+        for &figures in &group {
             let label = figures_label(figures);
+            let rank = 1 + group
+                .iter()
+                .filter(|other| other.joint_position_cm.rms < figures.joint_position_cm.rms)
+                .count();
             let time = timing_at(&report.timings, headline, label)
                 .map(|timing| fixed(timing.median_ms, 2))
                 .unwrap_or_else(|| "not timed".to_string());
@@ -61,6 +67,7 @@ pub fn summary_table(report: &Report) -> Table {
                 headline.motion.clone(),
                 headline.n.to_string(),
                 label.to_string(),
+                rank.to_string(),
                 fixed(figures.joint_position_cm.rms, 2),
                 fixed(figures.joint_position_cm.max, 1),
                 figures.worst_frame.to_string(),

@@ -13,7 +13,7 @@ const STYLE: &str = "\
 *,*::before,*::after{box-sizing:border-box}\
 body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1100px;margin:2rem auto;padding:0 1rem;color:#222;line-height:1.45;overflow-wrap:break-word}\
 h1{font-size:1.8rem;margin-bottom:.2rem}h2{margin-top:2.2rem;border-bottom:1px solid #ddd;padding-bottom:.2rem}h3{margin:1.2rem 0 .3rem}\
-.meta{color:#666;font-size:.9rem}figure{margin:1rem 0}figure img{max-width:100%;height:auto;border:1px solid #eee}\
+.meta{color:#666;font-size:.9rem}nav.contents{font-size:.9rem;line-height:1.7}figure{margin:1rem 0}figure img{max-width:100%;height:auto;border:1px solid #eee}\
 figcaption{color:#555;font-size:.9rem}table{border-collapse:collapse;margin:.6rem 0;font-size:.85rem;max-width:100%}\
 th,td{border:1px solid #ddd;padding:.25rem .45rem;text-align:right}th{background:#f6f6f6;font-weight:600;vertical-align:bottom}td{white-space:nowrap}td.l,th.l{text-align:left}\
 .strip{display:flex;gap:4px;flex-wrap:wrap}.strip figure{margin:0;width:19%}.strip img{width:100%;height:auto}\
@@ -22,7 +22,7 @@ video{display:block;max-width:100%;height:auto;border:1px solid #eee;background:
 .player{display:flex;flex-wrap:wrap;gap:1rem;align-items:flex-start}.player video{flex:0 1 480px;min-width:0;width:480px}\
 .curve{flex:1 1 300px;min-width:0}.curve svg{display:block;width:100%;height:160px;border:1px solid #ddd;background:#fafafa;cursor:crosshair}\
 .curve polyline{fill:none;stroke:#1aa838;stroke-width:1.5;vector-effect:non-scaling-stroke}.curve .key{stroke:#555;stroke-width:1;vector-effect:non-scaling-stroke}\
-.curve .cursor{stroke:#db211f;stroke-width:2;vector-effect:non-scaling-stroke}.curve p{margin:.2rem 0;color:#555;font-size:.85rem}\
+.curve .axis{display:flex;justify-content:space-between;color:#555;font-size:.8rem}.curve .cursor{stroke:#db211f;stroke-width:2;vector-effect:non-scaling-stroke}.curve p{margin:.2rem 0;color:#555;font-size:.85rem}\
 .print-only{display:none}\
 .red{color:#db211f;font-weight:600}.green{color:#1aa838;font-weight:600}\
 @media (max-width:1000px){table.wide,table.wide tbody,table.wide tr,table.wide td{display:block}table.wide thead{display:none}\
@@ -61,6 +61,13 @@ pub fn render(document: &Document) -> String {
             body {
                 h1 { (document.title) }
                 p.meta { (inlines(&document.byline)) }
+                nav.contents {
+                    "Contents: "
+                    @for (index, section) in document.sections.iter().enumerate() {
+                        @if index > 0 { " · " }
+                        a href=(format!("#{}", section.id)) { (section.heading) }
+                    }
+                }
                 @for section in &document.sections { (section_html(section)) }
                 script { (PreEscaped(SCRIPT)) }
             }
@@ -151,7 +158,7 @@ fn table_html(table: &Table) -> Markup {
 }
 
 /// Tables with more columns than this reflow on narrow pages.
-const WIDE_TABLE_COLUMNS: usize = 7;
+const WIDE_TABLE_COLUMNS: usize = 8;
 
 /// Width and height of an error curve's drawing, in its own units.
 const CURVE_BOX: (f64, f64) = (1000.0, 200.0);
@@ -161,12 +168,15 @@ const CURVE_BOX: (f64, f64) = (1000.0, 200.0);
 fn curve_html(curve: &ErrorCurve) -> Markup {
     let [from, to] = curve.frames;
     let span = (to - from).max(1) as f64;
-    let top = curve
-        .values
-        .iter()
-        .copied()
-        .fold(0.0f32, f32::max)
-        .max(1e-3) as f64;
+    let top = curve.top_cm.max(1e-3) as f64;
+    let (worst_index, worst) =
+        curve
+            .values
+            .iter()
+            .enumerate()
+            .fold((0, 0.0f32), |best, (index, &value)| {
+                if value > best.1 { (index, value) } else { best }
+            });
     let x = |frame: usize| (frame - from) as f64 / span * CURVE_BOX.0;
     let y = |value: f32| CURVE_BOX.1 - value as f64 / top * (CURVE_BOX.1 * 0.92);
     let points: Vec<String> = curve
@@ -188,9 +198,11 @@ fn curve_html(curve: &ErrorCurve) -> Markup {
                 polyline points=(points.join(" ")) {}
                 line.cursor x1="0" x2="0" y1="0" y2=(CURVE_BOX.1) {}
             }
+            div.axis { span { (from) } span { "frame" } span { (to) } }
             p {
-                "Largest joint-position error of each frame, 0 to " (format!("{top:.1}")) " cm, frames "
-                (from) "–" (to) "; ticks: the " (curve.keys.len()) " keyframes; red line: the video's frame. Click the curve to go to a frame."
+                "Largest joint-position error of each frame (height: 0 to " (format!("{top:.1}")) " cm, the same for every video of this motion); up to "
+                (format!("{worst:.1}")) " cm at frame " (from + worst_index) ". Ticks: the " (curve.keys.len())
+                " keyframes; red line: the video's frame. Click the curve to go to a frame."
             }
         }
     }

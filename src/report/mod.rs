@@ -99,6 +99,9 @@ pub struct ErrorCurve {
     pub first: usize,
     pub step: usize,
     pub fps: f64,
+    /// The top of the value axis, cm: the largest value of any video's curve
+    /// on the same motion, so that the curves compare.
+    pub top_cm: f32,
 }
 
 impl VideoSummary {
@@ -428,6 +431,29 @@ fn error_curve(
         first: rendered.first().copied().unwrap_or(first),
         step,
         fps: (crate::FRAMES_PER_SECOND / step as f64).round().max(1.0),
+        top_cm: 0.0,
+    }
+}
+
+/// One value axis for the error curves of the videos of each motion.
+fn share_curve_scales(videos: &mut [VideoSummary]) {
+    let tops: Vec<(String, f32)> = videos
+        .iter()
+        .filter_map(|video| {
+            let curve = video.curve.as_ref()?;
+            let top = curve.values.iter().copied().fold(0.0f32, f32::max);
+            Some((video.motion.clone(), top))
+        })
+        .collect();
+    for video in videos {
+        let motion = video.motion.clone();
+        if let Some(curve) = &mut video.curve {
+            curve.top_cm = tops
+                .iter()
+                .filter(|(name, _)| *name == motion)
+                .map(|(_, top)| *top)
+                .fold(1e-3f32, f32::max);
+        }
     }
 }
 
@@ -484,11 +510,12 @@ impl Report {
         let out = run.out;
         let motions = motion_summaries(spec);
         let graphs = graph_summaries(spec, out);
-        let videos = spec
+        let mut videos: Vec<VideoSummary> = spec
             .videos
             .iter()
             .map(|video| video_summary(spec, &run, video))
             .collect();
+        share_curve_scales(&mut videos);
         let stages = run
             .stages
             .iter()

@@ -338,10 +338,9 @@ fn rank_notes(
     let rank = position_rank(group, own);
     let case = format!("{} at N = {}", headline.motion, headline.n);
     if let (1, Some(next)) = (rank, next) {
+        let (mine, theirs) = cm_pair(own.joint_position_cm.rms, next.joint_position_cm.rms);
         review.strengths.push(format!(
-            "Closest to the input of all schemes on {case}: {:.2} cm RMS joint-position error against {:.2} cm for the next best, {}.",
-            own.joint_position_cm.rms,
-            next.joint_position_cm.rms,
+            "Closest to the input of all schemes on {case}: {mine} cm RMS joint-position error against {theirs} cm for the next best, {}.",
             figures_label(next)
         ));
     } else if rank == group.len()
@@ -388,7 +387,7 @@ fn time_notes(review: &mut SchemeReview, input: &ReviewInput<'_>, headline: &Hea
         ));
     } else if ratio >= 3.0 {
         review.weaknesses.push(format!(
-            "Costly to compute on {case}: {:.2} ms, {ratio:.1}× the fastest ({}, {:.2} ms).",
+            "Slower to compute on {case}: {:.2} ms, {ratio:.1}× the fastest ({}, {:.2} ms).",
             own.median_ms,
             fastest.scheme.title(),
             fastest.median_ms
@@ -434,6 +433,23 @@ fn counterpart_notes(review: &mut SchemeReview, input: &ReviewInput<'_>, scheme:
                 headline.motion
             ));
         }
+    }
+}
+
+/// Two lengths in cm with as few decimals (two to four) as tell them apart.
+fn cm_pair(a: f64, b: f64) -> (String, String) {
+    let digits = (2..=4)
+        .find(|&digits| format!("{a:.digits$}") != format!("{b:.digits$}"))
+        .unwrap_or(4);
+    (format!("{a:.digits$}"), format!("{b:.digits$}"))
+}
+
+/// "+3%", "−0.4%" (one decimal below 10%), never "-0%".
+fn signed_percent(value: f64) -> String {
+    if value.abs() < 10.0 {
+        format!("{:+.1}%", (value * 10.0).round() / 10.0 + 0.0)
+    } else {
+        format!("{value:+.0}%")
     }
 }
 
@@ -738,7 +754,9 @@ fn smooth_line(input: &ReviewInput<'_>) -> Option<String> {
     let high = changes.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     (!changes.is_empty()).then(|| {
         format!(
-            "Smooth curves through the keys change the RMS joint-position error by {low:+.0}% to {high:+.0}% against the linear scheme of the same rotation representation (negative: closer to the input)."
+            "Smooth curves through the keys change the RMS joint-position error by {} to {} against the linear scheme of the same rotation representation (negative: closer to the input).",
+            signed_percent(low),
+            signed_percent(high)
         )
     })
 }
