@@ -251,7 +251,10 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     );
     for path in referenced {
         if let Some(anchor) = path.strip_prefix('#') {
-            assert!(html.contains(&format!("id=\"{anchor}\"")), "{path} is on the page");
+            assert!(
+                html.contains(&format!("id=\"{anchor}\"")),
+                "{path} is on the page"
+            );
             continue;
         }
         let target = out.join(path.trim_end_matches('/'));

@@ -247,11 +247,9 @@ fn study_blocks(study: &StudySummary) -> Vec<Block> {
         text: format!("{}: {} ({} frames)", study.name, study.motion, study.frames),
     }];
     if study.png.is_some() {
-        blocks.push(Block::Paragraph(vec![
-            text("Its figure is in "),
-            link("Charts", format!("#graph-{}", study.name)),
-            text("."),
-        ]));
+        blocks.push(Block::Paragraph(vec![text(
+            "Its rate–distortion figure is in the Charts section.",
+        )]));
     }
     blocks.push(Block::Table(Table {
         columns: vec![

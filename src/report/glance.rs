@@ -154,8 +154,8 @@ pub fn scheme_section(review: &SchemeReview) -> Section {
     let mut blocks = Vec::new();
     if let Some(method) = &review.method {
         blocks.push(Block::Paragraph(vec![
-            Inline::Strong("How it is computed: ".to_string()),
-            text(format!("{method}.")),
+            Inline::Strong("How it is computed:".to_string()),
+            text(format!(" {method}.")),
         ]));
     }
     blocks.extend([part("How it did"), list(&review.results)]);
