@@ -314,7 +314,7 @@ pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: us
         }
         check_summary_charts(spec, out)?;
     }
-    if writing.report && writing.videos {
+    if writing.report && writing.videos && !spec.videos.is_empty() {
         for scheme in Scheme::ALL {
             check_video_outputs(&thumbnail_folder(out, scheme.name()), false)
                 .with_context(|| format!("the thumbnail of {}", scheme.title()))?;

@@ -308,6 +308,47 @@ fn at_a_glance_parts_are_there(
         assert!(html.contains(&format!("src=\"graphs/{name}.png\"")));
         assert!(markdown.contains(&format!("(graphs/{name}.png)")));
     }
+    // The charts' data are the error figures: every scheme at every N, and
+    // the bones with the largest RMS angle error at the headline N.
+    let growth = std::fs::read_to_string(out.join("graphs/error-against-n-run.csv")).unwrap();
+    let errors = summary["errors"].as_array().unwrap();
+    assert_eq!(growth.lines().count(), 1 + errors.len());
+    for figures in errors {
+        let scheme: Scheme = figures["scheme"].as_str().unwrap().parse().unwrap();
+        let position = &figures["joint_position_cm"];
+        let expected = [
+            position["rms"].as_f64().unwrap(),
+            position["max"].as_f64().unwrap(),
+        ];
+        let prefix = format!("{},{},", scheme.title(), figures["dropped"]);
+        let line = growth
+            .lines()
+            .find(|line| line.starts_with(&prefix))
+            .unwrap_or_else(|| panic!("{prefix} in\n{growth}"));
+        let values: Vec<f64> = line[prefix.len()..]
+            .split(',')
+            .map(|value| value.parse().unwrap())
+            .collect();
+        // The JSON reader may round the last digit differently.
+        for (value, expected) in values.iter().zip(expected) {
+            assert!(
+                (value - expected).abs() < 1e-9 * expected.abs().max(1.0),
+                "{line}"
+            );
+        }
+    }
+    let bones = std::fs::read_to_string(out.join("graphs/bone-error-run.csv")).unwrap();
+    let worst_at_10 = errors
+        .iter()
+        .filter(|figures| figures["dropped"] == 10)
+        .map(|figures| &figures["bones"][0])
+        .max_by(|x, y| {
+            let value = |bone: &serde_json::Value| bone["rms_degrees"].as_f64().unwrap();
+            value(x).total_cmp(&value(y))
+        })
+        .unwrap();
+    let first_bone = bones.lines().nth(1).unwrap().split(',').next().unwrap();
+    assert_eq!(first_bone, worst_at_10["bone"].as_str().unwrap(), "{bones}");
     let reviews = summary["reviews"].as_array().unwrap();
     assert_eq!(reviews.len(), Scheme::ALL.len());
     for (review, scheme) in reviews.iter().zip(Scheme::ALL) {
@@ -348,4 +389,36 @@ fn at_a_glance_parts_are_there(
         "the same sections"
     );
     assert!(!markdown.contains("<script"), "no script in Markdown");
+}
+
+#[test]
+fn a_graph_named_like_a_summary_chart_is_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("clash.toml");
+    std::fs::write(
+        &spec_path,
+        format!(
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
+             [[graph]]\nname = \"bone-error-run\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 100]\nn = 10\n\
+             schemes = [\"slerp\"]\n",
+            data_dir().display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let output = mocap_interp(&[
+        "report",
+        spec_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--only",
+        "graphs,report",
+    ]);
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("graph 'bone-error-run'") && stderr.contains("summary chart"),
+        "{stderr}"
+    );
+    assert!(!out.exists(), "nothing written");
 }

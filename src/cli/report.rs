@@ -151,7 +151,8 @@ pub fn run(args: Args) -> Result<()> {
         for png in charts {
             say!("  wrote {} (and .svg, .csv)", png.display());
         }
-        if wants(Stage::Videos) {
+        // Each scheme's worst frame, when this run renders (it has videos).
+        if wants(Stage::Videos) && !spec.videos.is_empty() {
             let thumbnails = timed("thumbnails", &mut times, || {
                 make_thumbnails(&spec, &interpolations, &errors, &headlines, &args.out)
             })?;

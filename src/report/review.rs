@@ -895,3 +895,34 @@ fn adaptive_line(studies: &[super::StudySummary]) -> Option<String> {
         "Keys chosen from the error beat evenly spaced ones: with about as many keys, adaptive keys leave {low:.2}–{high:.2}× the uniform schedule's RMS joint-position error."
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{cm_pair, ordinal, signed_percent};
+
+    #[test]
+    fn ordinals_read_as_english() {
+        let words: Vec<String> = [1, 2, 3, 4, 11, 12, 13, 21, 22, 101].map(ordinal).into();
+        assert_eq!(
+            words,
+            [
+                "1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "101st"
+            ]
+        );
+    }
+
+    #[test]
+    fn centimetres_get_the_decimals_that_tell_them_apart() {
+        assert_eq!(cm_pair(2.641, 2.72), ("2.64".into(), "2.72".into()));
+        assert_eq!(cm_pair(2.6412, 2.6438), ("2.641".into(), "2.644".into()));
+        assert_eq!(cm_pair(1.0, 1.0), ("1.0000".into(), "1.0000".into()));
+    }
+
+    #[test]
+    fn percentages_carry_a_sign_and_never_read_minus_zero() {
+        assert_eq!(signed_percent(-0.04), "+0.0%");
+        assert_eq!(signed_percent(-5.64), "-5.6%");
+        assert_eq!(signed_percent(3.0), "+3.0%");
+        assert_eq!(signed_percent(-23.4), "-23%");
+    }
+}
