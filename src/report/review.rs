@@ -422,7 +422,7 @@ fn counterpart_notes(review: &mut SchemeReview, input: &ReviewInput<'_>, scheme:
         let range = percent_range(low.abs().min(high.abs()), low.abs().max(high.abs()));
         if high < 0.0 {
             review.strengths.push(format!(
-                "Smoother than {} (its linear counterpart): {range} less RMS joint-position error on {} over N = {ns}.",
+                "A smooth curve through the keys pays off against {} (its linear counterpart): {range} less RMS joint-position error on {} over N = {ns}.",
                 linear.title(),
                 headline.motion
             ));
