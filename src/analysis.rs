@@ -57,6 +57,12 @@ pub struct Measurement {
     /// moment where the candidate pose is visibly furthest off (frame 0 when
     /// no frame is measured).
     pub worst_frame: usize,
+    /// For every frame of the motion, its largest joint-position error, cm
+    /// (0 where not measured: keyframes, copied frames): the curve the
+    /// report draws beside a video. Left out of `summary.json` (it is as
+    /// long as the motion).
+    #[serde(skip)]
+    pub frame_max_cm: Vec<f32>,
 }
 
 /// How far one scheme's result (or a motion file) is from the input, over
@@ -73,6 +79,10 @@ pub struct ErrorFigures {
     pub schedule: Option<Schedule>,
     /// How many keys there were (0 when all frames were measured).
     pub keys: usize,
+    /// The keys themselves, 0-based (left out of `summary.json`; the report
+    /// marks them on a video's error curve).
+    #[serde(skip)]
+    pub keyframes: Vec<usize>,
     /// The figures (their fields sit beside `motion` and `scheme` in JSON).
     #[serde(flatten)]
     pub measured: Measurement,
@@ -185,6 +195,7 @@ pub fn measure(
     let (mut worst_frame, mut worst_distance) = (0, f64::NEG_INFINITY);
     let (mut placements_input, mut placements_candidate) = (Vec::new(), Vec::new());
     let mut measured = 0;
+    let mut frame_max_cm = vec![0.0f32; input.frame_count()];
     for frame in frames {
         if frame >= input.frame_count() {
             return Err(MeasureError::FrameOutOfRange {
@@ -211,6 +222,7 @@ pub fn measure(
             position.add(distance, frame, bone);
             frame_worst = frame_worst.max(distance);
         }
+        frame_max_cm[frame] = frame_worst as f32;
         if frame_worst > worst_distance {
             (worst_frame, worst_distance) = (frame, frame_worst);
         }
@@ -239,6 +251,7 @@ pub fn measure(
         joint_position_cm: position.spread(Some(name(position.max_bone))),
         root_position_cm: root.spread(None),
         worst_frame,
+        frame_max_cm,
     })
 }
 
@@ -263,6 +276,7 @@ pub fn error_figures(
         scheme,
         schedule: Some(schedule),
         keys: keys.len(),
+        keyframes: keys.frames().to_vec(),
         measured,
     }
 }

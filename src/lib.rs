@@ -9,6 +9,7 @@ pub mod adaptive;
 pub mod analysis;
 pub mod camera;
 pub mod candidate;
+pub mod charts;
 pub mod dofs;
 pub mod formats;
 pub mod graphs;

@@ -201,13 +201,13 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
         );
         assert!(markdown.contains(&md_row), "Markdown has {md_row}");
         let html_row = format!(
-            "<tr><td class=\"l\">run</td><td class=\"l\">N = {n}</td><td class=\"l\">{scheme}</td><td>{}</td><td>{rms}</td>",
+            "<tr><td class=\"l\" data-label=\"motion\">run</td><td class=\"l\" data-label=\"keys\">N = {n}</td><td class=\"l\" data-label=\"scheme\">{scheme}</td><td data-label=\"frames\">{}</td><td data-label=\"angle RMS °\">{rms}</td>",
             figures["frames"]
         );
         assert!(html.contains(&html_row), "HTML has {html_row}");
         for shown in [&position, &root] {
             assert!(
-                html.contains(&format!("<td>{shown}</td>"))
+                html.contains(&format!(">{shown}</td>"))
                     && markdown.contains(&format!("| {shown} |"))
             );
         }
@@ -254,6 +254,13 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
             .any(|path| path.starts_with("graphs/") && path.ends_with(".png"))
     );
     for path in referenced {
+        if let Some(anchor) = path.strip_prefix('#') {
+            assert!(
+                html.contains(&format!("id=\"{anchor}\"")),
+                "{path} is on the page"
+            );
+            continue;
+        }
         let target = out.join(path.trim_end_matches('/'));
         assert!(
             target.exists(),
@@ -270,4 +277,152 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     for path in listed {
         assert!(Path::new(&out).join(&path).exists(), "{path}");
     }
+    at_a_glance_parts_are_there(&out, &html, &markdown, &summary);
+}
+
+/// The summary, the charts, a section per scheme with its parts and worst
+/// frame, each video's error curve; the Markdown has the same sections.
+fn at_a_glance_parts_are_there(
+    out: &Path,
+    html: &str,
+    markdown: &str,
+    summary: &serde_json::Value,
+) {
+    let lines = summary["summary"].as_array().unwrap();
+    assert!(
+        (3..=5).contains(&lines.len()),
+        "three to five summary lines: {lines:?}"
+    );
+    assert_eq!(
+        summary["headlines"][0]["n"], 10,
+        "the graph's and video's N"
+    );
+    assert!(html.contains("<section id=\"summary\"><h2>At a glance</h2>"));
+    let kinds: Vec<&str> = summary["charts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|chart| chart["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(kinds, ["error-growth", "bone-errors"]);
+    for name in ["error-against-n-run", "bone-error-run"] {
+        for extension in ["png", "svg", "csv"] {
+            assert!(out.join(format!("graphs/{name}.{extension}")).exists());
+        }
+        assert!(html.contains(&format!("src=\"graphs/{name}.png\"")));
+        assert!(markdown.contains(&format!("(graphs/{name}.png)")));
+    }
+    // The charts' data are the error figures: every scheme at every N, and
+    // the bones with the largest RMS angle error at the headline N.
+    let growth = std::fs::read_to_string(out.join("graphs/error-against-n-run.csv")).unwrap();
+    let errors = summary["errors"].as_array().unwrap();
+    assert_eq!(growth.lines().count(), 1 + errors.len());
+    for figures in errors {
+        let scheme: Scheme = figures["scheme"].as_str().unwrap().parse().unwrap();
+        let position = &figures["joint_position_cm"];
+        let expected = [
+            position["rms"].as_f64().unwrap(),
+            position["max"].as_f64().unwrap(),
+        ];
+        let prefix = format!("{},{},", scheme.title(), figures["dropped"]);
+        let line = growth
+            .lines()
+            .find(|line| line.starts_with(&prefix))
+            .unwrap_or_else(|| panic!("{prefix} in\n{growth}"));
+        let values: Vec<f64> = line[prefix.len()..]
+            .split(',')
+            .map(|value| value.parse().unwrap())
+            .collect();
+        // The JSON reader may round the last digit differently.
+        for (value, expected) in values.iter().zip(expected) {
+            assert!(
+                (value - expected).abs() < 1e-9 * expected.abs().max(1.0),
+                "{line}"
+            );
+        }
+    }
+    let bones = std::fs::read_to_string(out.join("graphs/bone-error-run.csv")).unwrap();
+    let worst_at_10 = errors
+        .iter()
+        .filter(|figures| figures["dropped"] == 10)
+        .map(|figures| &figures["bones"][0])
+        .max_by(|x, y| {
+            let value = |bone: &serde_json::Value| bone["rms_degrees"].as_f64().unwrap();
+            value(x).total_cmp(&value(y))
+        })
+        .unwrap();
+    let first_bone = bones.lines().nth(1).unwrap().split(',').next().unwrap();
+    assert_eq!(first_bone, worst_at_10["bone"].as_str().unwrap(), "{bones}");
+    let reviews = summary["reviews"].as_array().unwrap();
+    assert_eq!(reviews.len(), Scheme::ALL.len());
+    for (review, scheme) in reviews.iter().zip(Scheme::ALL) {
+        assert_eq!(review["label"], scheme.title());
+        let id = format!("scheme-{}", scheme.name());
+        let section = &html[html.find(&format!("<section id=\"{id}\">")).unwrap()..];
+        let section = &section[..section.find("</section>").unwrap()];
+        for part in [
+            "Strengths",
+            "Weaknesses",
+            "Where it fails",
+            scheme.info().method,
+        ] {
+            assert!(section.contains(part), "{id} has {part}");
+        }
+        let thumbnail = review["thumbnail"].as_str().unwrap();
+        assert!(out.join(thumbnail).exists(), "{thumbnail}");
+        assert!(section.contains(&format!("src=\"{thumbnail}\"")));
+        assert!(markdown.contains(&format!("## Scheme: {}", scheme.title())));
+    }
+    // One error curve per video, spanning its frames, with its keyframes.
+    assert_eq!(html.matches("<div class=\"player\">").count(), 1);
+    assert!(html.contains("data-from=\"0\" data-to=\"60\""));
+    let headings = |text: &str, mark: &str| -> Vec<String> {
+        text.lines()
+            .filter_map(|line| line.strip_prefix(mark))
+            .map(str::to_string)
+            .collect()
+    };
+    let html_headings: Vec<String> = html
+        .split("<h2>")
+        .skip(1)
+        .map(|rest| rest[..rest.find("</h2>").unwrap()].to_string())
+        .collect();
+    assert_eq!(
+        headings(markdown, "## "),
+        html_headings,
+        "the same sections"
+    );
+    assert!(!markdown.contains("<script"), "no script in Markdown");
+}
+
+#[test]
+fn a_graph_named_like_a_summary_chart_is_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("clash.toml");
+    std::fs::write(
+        &spec_path,
+        format!(
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
+             [[graph]]\nname = \"bone-error-run\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 100]\nn = 10\n\
+             schemes = [\"slerp\"]\n",
+            data_dir().display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let output = mocap_interp(&[
+        "report",
+        spec_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--only",
+        "graphs,report",
+    ]);
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("graph 'bone-error-run'") && stderr.contains("summary chart"),
+        "{stderr}"
+    );
+    assert!(!out.exists(), "nothing written");
 }

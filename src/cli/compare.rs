@@ -162,6 +162,10 @@ pub fn run(args: Args) -> Result<()> {
         }),
         schedule: frames.dropped().map(Schedule::Uniform),
         keys: keys.as_ref().map_or(0, Keyframes::len),
+        keyframes: keys
+            .as_ref()
+            .map(|keys| keys.frames().to_vec())
+            .unwrap_or_default(),
         measured,
     };
     if args.json {

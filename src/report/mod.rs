@@ -7,9 +7,11 @@
 //! pipeline's own measurements, and the findings are phrased from them.
 
 pub mod document;
+pub mod glance;
 pub mod html;
 pub mod markdown;
 pub mod narrative;
+pub mod review;
 
 use std::path::{Path, PathBuf};
 
@@ -18,13 +20,18 @@ use serde::Serialize;
 use crate::adaptive::StudyResult;
 use crate::analysis::ErrorFigures;
 use crate::candidate::Candidate;
-use crate::layout::{REPORT_FILES, graph_path, video_folder};
+
+use crate::layout::{
+    REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path, thumbnail_folder,
+    video_folder,
+};
 use crate::pipeline::{StageTime, StudyOutput};
 use crate::reuse::{OutputKind, ReusedOutputs};
 use crate::schedule::Schedule;
 use crate::spec::{Spec, VideoSpec};
 use crate::timing::{Machine, SchemeTiming};
 use crate::video::{VideoOutput, frame_file_name, mp4_path};
+use review::{Headline, ReviewInput, SchemeReview};
 
 /// Candidates in `summary.json`: by name (a scheme's, a file's label).
 fn candidate_names<S: serde::Serializer>(
@@ -102,6 +109,29 @@ pub struct VideoSummary {
     pub rendered: Option<RenderStats>,
     /// Whether this run reused the frames and MP4 an earlier run made.
     pub reused: bool,
+    /// The per-frame error beside the video (left out of `summary.json`).
+    #[serde(skip)]
+    pub curve: Option<ErrorCurve>,
+}
+
+/// A video's per-frame joint-position error, and how its MP4 maps time to
+/// motion frames.
+#[derive(Clone, Debug)]
+pub struct ErrorCurve {
+    /// The motion frames the curve spans (the video's range).
+    pub frames: [usize; 2],
+    /// The largest joint-position error of each frame of the range, cm.
+    pub values: Vec<f32>,
+    /// Keyframes within the range.
+    pub keys: Vec<usize>,
+    /// The MP4's first motion frame, motion frames per MP4 frame, and MP4
+    /// frames per second.
+    pub first: usize,
+    pub step: usize,
+    pub fps: f64,
+    /// The top of the value axis, cm: the largest value of any video's curve
+    /// on the same motion, so that the curves compare.
+    pub top_cm: f32,
 }
 
 impl VideoSummary {
@@ -163,7 +193,40 @@ pub struct Report {
     pub timings: Vec<SchemeTiming>,
     pub studies: Vec<StudySummary>,
     pub stages: Vec<StageSummary>,
+    /// The N each motion's headline figures are at.
+    pub headlines: Vec<Headline>,
+    /// The lines at the top of the report.
+    pub summary: Vec<String>,
+    /// A review per scheme.
+    pub reviews: Vec<SchemeReview>,
+    /// The summary charts in the output folder.
+    pub charts: Vec<ChartSummary>,
+    /// Every sentence the report states: the summary, the reviews', and the
+    /// keyframe studies' findings.
     pub findings: Vec<String>,
+}
+
+/// What a summary chart shows.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChartKind {
+    /// Joint-position error against N, per scheme.
+    ErrorGrowth,
+    /// Joint-angle error of the worst bones, per scheme, at a headline N.
+    BoneErrors,
+}
+
+/// A summary chart and its files (relative paths).
+#[derive(Clone, Debug, Serialize)]
+pub struct ChartSummary {
+    pub name: String,
+    pub kind: ChartKind,
+    pub motion: String,
+    /// The N of a per-bone chart.
+    pub n: Option<usize>,
+    pub png: String,
+    pub svg: String,
+    pub csv: String,
 }
 
 /// A keyframe study: its figure (when in the output folder) and results.
@@ -327,6 +390,8 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         })
     });
     let worst_frame = figures.map(|figures| figures.worst_frame);
+    let curve = figures
+        .map(|figures| error_curve(video, &figures.frame_max_cm, &figures.keyframes, &in_range));
     let centre = worst_frame.unwrap_or(*video.frames.start());
     let strip_frame = |frame: usize| StripFrame {
         frame,
@@ -367,6 +432,107 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         worst_frame,
         rendered,
         reused: run.reused.contains(OutputKind::Video, &video.name),
+        curve,
+    }
+}
+
+/// The error curve of a video's frame range, with the MP4's timing as the
+/// frames on disk give it (the MP4 plays every rendered frame, at 120 fps
+/// divided by the step).
+fn error_curve(
+    video: &VideoSpec,
+    frame_max_cm: &[f32],
+    keys: &[usize],
+    rendered: &[usize],
+) -> ErrorCurve {
+    let (first, last) = (*video.frames.start(), *video.frames.end());
+    let last = last.min(frame_max_cm.len().saturating_sub(1));
+    let step = match rendered {
+        [a, b, ..] => b - a,
+        _ => 1,
+    };
+    ErrorCurve {
+        frames: [first, last],
+        values: frame_max_cm.get(first..=last).unwrap_or_default().to_vec(),
+        keys: keys
+            .iter()
+            .copied()
+            .filter(|key| (first..=last).contains(key))
+            .collect(),
+        first: rendered.first().copied().unwrap_or(first),
+        step,
+        fps: (crate::FRAMES_PER_SECOND / step as f64).round().max(1.0),
+        top_cm: 0.0,
+    }
+}
+
+/// One value axis for the error curves of the videos of each motion.
+fn share_curve_scales(videos: &mut [VideoSummary]) {
+    let tops: Vec<(String, f32)> = videos
+        .iter()
+        .filter_map(|video| {
+            let curve = video.curve.as_ref()?;
+            let top = curve.values.iter().copied().fold(0.0f32, f32::max);
+            Some((video.motion.clone(), top))
+        })
+        .collect();
+    for video in videos {
+        let motion = video.motion.clone();
+        if let Some(curve) = &mut video.curve {
+            curve.top_cm = tops
+                .iter()
+                .filter(|(name, _)| *name == motion)
+                .map(|(_, top)| *top)
+                .fold(1e-3f32, f32::max);
+        }
+    }
+}
+
+/// The summary charts whose files are in the output folder.
+fn chart_summaries(spec: &Spec, headlines: &[Headline], out: &Path) -> Vec<ChartSummary> {
+    let mut charts = Vec::new();
+    for motion in &spec.motions {
+        let headline = headlines.iter().find(|h| h.motion == motion.name);
+        let kinds = [
+            (
+                ChartKind::ErrorGrowth,
+                error_growth_chart_name(&motion.name),
+                None,
+            ),
+            (
+                ChartKind::BoneErrors,
+                bone_error_chart_name(&motion.name),
+                headline.map(|h| h.n),
+            ),
+        ];
+        for (kind, name, n) in kinds {
+            if !graph_path(out, &name, "png").exists() {
+                continue;
+            }
+            let path = |extension: &str| relative(out, &graph_path(out, &name, extension));
+            charts.push(ChartSummary {
+                kind,
+                motion: motion.name.clone(),
+                n,
+                png: path("png"),
+                svg: path("svg"),
+                csv: path("csv"),
+                name,
+            });
+        }
+    }
+    charts
+}
+
+/// Each review's worst-frame thumbnail, where its PNG is on disk.
+fn add_thumbnails(reviews: &mut [SchemeReview], out: &Path) {
+    for review in reviews {
+        let Some(worst) = &review.worst else { continue };
+        let folder = thumbnail_folder(out, &review::thumbnail_name(review));
+        let png = folder.join(frame_file_name(worst.frame));
+        if png.exists() {
+            review.thumbnail = Some(relative(out, &png));
+        }
     }
 }
 
@@ -375,11 +541,12 @@ impl Report {
         let out = run.out;
         let motions = motion_summaries(spec);
         let graphs = graph_summaries(spec, out, run.reused);
-        let videos = spec
+        let mut videos: Vec<VideoSummary> = spec
             .videos
             .iter()
             .map(|video| video_summary(spec, &run, video))
             .collect();
+        share_curve_scales(&mut videos);
         let stages = run
             .stages
             .iter()
@@ -404,8 +571,20 @@ impl Report {
                 .then(a.scheme.cmp(&b.scheme))
         });
         let machine = Machine::this();
-        let mut findings = narrative::findings(&errors, &run.timings, spec, &machine);
+        let headlines = review::headlines(spec, &errors);
+        let input = ReviewInput {
+            spec,
+            errors: &errors,
+            timings: &run.timings,
+            headlines: &headlines,
+        };
+        let summary = review::summary_lines(&input, &studies);
+        let mut reviews = review::scheme_reviews(&input);
+        add_thumbnails(&mut reviews, out);
+        let mut findings = summary.clone();
+        findings.extend(reviews.iter().flat_map(|r| r.sentences().cloned()));
         findings.extend(narrative::adaptive_findings(&studies));
+        let charts = chart_summaries(spec, &headlines, out);
         Report {
             generated_by: format!("mocap-interp {}", env!("CARGO_PKG_VERSION")),
             spec: spec.path.display().to_string(),
@@ -418,6 +597,10 @@ impl Report {
             timings: run.timings,
             studies,
             stages,
+            headlines,
+            summary,
+            reviews,
+            charts,
             findings,
         }
     }
@@ -438,6 +621,10 @@ impl Report {
                     .cloned(),
             );
         }
+        for chart in &self.charts {
+            files.extend([chart.png.clone(), chart.svg.clone(), chart.csv.clone()]);
+        }
+        files.extend(self.reviews.iter().filter_map(|r| r.thumbnail.clone()));
         for video in &self.videos {
             files.extend(video.mp4.clone());
             files.extend(video.poster.iter().map(|frame| frame.png.clone()));
