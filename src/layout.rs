@@ -34,6 +34,12 @@ pub fn video_folder(out: &Path, name: &str) -> PathBuf {
     out.join("videos").join(name)
 }
 
+/// Where a video's BVH goes when the spec asks for one (`bvh = true`):
+/// `<out>/videos/<name>.bvh`, beside its MP4.
+pub fn video_bvh_path(out: &Path, name: &str) -> PathBuf {
+    out.join("videos").join(format!("{name}.bvh"))
+}
+
 /// The report's own files in the output folder: HTML, Markdown, JSON.
 pub const REPORT_FILES: [&str; 3] = ["report.html", "report.md", "summary.json"];
 

@@ -17,12 +17,12 @@ use crate::adaptive::{StudyResult, keyframe_study};
 use crate::analysis::{ErrorFigures, error_figures};
 use crate::candidate::Candidate;
 use crate::charts::{BoneErrors, ErrorGrowth};
-use crate::formats::file_label;
+use crate::formats::{file_label, write_bvh};
 use crate::graphs::{GraphSeries, SchemeResult, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
 use crate::layout::{
     GRAPH_EXTENSIONS, REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path,
-    graphs_folder, manifest_path, thumbnail_folder, video_folder,
+    graphs_folder, manifest_path, thumbnail_folder, video_bvh_path, video_folder,
 };
 use crate::motion::Motion;
 use crate::output::{check_file, write_bytes_atomically};
@@ -369,6 +369,9 @@ pub fn make_videos(
         let output = make_spec_video(spec, interpolations, video, frames, out, renderer, progress)
             .with_context(|| format!("video '{}'", video.name))?;
         files.extend(output.mp4.clone());
+        if video.bvh {
+            files.push(write_video_bvh(spec, interpolations, video, out)?);
+        }
         reuse.record(
             OutputKind::Video,
             &video.name,
@@ -384,6 +387,25 @@ pub fn make_videos(
         videos: outputs,
         adapter: renderer.map(|renderer| renderer.adapter().to_string()),
     })
+}
+
+/// Writes a video's motion (the green one, else the input), every frame, as
+/// BVH beside its MP4.
+fn write_video_bvh(
+    spec: &Spec,
+    interpolations: &Interpolations,
+    video: &VideoSpec,
+    out: &Path,
+) -> Result<PathBuf> {
+    let motion = &spec.motions[video.motion];
+    let shown = match &video.scheme {
+        Some(overlay) => &interpolations.get(&video.case(overlay)).motion,
+        None => &motion.motion,
+    };
+    let path = video_bvh_path(out, &video.name);
+    write_bvh(&path, &motion.skeleton, shown)
+        .with_context(|| format!("video '{}': its BVH", video.name))?;
+    Ok(path)
 }
 
 /// Renders one video of the spec (these frames of it), with a progress bar.
@@ -471,6 +493,10 @@ pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: us
             video_frames(video, extra_stride)?;
             check_video_outputs(&video_folder(out, &video.name), video.mp4)
                 .with_context(|| format!("video '{}'", video.name))?;
+            if video.bvh {
+                check_file(&video_bvh_path(out, &video.name))
+                    .with_context(|| format!("video '{}'", video.name))?;
+            }
         }
     }
     if writing.report {

@@ -202,6 +202,10 @@ struct VideoEntry {
     /// Whether to write `out/videos/<name>.mp4` (default true).
     #[serde(default)]
     mp4: Option<bool>,
+    /// Whether to write `out/videos/<name>.bvh`: the green motion (or the
+    /// input, without a scheme), every frame, as BVH (default false).
+    #[serde(default)]
+    bvh: Option<bool>,
 }
 
 /// A motion of the spec, read and checked.
@@ -248,6 +252,8 @@ pub struct VideoSpec {
     pub frames: RangeInclusive<usize>,
     pub stride: usize,
     pub mp4: bool,
+    /// Whether the video's motion is also written as BVH beside its MP4.
+    pub bvh: bool,
 }
 
 impl VideoSpec {
@@ -1197,6 +1203,7 @@ fn check_videos(
             frames,
             stride,
             mp4: entry.mp4.unwrap_or(true),
+            bvh: entry.bvh.unwrap_or(false),
         });
     }
     Ok(videos)

@@ -437,3 +437,52 @@ fn only_the_file_name_picks_bvh() {
     let text = std::fs::read_to_string(&output).unwrap();
     assert!(text.starts_with(":FULLY-SPECIFIED"), "{}", &text[..40]);
 }
+
+#[test]
+fn a_video_with_bvh_true_writes_its_green_motion_beside_its_mp4() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("spec.toml");
+    std::fs::write(
+        &spec,
+        "[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
+         [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"bezier-slerp\"\nn = 10\nframes = [0, 20]\nbvh = true\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let output = mocap_interp(&[
+        "report",
+        path_str(&spec),
+        "--data",
+        path_str(&data_dir()),
+        "--out",
+        path_str(&out),
+        "--only",
+        "videos,report",
+        "--preview-stride",
+        "10",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    // The same text `interpolate … -o x.bvh` writes: every frame of the
+    // scheme's result, not only the frames the video shows.
+    let written = std::fs::read_to_string(out.join("videos/v.bvh")).unwrap();
+    let expected_path = dir.path().join("expected.bvh");
+    let output = mocap_interp(&[
+        "interpolate",
+        path_str(&data_file("09-run.asf.gz")),
+        path_str(&data_file("09_06-run.amc.gz")),
+        "--method",
+        "bezier-slerp",
+        "-n",
+        "10",
+        "-o",
+        path_str(&expected_path),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(written, std::fs::read_to_string(&expected_path).unwrap());
+    assert!(written.contains("Frames: 141"));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("href=\"videos/v.bvh\""),
+        "the report links the BVH"
+    );
+}

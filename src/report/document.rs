@@ -358,6 +358,13 @@ fn video_blocks(video: &VideoSummary) -> Vec<Block> {
         ),
         text("."),
     ];
+    if let Some(bvh) = &video.bvh {
+        files.extend([
+            text(" BVH (for Blender and other tools): "),
+            link(bvh.clone(), bvh.clone()),
+            text("."),
+        ]);
+    }
     if let Some(stats) = &video.rendered {
         files.push(text(format!(" Rendered {}.", stats.describe())));
     } else if video.reused {

@@ -23,7 +23,7 @@ use crate::candidate::Candidate;
 
 use crate::layout::{
     REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path, thumbnail_folder,
-    video_folder,
+    video_bvh_path, video_folder,
 };
 use crate::pipeline::{StageTime, StudyOutput};
 use crate::reuse::{OutputKind, ReusedOutputs};
@@ -97,6 +97,9 @@ pub struct VideoSummary {
     pub schedule: Option<Schedule>,
     /// Relative paths; `None` where the file is not there.
     pub mp4: Option<String>,
+    /// The video's motion as BVH (relative), when the spec asks for it and
+    /// it is there.
+    pub bvh: Option<String>,
     pub frames_folder: String,
     /// The frame shown before the video plays: its worst moment.
     pub poster: Option<StripFrame>,
@@ -426,6 +429,11 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         scheme: video.scheme.as_ref().map(|overlay| overlay.scheme.clone()),
         schedule: video.scheme.as_ref().map(|overlay| overlay.schedule),
         mp4: (video.mp4 && mp4.exists()).then(|| relative(out, &mp4)),
+        bvh: video
+            .bvh
+            .then(|| video_bvh_path(out, &video.name))
+            .filter(|path| path.exists())
+            .map(|path| relative(out, &path)),
         frames_folder: relative(out, &folder),
         poster,
         strip,
