@@ -281,6 +281,17 @@ pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputErr
     write_atomically(path, |out| out.write_all(bytes))
 }
 
+/// Writes `bytes` like [`write_bytes_atomically`], unless the file already
+/// holds exactly these bytes (then it is left as it is, modification time
+/// included); whether it wrote.
+pub fn write_bytes_if_changed(path: &Path, bytes: &[u8]) -> Result<bool, OutputError> {
+    if std::fs::read(path).is_ok_and(|existing| existing == bytes) {
+        return Ok(false);
+    }
+    write_bytes_atomically(path, bytes)?;
+    Ok(true)
+}
+
 impl Destination {
     /// Where the bytes physically go (a symlink's final target).
     pub fn resolved(&self) -> &Path {

@@ -25,7 +25,7 @@ use crate::layout::{
     graphs_folder, manifest_path, thumbnail_folder, video_bvh_path, video_folder,
 };
 use crate::motion::Motion;
-use crate::output::{check_file, write_bytes_atomically};
+use crate::output::{check_file, write_bytes_atomically, write_bytes_if_changed};
 use crate::plot::{
     GraphLabels, RateDistortion, joint_angle_figure, line_chart_png, line_chart_svg,
 };
@@ -555,12 +555,15 @@ fn check_summary_charts(spec: &Spec, out: &Path) -> Result<()> {
 
 /// Writes the summary charts into `<out>/graphs/`: each motion's error
 /// against N, and its per-bone error at its headline N.
+/// A chart whose bytes did not change is left as it is, unless `force`; each
+/// PNG comes with whether it was written.
 pub fn make_summary_charts(
     spec: &Spec,
     errors: &[ErrorFigures],
     headlines: &[Headline],
     out: &Path,
-) -> Result<Vec<PathBuf>> {
+    force: bool,
+) -> Result<Vec<(PathBuf, bool)>> {
     let mut written = Vec::new();
     for motion in &spec.motions {
         let mut files: Vec<(String, [Vec<u8>; 3])> = Vec::new();
@@ -588,11 +591,18 @@ pub fn make_summary_charts(
             }
         }
         for (name, contents) in files {
+            let mut changed = false;
             for (extension, bytes) in GRAPH_EXTENSIONS.iter().zip(&contents) {
-                write_bytes_atomically(&graph_path(out, &name, extension), bytes)
-                    .with_context(|| format!("summary chart '{name}'"))?;
+                // Derived from the error figures alone: a chart whose
+                // figures did not change keeps its files as they are.
+                let path = graph_path(out, &name, extension);
+                let wrote = match force {
+                    true => write_bytes_atomically(&path, bytes).map(|()| true),
+                    false => write_bytes_if_changed(&path, bytes),
+                };
+                changed |= wrote.with_context(|| format!("summary chart '{name}'"))?;
             }
-            written.push(graph_path(out, &name, "png"));
+            written.push((graph_path(out, &name, "png"), changed));
         }
     }
     Ok(written)
@@ -606,6 +616,7 @@ pub fn make_thumbnails(
     errors: &[ErrorFigures],
     headlines: &[Headline],
     out: &Path,
+    reuse: &Reuse,
 ) -> Result<Vec<PathBuf>> {
     let cases = spec.analysis_cases();
     let mut renderer: Option<Renderer> = None;
@@ -632,6 +643,13 @@ pub fn make_thumbnails(
         if !cases.contains(&case) {
             continue;
         }
+        let folder_name = thumbnail_name_for(candidate.title(), candidate.scheme());
+        let folder = thumbnail_folder(out, &folder_name);
+        let key = reuse.thumbnail_key(spec, &case, worst.frame, VIDEO_SIZE);
+        if reuse.reuse(OutputKind::Thumbnail, &folder_name, key.as_ref()) {
+            written.push(folder);
+            continue;
+        }
         let renderer = match &mut renderer {
             Some(renderer) => renderer,
             None => renderer.insert(Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?),
@@ -640,9 +658,8 @@ pub fn make_thumbnails(
         let input_label = file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone());
         let interpolated = interpolations.get(&case);
         let setting = case.schedule.label();
-        let folder_name = thumbnail_name_for(candidate.title(), candidate.scheme());
         let request = VideoRequest {
-            folder: thumbnail_folder(out, &folder_name),
+            folder: folder.clone(),
             skeleton: &motion.skeleton,
             input: &motion.motion,
             input_label: &input_label,
@@ -658,8 +675,18 @@ pub fn make_thumbnails(
         };
         let output = make_video(renderer, &request, &indicatif::ProgressBar::hidden())
             .with_context(|| format!("the thumbnail of {}", candidate.title()))?;
+        let png = folder.join(frame_file_name(worst.frame));
+        reuse.record(
+            OutputKind::Thumbnail,
+            &folder_name,
+            key,
+            &[png],
+            &[&folder],
+            None,
+        );
         written.push(output.folder);
     }
+    reuse.save()?;
     Ok(written)
 }
 

@@ -39,7 +39,7 @@ use crate::camera::Camera;
 use crate::candidate::Candidate;
 use crate::layout::manifest_path;
 use crate::output::{OutputError, write_bytes_atomically};
-use crate::spec::{GraphSpec, Spec, StudySpec, VideoSpec};
+use crate::spec::{AnalysisCase, GraphSpec, Spec, StudySpec, VideoSpec};
 use crate::video::mp4::EncoderOptions;
 use crate::video::mp4_frames_per_second;
 
@@ -57,6 +57,8 @@ pub enum OutputKind {
     StudyResults,
     /// A keyframe study's figure: PNG, SVG and CSV.
     StudyFigure,
+    /// A scheme's worst-frame thumbnail (one rendered frame).
+    Thumbnail,
 }
 
 impl OutputKind {
@@ -66,6 +68,7 @@ impl OutputKind {
             OutputKind::Video => "video",
             OutputKind::StudyResults => "study",
             OutputKind::StudyFigure => "study-figure",
+            OutputKind::Thumbnail => "thumbnail",
         }
     }
 
@@ -399,6 +402,21 @@ impl Reuse {
             .then(|| (fps, EncoderOptions::default_for(size.0, size.1, fps)));
         let settings: [&dyn fmt::Debug; 6] = [&motion, video, &frames, &size, &camera, &encoder];
         self.key(OutputKind::Video, &inputs, &settings)
+    }
+
+    /// A worst-frame thumbnail's key: its motion's files, the case, the
+    /// frame, the frame size and the camera.
+    pub fn thumbnail_key(
+        &self,
+        spec: &Spec,
+        case: &AnalysisCase,
+        frame: usize,
+        size: (u32, u32),
+    ) -> Option<Key> {
+        let (inputs, motion) = Self::motion_identity(spec, case.motion, [&case.scheme]);
+        let camera = Camera::course_default(size.0, size.1);
+        let settings: [&dyn fmt::Debug; 5] = [&motion, case, &frame, &size, &camera];
+        self.key(OutputKind::Thumbnail, &inputs, &settings)
     }
 
     /// A keyframe study's key (results and figure alike): its motion's

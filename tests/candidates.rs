@@ -100,9 +100,11 @@ fn a_motion_file_gets_a_graph_column_an_overlay_video_and_error_rows() {
     assert_eq!(summary["videos"][0]["scheme"], "mine");
     assert_eq!(summary["graphs"][0]["schemes"][1], "mine");
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    // A section of its own, saying where its frames come from.
+    assert!(html.contains("read from mine.amc"), "the file's section");
     assert!(
-        html.contains("Mine (mine.amc) on run at N = 10"),
-        "a finding names the file"
+        out.join("thumbnails/file-mine/frame-00000.png").exists()
+            || html.contains("thumbnails/file-mine/")
     );
 }
 

@@ -198,15 +198,25 @@ fn collect_files(out: &Path, folder: &Path, files: &mut BTreeMap<String, FileSta
     }
 }
 
+/// Whether a path is one of the report's summary charts.
+fn is_summary_chart(path: &str) -> bool {
+    ["graphs/error-against-n-", "graphs/bone-error-"]
+        .iter()
+        .any(|prefix| path.starts_with(prefix))
+}
+
 /// Output files by path relative to the output folder.
 struct Snapshot(BTreeMap<String, FileState>);
 
 impl Snapshot {
-    /// The files whose path starts with `prefix`.
+    /// The files whose path starts with `prefix`, but for the report's
+    /// summary charts: they follow the error figures (an analysis added, a
+    /// video's N changed), are written only when their bytes change, and
+    /// are checked on their own below.
     fn under<'a>(&'a self, prefix: &'a str) -> impl Iterator<Item = (&'a String, &'a FileState)> {
         self.0
             .iter()
-            .filter(move |(path, _)| path.starts_with(prefix))
+            .filter(move |(path, _)| path.starts_with(prefix) && !is_summary_chart(path))
     }
 
     /// Every file under `prefix` is still there, with the same bytes,
@@ -270,6 +280,11 @@ fn adding_an_analysis_or_a_graph_renders_no_video_and_leaves_every_frame() {
     let after = project.outputs();
     before.untouched_in(&after, "videos/");
     before.untouched_in(&after, "graphs/");
+    // The summary charts follow the figures: the per-bone charts at the
+    // videos' N did not change, so their files are left as they were.
+    for path in ["graphs/bone-error-run.png", "graphs/bone-error-walk.png"] {
+        assert!(before.0[path] == after.0[path], "{path} was left as it was");
+    }
     for video in [RUN_VIDEO, WALK_VIDEO] {
         assert!(second.contains(&format!("reused {}", project.out().join(video).display())));
     }

@@ -324,7 +324,7 @@ fn at_a_glance_parts_are_there(
             position["rms"].as_f64().unwrap(),
             position["max"].as_f64().unwrap(),
         ];
-        let prefix = format!("{},{},", scheme.title(), figures["dropped"]);
+        let prefix = format!("{},{},", scheme.title(), figures["schedule"]["n"]);
         let line = growth
             .lines()
             .find(|line| line.starts_with(&prefix))
@@ -344,7 +344,7 @@ fn at_a_glance_parts_are_there(
     let bones = std::fs::read_to_string(out.join("graphs/bone-error-run.csv")).unwrap();
     let worst_at_10 = errors
         .iter()
-        .filter(|figures| figures["dropped"] == 10)
+        .filter(|figures| figures["schedule"]["n"] == 10)
         .map(|figures| &figures["bones"][0])
         .max_by(|x, y| {
             let value = |bone: &serde_json::Value| bone["rms_degrees"].as_f64().unwrap();

@@ -154,15 +154,25 @@ pub fn run(args: Args) -> Result<()> {
         let timings = timed("timing", &mut times, || time_schemes(&spec))?;
         let headlines = headlines(&spec, &errors);
         let charts = timed("summary charts", &mut times, || {
-            make_summary_charts(&spec, &errors, &headlines, &args.out)
+            make_summary_charts(&spec, &errors, &headlines, &args.out, args.force)
         })?;
-        for png in charts {
-            say!("  wrote {} (and .svg, .csv)", png.display());
+        for (png, changed) in charts {
+            match changed {
+                true => say!("  wrote {} (and .svg, .csv)", png.display()),
+                false => say!("  kept {} (and .svg, .csv): unchanged", png.display()),
+            }
         }
         // Each scheme's worst frame, when this run renders (it has videos).
         if wants(Stage::Videos) && !spec.videos.is_empty() {
             let thumbnails = timed("thumbnails", &mut times, || {
-                make_thumbnails(&spec, &interpolations, &errors, &headlines, &args.out)
+                make_thumbnails(
+                    &spec,
+                    &interpolations,
+                    &errors,
+                    &headlines,
+                    &args.out,
+                    &reuse,
+                )
             })?;
             if let Some(first) = thumbnails.first().and_then(|folder| folder.parent()) {
                 say!(
