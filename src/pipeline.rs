@@ -17,15 +17,15 @@ use crate::adaptive::{StudyResult, keyframe_study};
 use crate::analysis::{ErrorFigures, error_figures};
 use crate::candidate::Candidate;
 use crate::charts::{BoneErrors, ErrorGrowth};
-use crate::formats::file_label;
+use crate::formats::{file_label, write_bvh};
 use crate::graphs::{GraphSeries, SchemeResult, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
 use crate::layout::{
     GRAPH_EXTENSIONS, REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path,
-    graphs_folder, manifest_path, thumbnail_folder, video_folder,
+    graphs_folder, manifest_path, thumbnail_folder, video_bvh_path, video_folder,
 };
 use crate::motion::Motion;
-use crate::output::{check_file, write_bytes_atomically};
+use crate::output::{check_file, write_bytes_atomically, write_bytes_if_changed};
 use crate::plot::{
     GraphLabels, RateDistortion, joint_angle_figure, line_chart_png, line_chart_svg,
 };
@@ -369,6 +369,9 @@ pub fn make_videos(
         let output = make_spec_video(spec, interpolations, video, frames, out, renderer, progress)
             .with_context(|| format!("video '{}'", video.name))?;
         files.extend(output.mp4.clone());
+        if video.bvh {
+            files.push(write_video_bvh(spec, interpolations, video, out)?);
+        }
         reuse.record(
             OutputKind::Video,
             &video.name,
@@ -384,6 +387,25 @@ pub fn make_videos(
         videos: outputs,
         adapter: renderer.map(|renderer| renderer.adapter().to_string()),
     })
+}
+
+/// Writes a video's motion (the green one, else the input), every frame, as
+/// BVH beside its MP4.
+fn write_video_bvh(
+    spec: &Spec,
+    interpolations: &Interpolations,
+    video: &VideoSpec,
+    out: &Path,
+) -> Result<PathBuf> {
+    let motion = &spec.motions[video.motion];
+    let shown = match &video.scheme {
+        Some(overlay) => &interpolations.get(&video.case(overlay)).motion,
+        None => &motion.motion,
+    };
+    let path = video_bvh_path(out, &video.name);
+    write_bvh(&path, &motion.skeleton, shown)
+        .with_context(|| format!("video '{}': its BVH", video.name))?;
+    Ok(path)
 }
 
 /// Renders one video of the spec (these frames of it), with a progress bar.
@@ -471,6 +493,10 @@ pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: us
             video_frames(video, extra_stride)?;
             check_video_outputs(&video_folder(out, &video.name), video.mp4)
                 .with_context(|| format!("video '{}'", video.name))?;
+            if video.bvh {
+                check_file(&video_bvh_path(out, &video.name))
+                    .with_context(|| format!("video '{}'", video.name))?;
+            }
         }
     }
     if writing.report {
@@ -529,12 +555,15 @@ fn check_summary_charts(spec: &Spec, out: &Path) -> Result<()> {
 
 /// Writes the summary charts into `<out>/graphs/`: each motion's error
 /// against N, and its per-bone error at its headline N.
+/// A chart whose bytes did not change is left as it is, unless `force`; each
+/// PNG comes with whether it was written.
 pub fn make_summary_charts(
     spec: &Spec,
     errors: &[ErrorFigures],
     headlines: &[Headline],
     out: &Path,
-) -> Result<Vec<PathBuf>> {
+    force: bool,
+) -> Result<Vec<(PathBuf, bool)>> {
     let mut written = Vec::new();
     for motion in &spec.motions {
         let mut files: Vec<(String, [Vec<u8>; 3])> = Vec::new();
@@ -562,11 +591,18 @@ pub fn make_summary_charts(
             }
         }
         for (name, contents) in files {
+            let mut changed = false;
             for (extension, bytes) in GRAPH_EXTENSIONS.iter().zip(&contents) {
-                write_bytes_atomically(&graph_path(out, &name, extension), bytes)
-                    .with_context(|| format!("summary chart '{name}'"))?;
+                // Derived from the error figures alone: a chart whose
+                // figures did not change keeps its files as they are.
+                let path = graph_path(out, &name, extension);
+                let wrote = match force {
+                    true => write_bytes_atomically(&path, bytes).map(|()| true),
+                    false => write_bytes_if_changed(&path, bytes),
+                };
+                changed |= wrote.with_context(|| format!("summary chart '{name}'"))?;
             }
-            written.push(graph_path(out, &name, "png"));
+            written.push((graph_path(out, &name, "png"), changed));
         }
     }
     Ok(written)
@@ -580,6 +616,7 @@ pub fn make_thumbnails(
     errors: &[ErrorFigures],
     headlines: &[Headline],
     out: &Path,
+    reuse: &Reuse,
 ) -> Result<Vec<PathBuf>> {
     let cases = spec.analysis_cases();
     let mut renderer: Option<Renderer> = None;
@@ -606,6 +643,13 @@ pub fn make_thumbnails(
         if !cases.contains(&case) {
             continue;
         }
+        let folder_name = thumbnail_name_for(candidate.title(), candidate.scheme());
+        let folder = thumbnail_folder(out, &folder_name);
+        let key = reuse.thumbnail_key(spec, &case, worst.frame, VIDEO_SIZE);
+        if reuse.reuse(OutputKind::Thumbnail, &folder_name, key.as_ref()) {
+            written.push(folder);
+            continue;
+        }
         let renderer = match &mut renderer {
             Some(renderer) => renderer,
             None => renderer.insert(Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?),
@@ -614,9 +658,8 @@ pub fn make_thumbnails(
         let input_label = file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone());
         let interpolated = interpolations.get(&case);
         let setting = case.schedule.label();
-        let folder_name = thumbnail_name_for(candidate.title(), candidate.scheme());
         let request = VideoRequest {
-            folder: thumbnail_folder(out, &folder_name),
+            folder: folder.clone(),
             skeleton: &motion.skeleton,
             input: &motion.motion,
             input_label: &input_label,
@@ -632,8 +675,18 @@ pub fn make_thumbnails(
         };
         let output = make_video(renderer, &request, &indicatif::ProgressBar::hidden())
             .with_context(|| format!("the thumbnail of {}", candidate.title()))?;
+        let png = folder.join(frame_file_name(worst.frame));
+        reuse.record(
+            OutputKind::Thumbnail,
+            &folder_name,
+            key,
+            &[png],
+            &[&folder],
+            None,
+        );
         written.push(output.folder);
     }
+    reuse.save()?;
     Ok(written)
 }
 
