@@ -172,15 +172,7 @@ impl<'a> ErrorGrowth<'a> {
                 .draw_series(points.iter().map(|&p| Circle::new(p, 6, colour.filled())))
                 .map_err(plot_error)?;
         }
-        context
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .margin(16)
-            .label_font((FONT, LABEL_FONT_SIZE))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(0xBB, 0xBB, 0xBB))
-            .draw()
-            .map_err(plot_error)
+        draw_legend(&mut context, SeriesLabelPosition::UpperLeft)
     }
 
     /// Every N measured, increasing (the x axis' ticks).
@@ -356,15 +348,7 @@ impl Chart for BoneErrors<'_> {
                     Rectangle::new([(x, y - 8), (x + 28, y + 8)], colour.filled())
                 });
         }
-        context
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .margin(16)
-            .label_font((FONT, LABEL_FONT_SIZE))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(0xBB, 0xBB, 0xBB))
-            .draw()
-            .map_err(plot_error)
+        draw_legend(&mut context, SeriesLabelPosition::LowerRight)
     }
 }
 
@@ -372,4 +356,25 @@ impl Chart for BoneErrors<'_> {
 /// [`ErrorGrowth::of`]).
 fn n_of(figures: &ErrorFigures) -> usize {
     figures_n(figures).unwrap_or_default()
+}
+
+/// The charts' legend: a framed box at `position`.
+fn draw_legend<'a, DB, CT>(
+    context: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), PlotError>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: CoordTranslate,
+{
+    context
+        .configure_series_labels()
+        .position(position)
+        .margin(16)
+        .label_font((FONT, LABEL_FONT_SIZE))
+        .background_style(WHITE.mix(0.9))
+        .border_style(RGBColor(0xBB, 0xBB, 0xBB))
+        .draw()
+        .map_err(plot_error)
 }

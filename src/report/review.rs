@@ -49,6 +49,14 @@ fn n_of(figures: &ErrorFigures) -> usize {
     figures_n(figures).unwrap_or_default()
 }
 
+/// A scheme's figures among a headline case's.
+fn scheme_in<'a>(group: &[&'a ErrorFigures], scheme: Scheme) -> Option<&'a ErrorFigures> {
+    group
+        .iter()
+        .copied()
+        .find(|figures| figures.scheme == Candidate::Scheme(scheme))
+}
+
 /// Each measured motion's headline N: its graphs' N (the first), else its
 /// videos', else its smallest analysed N.
 pub fn headlines(spec: &Spec, errors: &[ErrorFigures]) -> Vec<Headline> {
@@ -524,12 +532,7 @@ fn representation_notes(review: &mut SchemeReview, input: &ReviewInput<'_>, sche
     for (euler, quaternion) in pairs {
         for headline in input.headlines {
             let group = at_headline(input.errors, headline);
-            let find = |s: Scheme| {
-                group
-                    .iter()
-                    .copied()
-                    .find(|f| f.scheme == Candidate::Scheme(s))
-            };
+            let find = |scheme| scheme_in(&group, scheme);
             let (Some(e), Some(q)) = (find(euler), find(quaternion)) else {
                 continue;
             };
@@ -596,12 +599,7 @@ fn alternative_notes(review: &mut SchemeReview, input: &ReviewInput<'_>, scheme:
     };
     for headline in input.headlines {
         let group = at_headline(input.errors, headline);
-        let find = |s: Scheme| {
-            group
-                .iter()
-                .copied()
-                .find(|f| f.scheme == Candidate::Scheme(s))
-        };
+        let find = |scheme| scheme_in(&group, scheme);
         let (Some(own), Some(other)) = (find(scheme), find(base)) else {
             continue;
         };
@@ -794,7 +792,7 @@ fn smooth_line(input: &ReviewInput<'_>) -> Option<String> {
             let Some(linear) = smooth.scheme.scheme().and_then(Scheme::linear_counterpart) else {
                 continue;
             };
-            if let Some(base) = group.iter().find(|f| f.scheme == Candidate::Scheme(linear)) {
+            if let Some(base) = scheme_in(&group, linear) {
                 let ratio = smooth.joint_position_cm.rms / base.joint_position_cm.rms.max(1e-12);
                 changes.push(100.0 * (ratio - 1.0));
             }
@@ -878,10 +876,7 @@ fn euler_line(input: &ReviewInput<'_>) -> Option<String> {
             else {
                 continue;
             };
-            let Some(q) = group
-                .iter()
-                .find(|f| f.scheme == Candidate::Scheme(counterpart))
-            else {
+            let Some(q) = scheme_in(&group, counterpart) else {
                 continue;
             };
             let Some((gap, bone, other)) = largest_bone_gap(e, q) else {
