@@ -617,7 +617,7 @@ pub fn make_thumbnails(
     headlines: &[Headline],
     out: &Path,
     reuse: &Reuse,
-) -> Result<Vec<PathBuf>> {
+) -> Result<Vec<Made<PathBuf>>> {
     let cases = spec.analysis_cases();
     let mut renderer: Option<Renderer> = None;
     let mut written = Vec::new();
@@ -647,7 +647,7 @@ pub fn make_thumbnails(
         let folder = thumbnail_folder(out, &folder_name);
         let key = reuse.thumbnail_key(spec, &case, worst.frame, VIDEO_SIZE);
         if reuse.reuse(OutputKind::Thumbnail, &folder_name, key.as_ref()) {
-            written.push(folder);
+            written.push(Made::Reused(folder));
             continue;
         }
         let renderer = match &mut renderer {
@@ -684,7 +684,7 @@ pub fn make_thumbnails(
             &[&folder],
             None,
         );
-        written.push(output.folder);
+        written.push(Made::Now(output.folder));
     }
     reuse.save()?;
     Ok(written)

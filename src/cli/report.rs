@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
+use mocap_interp::layout::thumbnail_folder;
 use mocap_interp::pipeline::{
     GraphOutput, Interpolations, Made, StageTime, Writing, analyse, check_outputs, make_graphs,
     make_summary_charts, make_thumbnails, make_videos, run_studies, time_schemes, timed,
@@ -174,11 +175,15 @@ pub fn run(args: Args) -> Result<()> {
                     &reuse,
                 )
             })?;
-            if let Some(first) = thumbnails.first().and_then(|folder| folder.parent()) {
+            let made = thumbnails
+                .iter()
+                .filter(|made| matches!(made, Made::Now(_)))
+                .count();
+            if !thumbnails.is_empty() {
                 say!(
-                    "  wrote {}/ ({} worst frames)",
-                    first.display(),
-                    thumbnails.len()
+                    "  {}: {made} worst frame(s) rendered, {} reused",
+                    thumbnail_folder(&args.out, "").display(),
+                    thumbnails.len() - made
                 );
             }
         }
