@@ -179,12 +179,14 @@ pub fn run(args: Args) -> Result<()> {
                 .iter()
                 .filter(|made| matches!(made, Made::Now(_)))
                 .count();
-            if !thumbnails.is_empty() {
-                say!(
-                    "  {}: {made} worst frame(s) rendered, {} reused",
-                    thumbnail_folder(&args.out, "").display(),
-                    thumbnails.len() - made
-                );
+            let folder = thumbnail_folder(&args.out, "");
+            match thumbnails.len() - made {
+                0 if made > 0 => say!("  wrote {} ({made} worst frames)", folder.display()),
+                0 => {}
+                kept => say!(
+                    "  {}: {made} worst frame(s) rendered, {kept} reused",
+                    folder.display()
+                ),
             }
         }
         // The report lists the stages before it (its own time is printed below).
