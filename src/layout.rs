@@ -40,6 +40,12 @@ pub fn video_bvh_path(out: &Path, name: &str) -> PathBuf {
     out.join("videos").join(format!("{name}.bvh"))
 }
 
+/// Where a video's AMC goes when the spec asks for one (`amc = true`):
+/// `<out>/videos/<name>.amc`, beside its MP4.
+pub fn video_amc_path(out: &Path, name: &str) -> PathBuf {
+    out.join("videos").join(format!("{name}.amc"))
+}
+
 /// The report's own files in the output folder: HTML, Markdown, JSON.
 pub const REPORT_FILES: [&str; 3] = ["report.html", "report.md", "summary.json"];
 

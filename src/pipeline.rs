@@ -14,15 +14,16 @@ use anyhow::{Context, Result};
 use rayon::prelude::*;
 
 use crate::adaptive::{StudyResult, keyframe_study};
-use crate::analysis::{ErrorFigures, error_figures};
+use crate::analysis::{ErrorFigures, Measurement, error_figures, measure};
 use crate::candidate::Candidate;
 use crate::charts::{BoneErrors, ErrorGrowth};
-use crate::formats::{file_label, write_bvh};
+use crate::dofs::restrict_to_asf_dofs;
+use crate::formats::{DofLayout, file_label, write_amc_file_with, write_bvh};
 use crate::graphs::{GraphSeries, SchemeResult, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
 use crate::layout::{
     GRAPH_EXTENSIONS, REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path,
-    graphs_folder, manifest_path, thumbnail_folder, video_bvh_path, video_folder,
+    graphs_folder, manifest_path, thumbnail_folder, video_amc_path, video_bvh_path, video_folder,
 };
 use crate::motion::Motion;
 use crate::output::{check_file, write_bytes_atomically, write_bytes_if_changed};
@@ -372,6 +373,9 @@ pub fn make_videos(
         if video.bvh {
             files.push(write_video_bvh(spec, interpolations, video, out)?);
         }
+        if let Some(layout) = video.amc {
+            files.push(write_video_amc(spec, interpolations, video, layout, out)?);
+        }
         reuse.record(
             OutputKind::Video,
             &video.name,
@@ -389,6 +393,56 @@ pub fn make_videos(
     })
 }
 
+/// The motion a video shows green (the input, for a video without a scheme).
+fn video_motion<'a>(
+    spec: &'a Spec,
+    interpolations: &'a Interpolations,
+    video: &VideoSpec,
+) -> &'a Motion {
+    match &video.scheme {
+        Some(overlay) => &interpolations.get(&video.case(overlay)).motion,
+        None => &spec.motions[video.motion].motion,
+    }
+}
+
+/// Writes a video's motion as AMC beside its MP4: the course's 3-dof file,
+/// or each bone's own ASF dofs (the nearest rotation they express).
+fn write_video_amc(
+    spec: &Spec,
+    interpolations: &Interpolations,
+    video: &VideoSpec,
+    layout: DofLayout,
+    out: &Path,
+) -> Result<PathBuf> {
+    let skeleton = &spec.motions[video.motion].skeleton;
+    let shown = video_motion(spec, interpolations, video);
+    let written = match layout {
+        DofLayout::ThreeDof => shown.clone(),
+        DofLayout::Asf => restrict_to_asf_dofs(skeleton, shown),
+    };
+    let path = video_amc_path(out, &video.name);
+    write_amc_file_with(&path, skeleton, &written, layout)
+        .with_context(|| format!("video '{}': its AMC", video.name))?;
+    Ok(path)
+}
+
+/// What keeping each bone to its ASF dofs costs a video's motion: its
+/// joint positions against the 3-dof motion, over every frame (for the
+/// videos whose AMC the spec asks for with `dofs = "asf"`).
+pub fn asf_dof_costs(spec: &Spec, interpolations: &Interpolations) -> Vec<(String, Measurement)> {
+    spec.videos
+        .iter()
+        .filter(|video| video.amc == Some(DofLayout::Asf))
+        .filter_map(|video| {
+            let skeleton = &spec.motions[video.motion].skeleton;
+            let shown = video_motion(spec, interpolations, video);
+            let restricted = restrict_to_asf_dofs(skeleton, shown);
+            let cost = measure(skeleton, shown, &restricted, 0..shown.frame_count()).ok()?;
+            Some((video.name.clone(), cost))
+        })
+        .collect()
+}
+
 /// Writes a video's motion (the green one, else the input), every frame, as
 /// BVH beside its MP4.
 fn write_video_bvh(
@@ -398,10 +452,7 @@ fn write_video_bvh(
     out: &Path,
 ) -> Result<PathBuf> {
     let motion = &spec.motions[video.motion];
-    let shown = match &video.scheme {
-        Some(overlay) => &interpolations.get(&video.case(overlay)).motion,
-        None => &motion.motion,
-    };
+    let shown = video_motion(spec, interpolations, video);
     let path = video_bvh_path(out, &video.name);
     write_bvh(&path, &motion.skeleton, shown)
         .with_context(|| format!("video '{}': its BVH", video.name))?;
@@ -495,6 +546,10 @@ pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: us
                 .with_context(|| format!("video '{}'", video.name))?;
             if video.bvh {
                 check_file(&video_bvh_path(out, &video.name))
+                    .with_context(|| format!("video '{}'", video.name))?;
+            }
+            if video.amc.is_some() {
+                check_file(&video_amc_path(out, &video.name))
                     .with_context(|| format!("video '{}'", video.name))?;
             }
         }

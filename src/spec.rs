@@ -33,7 +33,7 @@ use toml::Spanned;
 
 use crate::adaptive::Budget;
 use crate::candidate::{Candidate, FileCandidate};
-use crate::formats::{FormatError, read_amc, read_asf};
+use crate::formats::{DofLayout, FormatError, read_amc, read_asf};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::output::{check_output_name, register_input};
@@ -206,6 +206,14 @@ struct VideoEntry {
     /// input, without a scheme), every frame, as BVH (default false).
     #[serde(default)]
     bvh: Option<bool>,
+    /// Whether to write `out/videos/<name>.amc`: the same motion as AMC
+    /// (default false).
+    #[serde(default)]
+    amc: Option<bool>,
+    /// The AMC's channels: `"3"` (the course's 3-dof files, the default) or
+    /// `"asf"` (each bone's own ASF dofs, standard AMC).
+    #[serde(default)]
+    dofs: Option<Spanned<String>>,
 }
 
 /// A motion of the spec, read and checked.
@@ -254,6 +262,8 @@ pub struct VideoSpec {
     pub mp4: bool,
     /// Whether the video's motion is also written as BVH beside its MP4.
     pub bvh: bool,
+    /// Whether (and with which channels) it is written as AMC beside it.
+    pub amc: Option<DofLayout>,
 }
 
 impl VideoSpec {
@@ -1204,9 +1214,37 @@ fn check_videos(
             stride,
             mp4: entry.mp4.unwrap_or(true),
             bvh: entry.bvh.unwrap_or(false),
+            amc: check_amc(locator, entry)?,
         });
     }
     Ok(videos)
+}
+
+/// A video's AMC output: `amc = true`, with `dofs = "3"` or `"asf"`.
+fn check_amc(locator: &Locator<'_>, entry: &VideoEntry) -> Result<Option<DofLayout>, SpecError> {
+    let layout = match &entry.dofs {
+        None => DofLayout::ThreeDof,
+        Some(dofs) => match dofs.get_ref().as_str() {
+            "3" => DofLayout::ThreeDof,
+            "asf" => DofLayout::Asf,
+            other => {
+                return Err(locator.at(
+                    dofs,
+                    format_args!(
+                        "dofs = \"{other}\": expected \"3\" (the course's 3-dof AMC) or \"asf\" (each bone's own ASF dofs)"
+                    ),
+                ));
+            }
+        },
+    };
+    match (entry.amc.unwrap_or(false), &entry.dofs) {
+        (true, _) => Ok(Some(layout)),
+        (false, Some(dofs)) => Err(locator.at(
+            dofs,
+            "dofs is only used with amc = true (it chooses the AMC's channels)",
+        )),
+        (false, None) => Ok(None),
+    }
 }
 
 /// A video's scheme and its schedule: both or neither.

@@ -375,3 +375,91 @@ fn compare_reads_asf_dofs_files_and_reports_their_cost() {
     );
     assert_eq!(printed, cost.joint_position_cm.max);
 }
+
+/// `report` with this spec over the shipped data; its output folder.
+fn report_with(dir: &Path, spec_text: &str) -> std::process::Output {
+    let spec = dir.join("spec.toml");
+    std::fs::write(&spec, spec_text).unwrap();
+    mocap_interp(&[
+        "report",
+        spec.to_str().unwrap(),
+        "--data",
+        data_dir().to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+        "--only",
+        "videos,report",
+        "--preview-stride",
+        "20",
+    ])
+}
+
+const DANCE_SPEC: &str = "[[motion]]\nname = \"dance\"\nskeleton = \"131-dance.asf.gz\"\nmotion = \"131_04-dance.amc.gz\"\n\n[[video]]\nname = \"v\"\nmotion = \"dance\"\nscheme = \"bezier-slerp\"\nn = 20\nframes = [0, 100]\n";
+
+#[test]
+fn a_video_with_amc_and_asf_dofs_writes_standard_amc_and_reports_its_cost() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = report_with(
+        dir.path(),
+        &format!("{DANCE_SPEC}amc = true\ndofs = \"asf\"\n"),
+    );
+    assert!(output.status.success(), "{output:?}");
+    // The same file `interpolate --dofs asf` writes.
+    let expected = dir.path().join("expected.amc");
+    let made = mocap_interp(&[
+        "interpolate",
+        data_file("131-dance.asf.gz").to_str().unwrap(),
+        data_file("131_04-dance.amc.gz").to_str().unwrap(),
+        "--method",
+        "bezier-slerp",
+        "-n",
+        "20",
+        "--dofs",
+        "asf",
+        "-o",
+        expected.to_str().unwrap(),
+    ]);
+    assert!(made.status.success(), "{made:?}");
+    let written = std::fs::read_to_string(dir.path().join("out/videos/v.amc")).unwrap();
+    assert_eq!(written, std::fs::read_to_string(&expected).unwrap());
+    assert!(!written.contains(":FORCE-ALL-JOINTS-BE-3DOF"));
+    // The cost, in summary.json and on the page, is measured against the
+    // 3-dof result: the same figure the library gives.
+    let (skeleton, input) = read_cmu(0);
+    let keys = Keyframes::uniform(input.frame_count(), 20).unwrap();
+    let three = interpolate(&input, &keys, Scheme::BezierSlerp);
+    let restricted = restrict_to_asf_dofs(&skeleton, &three);
+    let cost = measure(&skeleton, &three, &restricted, 0..three.frame_count()).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let amc = &summary["videos"][0]["amc"];
+    assert_eq!(amc["dofs"], "asf");
+    assert_eq!(amc["path"], "videos/v.amc");
+    let rms = amc["asf_dof_cost_cm"]["rms"].as_f64().unwrap();
+    assert!((rms - cost.joint_position_cm.rms).abs() < 1e-9, "{rms}");
+    let html = std::fs::read_to_string(dir.path().join("out/report.html")).unwrap();
+    assert!(html.contains(&format!("{:.3} cm RMS", cost.joint_position_cm.rms)));
+}
+
+#[test]
+fn a_video_dofs_setting_needs_amc_and_a_known_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    for (extra, message) in [
+        (
+            "dofs = \"asf\"\n",
+            "spec.toml:12:8: dofs is only used with amc = true (it chooses the AMC's channels)",
+        ),
+        (
+            "amc = true\ndofs = \"6\"\n",
+            "spec.toml:13:8: dofs = \"6\": expected \"3\" (the course's 3-dof AMC) or \"asf\" (each bone's own ASF dofs)",
+        ),
+    ] {
+        let output = report_with(dir.path(), &format!("{DANCE_SPEC}{extra}"));
+        assert_eq!(output.status.code(), Some(1));
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.contains(message), "{stderr}");
+        assert!(!dir.path().join("out/videos").exists(), "nothing written");
+    }
+}

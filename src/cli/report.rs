@@ -6,9 +6,9 @@ use std::time::Instant;
 use anyhow::Result;
 use mocap_interp::layout::thumbnail_folder;
 use mocap_interp::pipeline::{
-    GraphOutput, Interpolations, Made, StageTime, Writing, analyse, check_outputs, make_graphs,
-    make_summary_charts, make_thumbnails, make_videos, run_studies, time_schemes, timed,
-    write_studies,
+    GraphOutput, Interpolations, Made, StageTime, Writing, analyse, asf_dof_costs, check_outputs,
+    make_graphs, make_summary_charts, make_thumbnails, make_videos, run_studies, time_schemes,
+    timed, write_studies,
 };
 use mocap_interp::report::review::headlines;
 use mocap_interp::report::{Report, RunResults};
@@ -200,6 +200,7 @@ pub fn run(args: Args) -> Result<()> {
                 studies: &studies,
                 stages: &stages,
                 reused: &reuse.reused(),
+                asf_dof_costs: &asf_dof_costs(&spec, &interpolations),
             },
         );
         let written = timed("report", &mut times, || report.write(&args.out))?;

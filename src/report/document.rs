@@ -6,7 +6,7 @@
 //!
 //! Adding a section is adding one function to [`Document::of`]'s list.
 
-use super::{ErrorCurve, GraphSummary, Report, StudySummary, VideoSummary, fixed};
+use super::{AmcSummary, ErrorCurve, GraphSummary, Report, StudySummary, VideoSummary, fixed};
 
 /// A table both writers present: the same cells, in their own syntax.
 pub struct Table {
@@ -334,6 +334,29 @@ fn videos(report: &Report) -> Option<Section> {
     })
 }
 
+/// A video's AMC link, and what keeping to the ASF dofs costs it.
+fn amc_note(amc: &AmcSummary) -> Vec<Inline> {
+    let kind = match amc.dofs {
+        "asf" => "AMC with each bone's own ASF dofs",
+        _ => "AMC (the course's 3-dof format)",
+    };
+    let mut note = vec![
+        text(format!(" {kind}: ")),
+        link(amc.path.clone(), amc.path.clone()),
+        text("."),
+    ];
+    if let Some(cost) = &amc.asf_dof_cost_cm {
+        note.push(text(format!(
+            " Keeping each bone to its ASF dofs (the nearest rotation they express) moves the joints from the 3-dof motion by {:.3} cm RMS, {:.2} cm at most (frame {}, {}).",
+            cost.rms,
+            cost.max,
+            cost.max_frame,
+            cost.max_bone.as_deref().unwrap_or("a joint")
+        )));
+    }
+    note
+}
+
 fn video_blocks(video: &VideoSummary) -> Vec<Block> {
     let mut blocks = vec![Block::Subheading {
         id: format!("video-{}", video.name),
@@ -358,6 +381,9 @@ fn video_blocks(video: &VideoSummary) -> Vec<Block> {
         ),
         text("."),
     ];
+    if let Some(amc) = &video.amc {
+        files.extend(amc_note(amc));
+    }
     if let Some(bvh) = &video.bvh {
         files.extend([
             text(" BVH (for Blender and other tools): "),

@@ -18,12 +18,13 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::adaptive::StudyResult;
-use crate::analysis::ErrorFigures;
+use crate::analysis::{ErrorFigures, Measurement, Spread};
 use crate::candidate::Candidate;
+use crate::formats::DofLayout;
 
 use crate::layout::{
     REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path, thumbnail_folder,
-    video_bvh_path, video_folder,
+    video_amc_path, video_bvh_path, video_folder,
 };
 use crate::pipeline::{StageTime, StudyOutput};
 use crate::reuse::{OutputKind, ReusedOutputs};
@@ -100,6 +101,8 @@ pub struct VideoSummary {
     /// The video's motion as BVH (relative), when the spec asks for it and
     /// it is there.
     pub bvh: Option<String>,
+    /// The video's motion as AMC, when the spec asks for it and it is there.
+    pub amc: Option<AmcSummary>,
     pub frames_folder: String,
     /// The frame shown before the video plays: its worst moment.
     pub poster: Option<StripFrame>,
@@ -260,6 +263,8 @@ pub struct RunResults<'a> {
     pub stages: &'a [StageTime],
     /// The outputs this run reused from an earlier one.
     pub reused: &'a ReusedOutputs,
+    /// What ASF dofs cost each video whose AMC keeps to them (by name).
+    pub asf_dof_costs: &'a [(String, Measurement)],
 }
 
 fn relative(out: &Path, path: &Path) -> String {
@@ -374,6 +379,35 @@ fn study_summaries(spec: &Spec, run: &RunResults<'_>) -> Vec<StudySummary> {
         .collect()
 }
 
+/// A video's AMC beside its MP4.
+#[derive(Clone, Debug, Serialize)]
+pub struct AmcSummary {
+    /// Relative path.
+    pub path: String,
+    /// `"3"` (the course's 3-dof AMC) or `"asf"` (each bone's own dofs).
+    pub dofs: &'static str,
+    /// For `"asf"`: how far keeping to the ASF dofs moves the joints from
+    /// the 3-dof motion, cm, over every frame.
+    pub asf_dof_cost_cm: Option<Spread>,
+}
+
+fn amc_summary(run: &RunResults<'_>, video: &VideoSpec) -> Option<AmcSummary> {
+    let layout = video.amc?;
+    let path = video_amc_path(run.out, &video.name);
+    path.exists().then(|| AmcSummary {
+        path: relative(run.out, &path),
+        dofs: match layout {
+            DofLayout::ThreeDof => "3",
+            DofLayout::Asf => "asf",
+        },
+        asf_dof_cost_cm: run
+            .asf_dof_costs
+            .iter()
+            .find(|(name, _)| *name == video.name)
+            .map(|(_, cost)| cost.joint_position_cm.clone()),
+    })
+}
+
 /// A video of the spec: its files, poster, strip and render measurements.
 fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoSummary {
     let out = run.out;
@@ -429,6 +463,7 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         scheme: video.scheme.as_ref().map(|overlay| overlay.scheme.clone()),
         schedule: video.scheme.as_ref().map(|overlay| overlay.schedule),
         mp4: (video.mp4 && mp4.exists()).then(|| relative(out, &mp4)),
+        amc: amc_summary(run, video),
         bvh: video
             .bvh
             .then(|| video_bvh_path(out, &video.name))
