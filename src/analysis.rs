@@ -77,11 +77,10 @@ pub struct ErrorFigures {
     /// How the keys were chosen; `None` (null) when `compare` measured all
     /// frames or explicit keyframes.
     pub schedule: Option<Schedule>,
-    /// How many keys there were (0 when all frames were measured).
-    pub keys: usize,
-    /// The keys themselves, 0-based (left out of `summary.json`; the report
-    /// marks them on a video's error curve).
-    #[serde(skip)]
+    /// The keys, 0-based (none when all frames were measured); in
+    /// `summary.json` only their count, as `keys`. The report marks them on
+    /// a video's error curve.
+    #[serde(rename = "keys", serialize_with = "count_of")]
     pub keyframes: Vec<usize>,
     /// The figures (their fields sit beside `motion` and `scheme` in JSON).
     #[serde(flatten)]
@@ -99,10 +98,15 @@ impl ErrorFigures {
     pub fn schedule_label(&self) -> String {
         match self.schedule {
             Some(schedule) => schedule.label(),
-            None if self.keys == 0 => "all frames".to_string(),
-            None => format!("{} explicit keys", self.keys),
+            None if self.keyframes.is_empty() => "all frames".to_string(),
+            None => format!("{} explicit keys", self.keyframes.len()),
         }
     }
+}
+
+/// A list in `summary.json` by its length.
+fn count_of<S: serde::Serializer>(list: &[usize], serializer: S) -> Result<S::Ok, S::Error> {
+    serializer.serialize_u64(list.len() as u64)
 }
 
 /// The figures are read as fields of the case (`figures.joint_position_cm`).
@@ -275,7 +279,6 @@ pub fn error_figures(
         motion: motion_name.to_string(),
         scheme,
         schedule: Some(schedule),
-        keys: keys.len(),
         keyframes: keys.frames().to_vec(),
         measured,
     }

@@ -57,7 +57,7 @@ pub struct Args {
     #[arg(long)]
     pub label: Option<String>,
     /// Print the figures as one JSON object (a `summary.json` `errors[]`
-    /// entry, with `candidate` and `file` in place of `scheme`).
+    /// entry for a motion file: `scheme` null, `label`, `file`, `schedule`).
     #[arg(long)]
     pub json: bool,
     /// Exit with status 3 when the joint-position RMS is above CM centimetres.
@@ -106,7 +106,10 @@ impl Frames {
     fn describe(&self) -> String {
         match self {
             Frames::All => "all frames".to_string(),
-            Frames::Uniform(dropped) => format!("the frames {} interpolates", n_label(*dropped)),
+            Frames::Uniform(dropped) => format!(
+                "the frames {} interpolates",
+                Schedule::Uniform(*dropped).label()
+            ),
             Frames::Explicit(frames) => {
                 format!("the frames between the {} keyframes given", frames.len())
             }
@@ -119,11 +122,6 @@ impl Frames {
             _ => None,
         }
     }
-}
-
-/// How N is shown (one place, for the schedule labels to come).
-fn n_label(dropped: usize) -> String {
-    format!("N = {dropped}")
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -161,7 +159,6 @@ pub fn run(args: Args) -> Result<()> {
             slot: 0,
         }),
         schedule: frames.dropped().map(Schedule::Uniform),
-        keys: keys.as_ref().map_or(0, Keyframes::len),
         keyframes: keys
             .as_ref()
             .map(|keys| keys.frames().to_vec())
