@@ -845,7 +845,12 @@ fn check_label(
             "holds {}, which a CSV column name cannot",
             c.escape_default()
         ))
-    } else if label.parse::<Scheme>().is_ok() || matches!(label, "input" | "frame") {
+    } else if label.parse::<Scheme>().is_ok()
+        || Scheme::ALL
+            .iter()
+            .any(|scheme| scheme.title().eq_ignore_ascii_case(label))
+        || matches!(label, "input" | "frame")
+    {
         Some("is taken by a built-in column or scheme".to_string())
     } else {
         None

@@ -134,6 +134,10 @@ fn a_bad_motion_file_entry_is_an_error_at_its_place_in_the_spec() {
             "spec.toml:9:12: label 'slerp' is taken by a built-in column or scheme",
         ),
         (
+            analysis("{ file = \"mine.amc\", label = \"Bezier SLERP\" }"),
+            "spec.toml:9:12: label 'Bezier SLERP' is taken by a built-in column or scheme",
+        ),
+        (
             analysis("{ file = \"mine.amc\", label = \"a,b\" }"),
             "spec.toml:9:12: label 'a,b' holds ,, which a CSV column name cannot",
         ),

@@ -586,3 +586,50 @@ fn video_and_analysis_spec_errors() {
         Schedule::Adaptive(Budget::MaxErrorCm(2.5))
     );
 }
+
+#[test]
+fn keyframes_are_marked_once_when_shared_and_per_scheme_when_adaptive() {
+    use mocap_interp::graphs::{GraphSeries, SchemeSeries};
+    use mocap_interp::plot::{GraphLabels, joint_angle_figure};
+    let series = |keys: [Vec<usize>; 2]| GraphSeries {
+        frames: (0..=10).collect(),
+        input: (0..=10).map(f64::from).collect(),
+        schemes: [Scheme::LinearEuler, Scheme::BezierSlerp]
+            .into_iter()
+            .zip(keys)
+            .map(|(scheme, keyframes)| SchemeSeries {
+                scheme: scheme.into(),
+                values: (0..=10).map(f64::from).collect(),
+                keyframes,
+            })
+            .collect(),
+    };
+    let labels = |schedule: &Schedule| {
+        let (_, chart) = joint_angle_figure(
+            &series(match schedule {
+                Schedule::Uniform(_) => [vec![0, 5, 10], vec![0, 5, 10]],
+                Schedule::Adaptive(_) => [vec![0, 3, 10], vec![0, 7, 10]],
+            }),
+            &GraphLabels {
+                motion: "m",
+                joint: "lfemur",
+                axis: "x",
+                schedule,
+                title: None,
+            },
+        );
+        chart
+            .marks
+            .iter()
+            .map(|marks| (marks.label.clone(), marks.points.len()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(labels(&Schedule::Uniform(4)), [("keyframe".to_string(), 3)]);
+    assert_eq!(
+        labels(&Schedule::Adaptive(Budget::Keys(3))),
+        [
+            ("linear Euler keys".to_string(), 3),
+            ("Bezier SLERP keys".to_string(), 3)
+        ]
+    );
+}

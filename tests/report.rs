@@ -376,6 +376,10 @@ fn at_a_glance_parts_are_there(
     // One error curve per video, spanning its frames, with its keyframes.
     assert_eq!(html.matches("<div class=\"player\">").count(), 1);
     assert!(html.contains("data-from=\"0\" data-to=\"60\""));
+    // Its ticks are the keys of N = 10 in frames 0–60: 0, 11, 22, 33, 44, 55.
+    assert_eq!(html.matches("<line class=\"key\"").count(), 6);
+    // A print stylesheet: the page is handed in as a document.
+    assert!(html.contains("@media print{"));
     let headings = |text: &str, mark: &str| -> Vec<String> {
         text.lines()
             .filter_map(|line| line.strip_prefix(mark))
