@@ -610,3 +610,157 @@ fn a_successful_render_prints_only_the_tools_own_lines() {
     assert_eq!(lines.len(), 1, "{stdout}");
     assert!(lines[0].starts_with("wrote 6 frames to "), "{stdout}");
 }
+
+/// A tmpfs of `size` mounted on a fresh folder, unmounted when dropped.
+struct SmallDisk {
+    dir: tempfile::TempDir,
+}
+
+impl SmallDisk {
+    /// `None` (with a note) where mounting is not allowed, outside CI.
+    fn mount(size: &str) -> Option<SmallDisk> {
+        let dir = tempfile::tempdir().unwrap();
+        let mounted = std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir.path())
+            .output();
+        match mounted {
+            Ok(output) if output.status.success() => Some(SmallDisk { dir }),
+            failed if std::env::var("CI").as_deref() == Ok("true") => {
+                panic!("CI=true and no tmpfs could be mounted (root is needed): {failed:?}")
+            }
+            failed => {
+                eprintln!("skipping the disk-full test: no tmpfs could be mounted: {failed:?}");
+                None
+            }
+        }
+    }
+
+    fn path(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount")
+            .arg(self.dir.path())
+            .status();
+    }
+}
+
+/// Runs the binary, killing it (and failing) if it has not exited in `limit`.
+fn mocap_interp_within(args: &[&str], limit: std::time::Duration) -> std::process::Output {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
+        .args(args)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            child.kill().unwrap();
+            let output = child.wait_with_output().unwrap();
+            panic!(
+                "mocap-interp {args:?} hung for {limit:?}: {}",
+                String::from_utf8_lossy(&output.stderr)
+            );
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// What a folder holds, hidden entries too, recursively.
+fn everything_in(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            found.extend(everything_in(&path));
+        }
+        found.push(path);
+    }
+    found
+}
+
+#[test]
+fn a_full_disk_during_a_video_ends_the_run_and_leaves_nothing() {
+    if renderer().is_none() {
+        return;
+    }
+    let Some(disk) = SmallDisk::mount("1m") else {
+        return;
+    };
+    let asf = data_file("09-run.asf.gz");
+    let amc = data_file("09_06-run.amc.gz");
+    let out = disk.path().join("r");
+    let limit = std::time::Duration::from_secs(120);
+    let output = mocap_interp_within(
+        &[
+            "render",
+            asf.to_str().unwrap(),
+            amc.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        limit,
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("No space left on device"), "{stderr}");
+    assert!(
+        stderr.contains(&format!("{}/frame-", out.display())),
+        "the frame that could not be written is named: {stderr}"
+    );
+    assert_eq!(
+        stderr.lines().count(),
+        1,
+        "one line, no backtrace: {stderr}"
+    );
+    assert_eq!(everything_in(disk.path()), Vec::<PathBuf>::new());
+
+    // The report's videos stage: the same, through its own renderer.
+    let spec = tempfile::tempdir().unwrap();
+    let spec_path = spec.path().join("video.toml");
+    std::fs::write(
+        &spec_path,
+        format!(
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
+             [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 10\n",
+            data_dir().display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = disk.path().join("out");
+    let output = mocap_interp_within(
+        &[
+            "report",
+            spec_path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--only",
+            "videos",
+            "--force",
+        ],
+        limit,
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("No space left on device"), "{stderr}");
+    assert!(
+        stderr.contains(&format!("{}/frame-", out.join("videos/v").display())),
+        "{stderr}"
+    );
+    let left: Vec<PathBuf> = everything_in(disk.path())
+        .into_iter()
+        .filter(|path| path.is_file())
+        .collect();
+    assert!(
+        left.iter()
+            .all(|path| path.file_name().unwrap() == "manifest.json"),
+        "nothing but the manifest of reusable outputs: {left:?}"
+    );
+}

@@ -155,12 +155,18 @@ fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
     rgb
 }
 
-/// Composes (caption) and writes PNGs as frames arrive; forwards each
-/// composed frame to the MP4 encoder if there is one.
+/// A pipeline stage stopped because the next one had (which says why).
+#[derive(Debug, thiserror::Error)]
+#[error("{0} stopped")]
+struct Stopped(&'static str);
+
+/// Composes (caption) and writes PNGs as frames arrive, into `folders.0`
+/// (the partial folder that becomes `folders.1`, the name messages give);
+/// forwards each composed frame to the MP4 encoder if there is one.
 fn png_stage(
     request: &VideoRequest<'_>,
     size: (u32, u32),
-    folder: &Path,
+    folders: (&Path, &Path),
     frames: &Mutex<Receiver<(usize, Vec<u8>)>>,
     to_mp4: Option<SyncSender<Composed>>,
     progress: &indicatif::ProgressBar,
@@ -180,8 +186,9 @@ fn png_stage(
         let png = palette
             .encode_png(&rgb, size.0, size.1)
             .context("encoding a frame PNG")?;
-        let path = folder.join(frame_file_name(frame));
-        write_bytes_atomically(&path, &png)?;
+        let name = frame_file_name(frame);
+        write_bytes_atomically(&folders.0.join(&name), &png)
+            .map_err(|error| named_as(error, &folders.1.join(&name)))?;
         bytes += png.len() as u64;
         if let Some(to_mp4) = &to_mp4 {
             to_mp4
@@ -189,11 +196,42 @@ fn png_stage(
                     index,
                     rgb: Arc::new(rgb),
                 })
-                .map_err(|_| anyhow!("the MP4 encoder stopped"))?;
+                .map_err(|_| Stopped("the MP4 encoder"))?;
         }
         progress.inc(1);
     }
     Ok(bytes)
+}
+
+/// A result's value (the default on error) and its error.
+fn split<T: Default>(result: Result<T>) -> (T, Option<anyhow::Error>) {
+    match result {
+        Ok(value) => (value, None),
+        Err(error) => (T::default(), Some(error)),
+    }
+}
+
+/// The error that stopped a pipeline, from its stages' errors in pipeline
+/// order: the first that is no [`Stopped`], else the first.
+fn first_cause(errors: impl IntoIterator<Item = Option<anyhow::Error>>) -> Option<anyhow::Error> {
+    let errors: Vec<anyhow::Error> = errors.into_iter().flatten().collect();
+    let cause = errors
+        .iter()
+        .position(|error| !error.is::<Stopped>())
+        .unwrap_or(0);
+    errors.into_iter().nth(cause)
+}
+
+/// A frame's write error, naming the file where it goes rather than the
+/// partial folder it was being written into.
+fn named_as(error: OutputError, path: &Path) -> OutputError {
+    match error {
+        OutputError::Io { source, .. } => OutputError::Io {
+            path: path.to_path_buf(),
+            source,
+        },
+        other => other,
+    }
 }
 
 /// Encodes composed frames in order (the PNG writers may hand them over
@@ -233,7 +271,10 @@ pub fn make_video(
     let mp4_fps = mp4_frames_per_second(&request.frames, request.motion_fps);
 
     let (to_png, png_frames) = sync_channel::<(usize, Vec<u8>)>(QUEUE_DEPTH);
-    let png_frames = Mutex::new(png_frames);
+    // Owned by the writers alone: once every writer has stopped (finished or
+    // failed), the queue's receiving end is gone and the renderer's next send
+    // fails instead of waiting for ever.
+    let png_frames = Arc::new(Mutex::new(png_frames));
     let (png_result, mp4_result, render_result) = std::thread::scope(|scope| {
         let (to_mp4, mp4_frames) = if request.write_mp4 {
             let (sender, receiver) = sync_channel::<Composed>(QUEUE_DEPTH);
@@ -242,16 +283,26 @@ pub fn make_video(
             (None, None)
         };
         let partial_path = partial.path();
-        let png_frames = &png_frames;
         let png_workers: Vec<_> = (0..PNG_WRITERS)
             .map(|_| {
                 let to_mp4 = to_mp4.clone();
+                let png_frames = Arc::clone(&png_frames);
                 scope.spawn(move || {
-                    png_stage(request, size, partial_path, png_frames, to_mp4, progress)
+                    let written = png_stage(
+                        request,
+                        size,
+                        (partial_path, &request.folder),
+                        &png_frames,
+                        to_mp4,
+                        progress,
+                    );
+                    drop(png_frames);
+                    written
                 })
             })
             .collect();
         drop(to_mp4);
+        drop(png_frames);
         let mp4_worker =
             mp4_frames.map(|frames| scope.spawn(move || mp4_stage(size, mp4_fps, frames)));
 
@@ -279,7 +330,7 @@ pub fn make_video(
         let render_result = renderer.render_all(frames, |index, rgba| {
             to_png
                 .send((index, rgba))
-                .map_err(|_| anyhow!("the PNG writer stopped"))
+                .map_err(|_| anyhow::Error::new(Stopped("the PNG writers")))
         });
         drop(to_png);
         let png_result = png_workers
@@ -290,14 +341,17 @@ pub fn make_video(
             mp4_worker.map(|worker| worker.join().expect("the MP4 stage does not panic"));
         (png_result, mp4_result, render_result)
     });
-    // Report the first failure in pipeline order; a stage that stopped
-    // because a later one failed reports that one.
-    let png_bytes = png_result?;
-    let mp4_bytes = mp4_result.transpose()?;
-    render_result?;
+    // Report the failure that stopped the pipeline: a stage that stopped
+    // only because the next one had is not the cause.
+    let (png_bytes, png_error) = split(png_result);
+    let (mp4_bytes, mp4_error) = split(mp4_result.transpose());
+    let (_, render_error) = split(render_result);
+    if let Some(cause) = first_cause([png_error, mp4_error, render_error]) {
+        return Err(cause);
+    }
 
-    // Replace the old outputs only now that the new ones are complete.
-    partial.commit()?;
+    // Replace the old outputs only now that the new ones are complete: the
+    // MP4 first, so that a failure to write it leaves the old frames.
     let mp4 = match mp4_bytes {
         Some(bytes) => {
             let path = mp4_path(&request.folder);
@@ -306,6 +360,7 @@ pub fn make_video(
         }
         None => None,
     };
+    partial.commit()?;
     Ok(VideoOutput {
         folder: request.folder.clone(),
         frames: request.frames.len(),
