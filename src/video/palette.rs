@@ -12,9 +12,11 @@ const GREYS: usize = 128;
 const SHADES: usize = 64;
 /// The brightest shade: colour × 1.0 at `SHADES × 1/1.6`, then towards white.
 const SHADE_SPAN: f32 = 1.6;
-/// zlib level for frame PNGs: level 4 without filtering was the best
-/// size/speed balance measured on rendered frames (≈ 13 KB in ≈ 1.3 ms).
-const DEFLATE_LEVEL: u8 = 4;
+/// zlib level for frame PNGs, unfiltered. Measured (CPU time per frame, 2-core
+/// EPYC) on 300 rendered frames of 135_06 with both skeletons: level 4 gives 16.3 KB in 1.09 ms of CPU, level 2 18.7 KB (1.14×)
+/// in 0.50 ms, level 1 24.2 KB in 0.33 ms; fdeflate's ultra-fast mode is
+/// fastest (0.19 ms with the Sub filter) but 1.33× the size.
+const DEFLATE_LEVEL: u8 = 2;
 
 /// The fixed palette and its colour cache.
 pub struct ScenePalette {
