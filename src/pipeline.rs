@@ -32,12 +32,13 @@ use crate::plot::{
 };
 use crate::render::Renderer;
 use crate::report::review::{Headline, at_headline, thumbnail_name_for, worst_moment};
-use crate::reuse::{OutputKind, Reuse};
+use crate::reuse::{Key, OutputKind, Reuse};
 use crate::schedule::Schedule;
 use crate::spec::{AnalysisCase, GraphSpec, Spec, VideoSpec};
 use crate::timing::{SchemeTiming, time_scheme};
 use crate::video::{
     Overlay, VideoOutput, VideoRequest, check_video_outputs, frame_file_name, make_video,
+    make_videos_together,
 };
 
 /// An output of a stage: made in this run, or an earlier run's reused as it
@@ -339,8 +340,10 @@ pub struct VideosOutput {
 
 /// Renders every video of the spec into `<out>/videos/`, one progress bar
 /// each, but for those `reuse` finds up to date; `extra_stride` multiplies
-/// each video's stride (a quick preview). The manifest is saved after each
-/// video, so an interrupted run keeps the videos it finished.
+/// each video's stride (a quick preview). Videos of one motion with the same
+/// frames are rendered together (each frame's input layer drawn once). The
+/// manifest is saved after each such group, so an interrupted run keeps the
+/// videos it finished.
 pub fn make_videos(
     spec: &Spec,
     interpolations: &Interpolations,
@@ -350,45 +353,59 @@ pub fn make_videos(
     reuse: &Reuse,
 ) -> Result<VideosOutput> {
     let mut renderer: Option<Renderer> = None;
-    let mut outputs = Vec::new();
-    for video in &spec.videos {
+    let mut outputs: Vec<Option<Made<VideoOutput>>> = spec.videos.iter().map(|_| None).collect();
+    // Groups of (video index, frames, key) to render together.
+    let mut groups: Vec<Vec<(usize, Vec<usize>, Option<Key>)>> = Vec::new();
+    for (index, video) in spec.videos.iter().enumerate() {
         let frames = video_frames(video, extra_stride)?;
-        let folder = video_folder(out, &video.name);
         let key = reuse.video_key(spec, video, &frames, VIDEO_SIZE);
         if reuse.reuse(OutputKind::Video, &video.name, key.as_ref()) {
-            outputs.push(Made::Reused(folder));
+            outputs[index] = Some(Made::Reused(video_folder(out, &video.name)));
             continue;
         }
+        let together = groups.iter_mut().find(|group| {
+            let (first, first_frames, _) = &group[0];
+            spec.videos[*first].motion == video.motion && *first_frames == frames
+        });
+        match together {
+            Some(group) => group.push((index, frames, key)),
+            None => groups.push(vec![(index, frames, key)]),
+        }
+    }
+    for group in groups {
         let renderer = match &mut renderer {
             Some(renderer) => renderer,
             None => renderer.insert(Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?),
         };
-        let mut files: Vec<PathBuf> = frames
-            .iter()
-            .map(|&frame| folder.join(frame_file_name(frame)))
-            .collect();
-        let output = make_spec_video(spec, interpolations, video, frames, out, renderer, progress)
-            .with_context(|| format!("video '{}'", video.name))?;
-        files.extend(output.mp4.clone());
-        if video.bvh {
-            files.push(write_video_bvh(spec, interpolations, video, out)?);
+        let made = make_spec_videos(spec, interpolations, &group, out, renderer, progress)?;
+        for ((index, frames, key), output) in group.into_iter().zip(made) {
+            let video = &spec.videos[index];
+            let folder = video_folder(out, &video.name);
+            let mut files: Vec<PathBuf> = frames
+                .iter()
+                .map(|&frame| folder.join(frame_file_name(frame)))
+                .collect();
+            files.extend(output.mp4.clone());
+            if video.bvh {
+                files.push(write_video_bvh(spec, interpolations, video, out)?);
+            }
+            if let Some(layout) = video.amc {
+                files.push(write_video_amc(spec, interpolations, video, layout, out)?);
+            }
+            reuse.record(
+                OutputKind::Video,
+                &video.name,
+                key,
+                &files,
+                &[&folder],
+                None,
+            );
+            outputs[index] = Some(Made::Now(output));
         }
-        if let Some(layout) = video.amc {
-            files.push(write_video_amc(spec, interpolations, video, layout, out)?);
-        }
-        reuse.record(
-            OutputKind::Video,
-            &video.name,
-            key,
-            &files,
-            &[&folder],
-            None,
-        );
         reuse.save()?;
-        outputs.push(Made::Now(output));
     }
     Ok(VideosOutput {
-        videos: outputs,
+        videos: outputs.into_iter().flatten().collect(),
         adapter: renderer.map(|renderer| renderer.adapter().to_string()),
     })
 }
@@ -459,49 +476,99 @@ fn write_video_bvh(
     Ok(path)
 }
 
-/// Renders one video of the spec (these frames of it), with a progress bar.
-fn make_spec_video(
+/// What the caption of a video of the spec names: its input file and its
+/// key schedule.
+struct VideoNames {
+    input_label: String,
+    setting: Option<String>,
+}
+
+/// Renders videos of the spec that share their motion and frames
+/// (`(video index, frames, _)`), together, with a progress bar each.
+fn make_spec_videos<K>(
     spec: &Spec,
     interpolations: &Interpolations,
-    video: &VideoSpec,
-    frames: Vec<usize>,
+    group: &[(usize, Vec<usize>, K)],
     out: &Path,
     renderer: &mut Renderer,
     progress: &indicatif::MultiProgress,
-) -> Result<VideoOutput> {
+) -> Result<Vec<VideoOutput>> {
+    let videos: Vec<&VideoSpec> = group
+        .iter()
+        .map(|(index, ..)| &spec.videos[*index])
+        .collect();
+    let names: Vec<VideoNames> = videos
+        .iter()
+        .map(|video| {
+            let motion = &spec.motions[video.motion];
+            VideoNames {
+                input_label: motion
+                    .motion_path
+                    .file_name()
+                    .map(|name| name.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| motion.name.clone()),
+                setting: video
+                    .scheme
+                    .as_ref()
+                    .map(|overlay| overlay.schedule.label()),
+            }
+        })
+        .collect();
+    let requests: Vec<VideoRequest<'_>> = videos
+        .iter()
+        .zip(&names)
+        .zip(group)
+        .map(|((video, names), (_, frames, _))| {
+            spec_video_request(spec, interpolations, video, names, frames.clone(), out)
+        })
+        .collect();
+    let bars: Vec<indicatif::ProgressBar> = videos
+        .iter()
+        .zip(&requests)
+        .map(|(video, request)| progress.add(video_progress_bar(&video.name, request.frames.len())))
+        .collect();
+    let outputs = make_videos_together(renderer, &requests, &bars).with_context(|| {
+        let names: Vec<String> = videos
+            .iter()
+            .map(|video| format!("'{}'", video.name))
+            .collect();
+        format!("video {}", names.join(", "))
+    })?;
+    for (bar, output) in bars.iter().zip(&outputs) {
+        bar.finish_with_message(format!("{:.0} frames/s", output.frames_per_second()));
+    }
+    Ok(outputs)
+}
+
+/// The request for one video of the spec (these frames of it).
+fn spec_video_request<'a>(
+    spec: &'a Spec,
+    interpolations: &'a Interpolations,
+    video: &'a VideoSpec,
+    names: &'a VideoNames,
+    frames: Vec<usize>,
+    out: &Path,
+) -> VideoRequest<'a> {
     let motion = &spec.motions[video.motion];
-    let setting = video
-        .scheme
-        .as_ref()
-        .map(|overlay| overlay.schedule.label());
     let overlay = video.scheme.as_ref().map(|overlay| {
         let interpolated = interpolations.get(&video.case(overlay));
         Overlay::Interpolated {
             motion: &interpolated.motion,
             title: overlay.scheme.title(),
-            setting: setting.as_deref().unwrap_or_default(),
+            setting: names.setting.as_deref().unwrap_or_default(),
             keys: &interpolated.keys,
         }
     });
-    let bar = progress.add(video_progress_bar(&video.name, frames.len()));
-    let input_label = motion
-        .motion_path
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_else(|| motion.name.clone());
-    let request = VideoRequest {
+    VideoRequest {
         folder: video_folder(out, &video.name),
         skeleton: &motion.skeleton,
         input: &motion.motion,
-        input_label: &input_label,
+        input_label: &names.input_label,
         overlay,
         frames,
         motion_fps: crate::FRAMES_PER_SECOND,
         write_mp4: video.mp4,
-    };
-    let output = make_video(renderer, &request, &bar)?;
-    bar.finish_with_message(format!("{:.0} frames/s", output.frames_per_second()));
-    Ok(output)
+    }
 }
 
 /// The frames a video shows with `extra_stride` (`--preview-stride`) on

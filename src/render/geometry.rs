@@ -94,13 +94,46 @@ impl Geometry {
         }
     }
 
-    /// Writes a frame's instances (before its submission).
-    pub fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameInstances) {
+    /// Writes the instances of a frame's layers one after the other (before
+    /// its submission), and returns where each layer's instances are.
+    pub fn upload<'a>(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        layers: impl Iterator<Item = &'a FrameInstances> + Clone,
+    ) -> Vec<LayerRanges> {
+        let bones: Vec<MeshInstance> = layers.clone().flat_map(|l| l.bones.clone()).collect();
+        let joints: Vec<MeshInstance> = layers.clone().flat_map(|l| l.joints.clone()).collect();
+        let shadows: Vec<ShadowInstance> = layers.clone().flat_map(|l| l.shadows.clone()).collect();
         self.bones
-            .upload(device, queue, bytemuck::cast_slice(&frame.bones));
+            .upload(device, queue, bytemuck::cast_slice(&bones));
         self.joints
-            .upload(device, queue, bytemuck::cast_slice(&frame.joints));
+            .upload(device, queue, bytemuck::cast_slice(&joints));
         self.shadows
-            .upload(device, queue, bytemuck::cast_slice(&frame.shadows));
+            .upload(device, queue, bytemuck::cast_slice(&shadows));
+        let mut next = [0u32; 3];
+        layers
+            .map(|layer| {
+                let counts = [layer.bones.len(), layer.joints.len(), layer.shadows.len()];
+                let [bones, joints, shadows] = std::array::from_fn(|kind| {
+                    let start = next[kind];
+                    next[kind] += counts[kind] as u32;
+                    start..next[kind]
+                });
+                LayerRanges {
+                    bones,
+                    joints,
+                    shadows,
+                }
+            })
+            .collect()
     }
+}
+
+/// Where one layer's instances are in the instance buffers.
+#[derive(Clone, Debug)]
+pub(super) struct LayerRanges {
+    pub bones: std::ops::Range<u32>,
+    pub joints: std::ops::Range<u32>,
+    pub shadows: std::ops::Range<u32>,
 }

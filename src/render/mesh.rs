@@ -20,9 +20,9 @@ pub struct Mesh {
 }
 
 /// Segments around the cylinder and the sphere.
-const AROUND: u16 = 10;
+const AROUND: u16 = 8;
 /// Rings from pole to pole of the sphere.
-const RINGS: u16 = 6;
+const RINGS: u16 = 4;
 
 pub fn cylinder() -> Mesh {
     let mut vertices = Vec::new();

@@ -41,7 +41,9 @@ use geometry::Geometry;
 use gpu::Gpu;
 use pipelines::Pipelines;
 pub use readback::RowLayout;
-pub use scene::{FrameInstances, INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, SkeletonStyle};
+pub use scene::{
+    FrameInstances, INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, SharedFrame, SkeletonStyle,
+};
 use targets::{FrameTargets, TileTargets};
 pub use tile::PixelRect;
 use uniforms::{SceneUniform, Uniforms};
@@ -137,7 +139,7 @@ impl Renderer {
     /// The pixel rectangle that holds every joint sphere (and so every bone)
     /// of the frame, grown to whole tile steps; `None` if nothing is in view.
     pub fn skeleton_rect(&self, frame: &FrameInstances) -> Option<PixelRect> {
-        tile::skeleton_rect(&self.camera, self.size(), frame)
+        tile::skeleton_rect(&self.camera, self.size(), [frame])
     }
 
     /// The adapter in use, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)".
@@ -163,6 +165,11 @@ impl Renderer {
         FrameInstances::build(skeletons, self.towards_light)
     }
 
+    /// The tile rectangle that holds every skeleton of these layers.
+    fn rect_of<'a>(&self, layers: impl Iterator<Item = &'a FrameInstances>) -> Option<PixelRect> {
+        tile::skeleton_rect(&self.camera, self.size(), layers)
+    }
+
     /// Renders one frame and returns its RGBA8 pixels (row-major, no padding).
     pub fn render(&mut self, frame: &FrameInstances) -> Result<Vec<u8>, RenderError> {
         let mut pixels = None;
@@ -184,21 +191,40 @@ impl Renderer {
     where
         E: From<RenderError>,
     {
+        let shared = frames.into_iter().map(|base| SharedFrame {
+            base,
+            overlays: Vec::new(),
+        });
+        self.render_shared(shared, |index, mut pictures| {
+            sink(index, pictures.pop().expect("one picture a frame"))
+        })
+    }
+
+    /// Renders frames of several pictures that share a base layer (see
+    /// [`SharedFrame`]), keeping a few in flight, and hands each frame's
+    /// pictures (RGBA8, in overlay order) to `sink` with the frame's index.
+    /// A sink error stops rendering and is returned.
+    pub fn render_shared<E>(
+        &mut self,
+        frames: impl IntoIterator<Item = SharedFrame>,
+        mut sink: impl FnMut(usize, Vec<Vec<u8>>) -> Result<(), E>,
+    ) -> Result<(), E>
+    where
+        E: From<RenderError>,
+    {
         let mut in_flight: std::collections::VecDeque<InFlight> = std::collections::VecDeque::new();
         let mut next_to_read = 0usize;
         for (index, frame) in frames.into_iter().enumerate() {
             if in_flight.len() == FRAMES_IN_FLIGHT {
                 let oldest = in_flight.pop_front().expect("frames are in flight");
-                let pixels = self.read(oldest)?;
-                sink(next_to_read, pixels)?;
+                sink(next_to_read, self.read(oldest)?)?;
                 next_to_read += 1;
             }
             let slot = index % FRAMES_IN_FLIGHT;
             in_flight.push_back(self.submit(&frame, slot));
         }
         while let Some(oldest) = in_flight.pop_front() {
-            let pixels = self.read(oldest)?;
-            sink(next_to_read, pixels)?;
+            sink(next_to_read, self.read(oldest)?)?;
             next_to_read += 1;
         }
         Ok(())

@@ -72,6 +72,30 @@ pub struct FrameInstances {
     pub shadows: Vec<ShadowInstance>,
 }
 
+/// One frame of several pictures that share a base layer: the input
+/// skeleton (and its shadows) of several videos of one motion, drawn once
+/// and seen in each picture under that picture's overlay.
+#[derive(Clone, Debug, Default)]
+pub struct SharedFrame {
+    /// Drawn in every picture.
+    pub base: FrameInstances,
+    /// One picture per overlay, each drawn over the base; with none, the
+    /// base alone is the one picture.
+    pub overlays: Vec<FrameInstances>,
+}
+
+impl SharedFrame {
+    /// How many pictures the frame makes.
+    pub fn pictures(&self) -> usize {
+        self.overlays.len().max(1)
+    }
+
+    /// The base, then each overlay.
+    pub fn layers(&self) -> impl Iterator<Item = &FrameInstances> + Clone {
+        std::iter::once(&self.base).chain(&self.overlays)
+    }
+}
+
 fn to_f32(v: DVec3) -> Vec3 {
     v.as_vec3()
 }

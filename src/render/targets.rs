@@ -7,14 +7,21 @@ use super::readback::RowLayout;
 use super::uniforms::Uniforms;
 use super::{COLOUR_FORMAT, DEPTH_FORMAT, FRAMES_IN_FLIGHT, SAMPLES};
 
-/// The whole-frame textures and the readback buffers, one per frame in flight.
+/// The whole-frame textures and the readback buffers: for each frame in
+/// flight, one per picture of the frame.
 pub(super) struct FrameTargets {
     /// The frame (single-sample), copied to the readback buffers.
     pub frame: wgpu::Texture,
     pub frame_view: wgpu::TextureView,
+    /// The ground with the shared layer's shadows, for frames of several
+    /// pictures.
+    pub base: wgpu::Texture,
+    pub base_view: wgpu::TextureView,
     /// The empty scene: white sky and the checkered ground.
     pub ground: wgpu::Texture,
-    pub readback: Vec<wgpu::Buffer>,
+    /// `readback[slot][picture]`.
+    pub readback: Vec<Vec<wgpu::Buffer>>,
+    size: u64,
 }
 
 impl FrameTargets {
@@ -47,21 +54,31 @@ impl FrameTargets {
         let frame = frame_texture("frame");
         let ground = frame_texture("ground");
         draw_ground(device, queue, &ground, pipelines, uniforms);
-        let readback = (0..FRAMES_IN_FLIGHT)
-            .map(|_| {
-                device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("readback"),
-                    size: layout.buffer_size(),
-                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                    mapped_at_creation: false,
-                })
-            })
-            .collect();
-        FrameTargets {
+        let base = frame_texture("base");
+        let mut targets = FrameTargets {
             frame_view: frame.create_view(&wgpu::TextureViewDescriptor::default()),
             frame,
+            base_view: base.create_view(&wgpu::TextureViewDescriptor::default()),
+            base,
             ground,
-            readback,
+            readback: (0..FRAMES_IN_FLIGHT).map(|_| Vec::new()).collect(),
+            size: layout.buffer_size(),
+        };
+        targets.readback_for(device, 1);
+        targets
+    }
+
+    /// Makes sure each slot has a readback buffer for `pictures` pictures.
+    pub fn readback_for(&mut self, device: &wgpu::Device, pictures: usize) {
+        for slot in &mut self.readback {
+            while slot.len() < pictures {
+                slot.push(device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("readback"),
+                    size: self.size,
+                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                }));
+            }
         }
     }
 }
@@ -91,57 +108,88 @@ fn draw_ground(
     queue.submit(Some(encoder.finish()));
 }
 
-/// The MSAA targets of a skeleton tile, and the tile's resolved pixels.
+/// A multisampled colour and depth pair of a tile.
+pub(super) struct MsaaTargets {
+    pub colour: wgpu::Texture,
+    pub colour_view: wgpu::TextureView,
+    pub depth: wgpu::Texture,
+    pub depth_view: wgpu::TextureView,
+}
+
+/// The MSAA targets of a skeleton tile, the tile's resolved pixels and,
+/// for pictures that share a base layer, that layer's MSAA targets.
 pub(super) struct TileTargets {
     pub size: (u32, u32),
-    pub colour: wgpu::TextureView,
-    pub depth: wgpu::TextureView,
+    pub work: MsaaTargets,
+    /// The base layer's skeletons, drawn once and copied into `work` for
+    /// each picture (made when a frame has several pictures).
+    pub base: Option<MsaaTargets>,
     pub resolved: wgpu::TextureView,
     /// The composite pass's bind group for `resolved`.
     pub composite: wgpu::BindGroup,
 }
 
-impl TileTargets {
-    pub fn new(device: &wgpu::Device, size: (u32, u32), uniforms: &Uniforms) -> TileTargets {
-        let extent = wgpu::Extent3d {
+fn tile_texture(
+    device: &wgpu::Device,
+    size: (u32, u32),
+    label: &str,
+    format: wgpu::TextureFormat,
+    samples: u32,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
             width: size.0,
             height: size.1,
             depth_or_array_layers: 1,
-        };
-        let texture = |label: &str, format, samples, usage| {
-            device
-                .create_texture(&wgpu::TextureDescriptor {
-                    label: Some(label),
-                    size: extent,
-                    mip_level_count: 1,
-                    sample_count: samples,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage,
-                    view_formats: &[],
-                })
-                .create_view(&wgpu::TextureViewDescriptor::default())
-        };
-        let resolved = texture(
+        },
+        mip_level_count: 1,
+        sample_count: samples,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+impl MsaaTargets {
+    fn new(device: &wgpu::Device, size: (u32, u32), label: &str) -> MsaaTargets {
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::COPY_DST;
+        let colour = tile_texture(device, size, label, COLOUR_FORMAT, SAMPLES, usage);
+        let depth = tile_texture(device, size, label, DEPTH_FORMAT, SAMPLES, usage);
+        MsaaTargets {
+            colour_view: colour.create_view(&wgpu::TextureViewDescriptor::default()),
+            depth_view: depth.create_view(&wgpu::TextureViewDescriptor::default()),
+            colour,
+            depth,
+        }
+    }
+}
+
+impl TileTargets {
+    /// A tile of `size`, with the base layer's targets if `shared`.
+    pub fn new(
+        device: &wgpu::Device,
+        size: (u32, u32),
+        uniforms: &Uniforms,
+        shared: bool,
+    ) -> TileTargets {
+        let resolved = tile_texture(
+            device,
+            size,
             "tile",
             COLOUR_FORMAT,
             1,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-        );
+        )
+        .create_view(&wgpu::TextureViewDescriptor::default());
         TileTargets {
             size,
-            colour: texture(
-                "tile colour",
-                COLOUR_FORMAT,
-                SAMPLES,
-                wgpu::TextureUsages::RENDER_ATTACHMENT,
-            ),
-            depth: texture(
-                "tile depth",
-                DEPTH_FORMAT,
-                SAMPLES,
-                wgpu::TextureUsages::RENDER_ATTACHMENT,
-            ),
+            work: MsaaTargets::new(device, size, "tile"),
+            base: shared.then(|| MsaaTargets::new(device, size, "tile base")),
             composite: uniforms.composite_group(device, &resolved),
             resolved,
         }

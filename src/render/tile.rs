@@ -25,16 +25,16 @@ pub struct PixelRect {
 /// The pixel rectangle of a `size` frame seen by `camera` that holds every
 /// joint sphere (and so every bone), grown to whole tile steps; `None` if
 /// nothing is in view.
-pub(super) fn skeleton_rect(
+pub(super) fn skeleton_rect<'a>(
     camera: &Camera,
     size: (u32, u32),
-    frame: &FrameInstances,
+    layers: impl IntoIterator<Item = &'a FrameInstances>,
 ) -> Option<PixelRect> {
     let (width, height) = (size.0 as f64, size.1 as f64);
     let view_projection = camera.view_projection();
     let focal = camera.projection().y_axis.y * height / 2.0;
     let (mut low, mut high) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-    for joint in &frame.joints {
+    for joint in layers.into_iter().flat_map(|layer| &layer.joints) {
         let centre = DVec3::new(
             joint.model[3][0] as f64,
             joint.model[3][1] as f64,

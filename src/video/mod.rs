@@ -13,6 +13,7 @@ pub mod palette;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -25,7 +26,9 @@ use crate::motion::Motion;
 use crate::output::{
     OutputError, PartialFolder, check_file, check_replaceable_folder, write_bytes_atomically,
 };
-use crate::render::{INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer};
+use crate::render::{
+    FrameInstances, INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer, SharedFrame,
+};
 use crate::skeleton::Skeleton;
 use caption::{Span, TEXT, draw_caption, input_colour, interpolated_colour};
 use palette::ScenePalette;
@@ -47,6 +50,15 @@ pub enum Overlay<'a> {
     },
     /// Another motion file (the `render --overlay` command).
     Motion { motion: &'a Motion, label: &'a str },
+}
+
+impl<'a> Overlay<'a> {
+    /// The green skeleton's motion.
+    pub fn motion(self) -> &'a Motion {
+        match self {
+            Overlay::Interpolated { motion, .. } | Overlay::Motion { motion, .. } => motion,
+        }
+    }
 }
 
 /// One video to make.
@@ -160,47 +172,93 @@ fn rgba_to_rgb(rgba: &[u8]) -> Vec<u8> {
 #[error("{0} stopped")]
 struct Stopped(&'static str);
 
-/// Composes (caption) and writes PNGs as frames arrive, into `folders.0`
-/// (the partial folder that becomes `folders.1`, the name messages give);
-/// forwards each composed frame to the MP4 encoder if there is one.
+/// One video of a run of videos made together: what it shows, where its
+/// frames go while they are written, and its progress bar.
+struct VideoLane<'r, 'a> {
+    request: &'r VideoRequest<'a>,
+    /// The partial folder that becomes `request.folder`.
+    partial: &'r Path,
+    progress: &'r indicatif::ProgressBar,
+}
+
+/// Each video's queue to its MP4 encoder, if it has one.
+type Mp4Queues = Vec<Option<SyncSender<Composed>>>;
+
+/// A rendered picture for the PNG writers: which video, which of its frames.
+type Picture = (usize, usize, Vec<u8>);
+
+/// Composes (caption) and writes PNGs as pictures arrive, each into its
+/// video's partial folder (messages name the final one); forwards each
+/// composed frame to its video's MP4 encoder if there is one. Returns the
+/// PNG bytes written per video. Stops, when `stop` is raised, at once.
 fn png_stage(
-    request: &VideoRequest<'_>,
+    lanes: &[VideoLane<'_, '_>],
+    to_mp4: Mp4Queues,
     size: (u32, u32),
-    folders: (&Path, &Path),
-    frames: &Mutex<Receiver<(usize, Vec<u8>)>>,
-    to_mp4: Option<SyncSender<Composed>>,
-    progress: &indicatif::ProgressBar,
-) -> Result<u64> {
+    pictures: &Mutex<Receiver<Picture>>,
+    stop: &AtomicBool,
+) -> Result<Vec<u64>> {
     let mut palette = ScenePalette::new();
-    let mut bytes = 0u64;
+    let mut bytes = vec![0u64; lanes.len()];
     loop {
-        // Take the next frame; the lock is held only while waiting for it.
-        let next = frames
+        // Take the next picture; the lock is held only while waiting for it.
+        let next = pictures
             .lock()
             .map_err(|_| anyhow!("a PNG writer failed"))?
             .recv();
-        let Ok((index, rgba)) = next else { break };
-        let frame = request.frames[index];
-        let mut rgb = rgba_to_rgb(&rgba);
-        draw_caption(&mut rgb, size, &caption_lines(request, frame))?;
-        let png = palette
-            .encode_png(&rgb, size.0, size.1)
-            .context("encoding a frame PNG")?;
-        let name = frame_file_name(frame);
-        write_bytes_atomically(&folders.0.join(&name), &png)
-            .map_err(|error| named_as(error, &folders.1.join(&name)))?;
-        bytes += png.len() as u64;
-        if let Some(to_mp4) = &to_mp4 {
-            to_mp4
-                .send(Composed {
-                    index,
-                    rgb: Arc::new(rgb),
-                })
-                .map_err(|_| Stopped("the MP4 encoder"))?;
+        let Ok((video, index, rgba)) = next else {
+            break;
+        };
+        if stop.load(Ordering::Relaxed) {
+            return Err(Stopped("another stage").into());
         }
-        progress.inc(1);
+        let lane = &lanes[video];
+        let written = write_png(
+            lane,
+            to_mp4[video].as_ref(),
+            size,
+            &mut palette,
+            (index, &rgba),
+        );
+        match written {
+            Ok(png_bytes) => bytes[video] += png_bytes,
+            Err(error) => {
+                stop.store(true, Ordering::Relaxed);
+                return Err(error);
+            }
+        }
+        lane.progress.inc(1);
     }
     Ok(bytes)
+}
+
+/// Captions, encodes and writes one picture of a video, and hands it to
+/// the video's MP4 encoder; the PNG's size.
+fn write_png(
+    lane: &VideoLane<'_, '_>,
+    to_mp4: Option<&SyncSender<Composed>>,
+    size: (u32, u32),
+    palette: &mut ScenePalette,
+    (index, rgba): (usize, &[u8]),
+) -> Result<u64> {
+    let frame = lane.request.frames[index];
+    let mut rgb = rgba_to_rgb(rgba);
+    draw_caption(&mut rgb, size, &caption_lines(lane.request, frame))?;
+    let png = palette
+        .encode_png(&rgb, size.0, size.1)
+        .context("encoding a frame PNG")?;
+    let name = frame_file_name(frame);
+    write_bytes_atomically(&lane.partial.join(&name), &png)
+        .map_err(|error| named_as(error, &lane.request.folder.join(&name)))?;
+    if let Some(to_mp4) = to_mp4 {
+        to_mp4
+            .send(Composed {
+                index,
+                rgb: Arc::new(rgb),
+            })
+            .map_err(|_| Stopped("the MP4 encoder"))?;
+    }
+    Ok(png.len() as u64)
 }
 
 /// A result's value (the default on error) and its error.
@@ -261,113 +319,222 @@ pub fn make_video(
     request: &VideoRequest<'_>,
     progress: &indicatif::ProgressBar,
 ) -> Result<VideoOutput> {
-    let started = Instant::now();
-    anyhow::ensure!(!request.frames.is_empty(), "no frames to render");
-    check_video_outputs(&request.folder, request.write_mp4)?;
-    let size = renderer.size();
-    let kinematics = Kinematics::new(request.skeleton);
-    let head = request.skeleton.bone_index("head");
-    let partial = PartialFolder::create(&request.folder, is_frame_file_name, FRAME_FILES)?;
-    let mp4_fps = mp4_frames_per_second(&request.frames, request.motion_fps);
+    let mut outputs = make_videos_together(
+        renderer,
+        std::slice::from_ref(request),
+        std::slice::from_ref(progress),
+    )?;
+    Ok(outputs.pop().expect("one video"))
+}
 
-    let (to_png, png_frames) = sync_channel::<(usize, Vec<u8>)>(QUEUE_DEPTH);
+/// Whether two videos can be rendered together: the same skeleton, input
+/// motion and frames (then each frame's input layer is drawn once for both).
+pub fn can_render_together(a: &VideoRequest<'_>, b: &VideoRequest<'_>) -> bool {
+    std::ptr::eq(a.skeleton, b.skeleton) && std::ptr::eq(a.input, b.input) && a.frames == b.frames
+}
+
+/// Renders videos that [`can_render_together`] in one pass over their
+/// frames, each as [`make_video`] would (one progress bar each): each
+/// frame's input skeleton, ground and shadows are drawn once for all of
+/// them. Each output's time is its share of the whole.
+pub fn make_videos_together(
+    renderer: &mut Renderer,
+    requests: &[VideoRequest<'_>],
+    progress: &[indicatif::ProgressBar],
+) -> Result<Vec<VideoOutput>> {
+    let started = Instant::now();
+    let first = requests.first().context("no video to render")?;
+    for request in requests {
+        anyhow::ensure!(!request.frames.is_empty(), "no frames to render");
+        anyhow::ensure!(
+            can_render_together(first, request),
+            "videos rendered together share their skeleton, input and frames"
+        );
+        check_video_outputs(&request.folder, request.write_mp4)?;
+    }
+    let partials = requests
+        .iter()
+        .map(|request| PartialFolder::create(&request.folder, is_frame_file_name, FRAME_FILES))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (png_bytes, mp4s) = run_pipeline(renderer, requests, &partials, progress)?;
+
+    // Replace the old outputs only now that the new ones are complete: the
+    // MP4s first, so that a failure to write one leaves the old frames.
+    let mut mp4_files = Vec::new();
+    for (request, mp4) in requests.iter().zip(mp4s) {
+        mp4_files.push(match mp4 {
+            Some(bytes) => {
+                let path = mp4_path(&request.folder);
+                write_bytes_atomically(&path, &bytes)?;
+                Some((path, bytes.len() as u64))
+            }
+            None => None,
+        });
+    }
+    for partial in partials {
+        partial.commit()?;
+    }
+    let took = started.elapsed() / requests.len() as u32;
+    Ok(requests
+        .iter()
+        .zip(png_bytes)
+        .zip(mp4_files)
+        .map(|((request, png_bytes), mp4)| VideoOutput {
+            folder: request.folder.clone(),
+            frames: request.frames.len(),
+            png_bytes,
+            mp4_bytes: mp4.as_ref().map_or(0, |(_, bytes)| *bytes),
+            mp4: mp4.map(|(path, _)| path),
+            took,
+        })
+        .collect())
+}
+
+/// The frame instances of each frame of the videos: the input layer and
+/// one overlay per video (one layer of both skeletons for a single video).
+fn shared_frames<'r>(
+    requests: &'r [VideoRequest<'_>],
+    towards_light: glam::Vec3,
+) -> impl Iterator<Item = SharedFrame> + 'r {
+    let first = &requests[0];
+    let kinematics = Kinematics::new(first.skeleton);
+    let head = first.skeleton.bone_index("head");
+    first.frames.iter().map(move |&frame| {
+        let input = kinematics.solve(first.input.pose(frame));
+        let skeleton = |placements, style| PosedSkeleton {
+            placements,
+            head,
+            style,
+        };
+        let overlays: Vec<Option<Vec<_>>> = requests
+            .iter()
+            .map(|request| {
+                let motion = request.overlay.map(|overlay| overlay.motion());
+                motion.map(|motion| kinematics.solve(motion.pose(frame)))
+            })
+            .collect();
+        let build =
+            |skeletons: &[PosedSkeleton<'_>]| FrameInstances::build(skeletons, towards_light);
+        let input_layer = skeleton(&input, INPUT_STYLE);
+        match overlays.as_slice() {
+            [only] => {
+                let mut skeletons = vec![input_layer];
+                skeletons.extend(only.as_deref().map(|o| skeleton(o, INTERPOLATED_STYLE)));
+                SharedFrame {
+                    base: build(&skeletons),
+                    overlays: Vec::new(),
+                }
+            }
+            several => SharedFrame {
+                base: build(&[input_layer]),
+                overlays: several
+                    .iter()
+                    .map(|overlay| match overlay {
+                        Some(o) => build(&[skeleton(o, INTERPOLATED_STYLE)]),
+                        None => FrameInstances::default(),
+                    })
+                    .collect(),
+            },
+        }
+    })
+}
+
+/// The PNG bytes and MP4 (if asked) of each video.
+type PipelineOutput = (Vec<u64>, Vec<Option<Vec<u8>>>);
+
+/// Renders the videos' frames on this thread while PNG writers (caption,
+/// palette, deflate, file) and one MP4 encoder per video work on the
+/// pictures already read back. A stage that fails ends the run: the others
+/// stop at their next picture.
+fn run_pipeline(
+    renderer: &mut Renderer,
+    requests: &[VideoRequest<'_>],
+    partials: &[PartialFolder],
+    progress: &[indicatif::ProgressBar],
+) -> Result<PipelineOutput> {
+    let size = renderer.size();
+    let stop = AtomicBool::new(false);
+    let lanes: Vec<VideoLane<'_, '_>> = requests
+        .iter()
+        .zip(partials)
+        .zip(progress)
+        .map(|((request, partial), progress)| VideoLane {
+            request,
+            partial: partial.path(),
+            progress,
+        })
+        .collect();
+    let (to_mp4, mp4_queues): (Mp4Queues, Vec<_>) = requests
+        .iter()
+        .map(|request| match request.write_mp4 {
+            true => {
+                let (sender, receiver) = sync_channel::<Composed>(QUEUE_DEPTH);
+                (Some(sender), Some(receiver))
+            }
+            false => (None, None),
+        })
+        .unzip();
+    let (to_png, png_pictures) = sync_channel::<Picture>(QUEUE_DEPTH * requests.len());
     // Owned by the writers alone: once every writer has stopped (finished or
     // failed), the queue's receiving end is gone and the renderer's next send
     // fails instead of waiting for ever.
-    let png_frames = Arc::new(Mutex::new(png_frames));
-    let (png_result, mp4_result, render_result) = std::thread::scope(|scope| {
-        let (to_mp4, mp4_frames) = if request.write_mp4 {
-            let (sender, receiver) = sync_channel::<Composed>(QUEUE_DEPTH);
-            (Some(sender), Some(receiver))
-        } else {
-            (None, None)
-        };
-        let partial_path = partial.path();
-        let png_workers: Vec<_> = (0..PNG_WRITERS)
-            .map(|_| {
-                let to_mp4 = to_mp4.clone();
-                let png_frames = Arc::clone(&png_frames);
-                scope.spawn(move || {
-                    let written = png_stage(
-                        request,
-                        size,
-                        (partial_path, &request.folder),
-                        &png_frames,
-                        to_mp4,
-                        progress,
-                    );
-                    drop(png_frames);
-                    written
+    let png_pictures = Arc::new(Mutex::new(png_pictures));
+    let frames = shared_frames(requests, renderer.towards_light());
+    std::thread::scope(|scope| {
+        let (stop, lanes) = (&stop, &lanes);
+        let mp4_workers: Vec<_> = requests
+            .iter()
+            .zip(mp4_queues)
+            .map(|(request, queue)| {
+                let fps = mp4_frames_per_second(&request.frames, request.motion_fps);
+                queue.map(|queue| {
+                    scope.spawn(move || {
+                        let encoded = mp4_stage(size, fps, queue);
+                        stop.fetch_or(encoded.is_err(), Ordering::Relaxed);
+                        encoded
+                    })
                 })
             })
             .collect();
-        drop(to_mp4);
-        drop(png_frames);
-        let mp4_worker =
-            mp4_frames.map(|frames| scope.spawn(move || mp4_stage(size, mp4_fps, frames)));
-
-        let overlay_motion = request.overlay.map(|overlay| match overlay {
-            Overlay::Interpolated { motion, .. } | Overlay::Motion { motion, .. } => motion,
-        });
-        let towards_light = renderer.towards_light();
-        let frames = request.frames.iter().map(|&frame| {
-            let input = kinematics.solve(request.input.pose(frame));
-            let mut skeletons = vec![PosedSkeleton {
-                placements: &input,
-                head,
-                style: INPUT_STYLE,
-            }];
-            let overlay = overlay_motion.map(|motion| kinematics.solve(motion.pose(frame)));
-            if let Some(overlay) = &overlay {
-                skeletons.push(PosedSkeleton {
-                    placements: overlay,
-                    head,
-                    style: INTERPOLATED_STYLE,
-                });
+        let png_workers: Vec<_> = (0..PNG_WRITERS)
+            .map(|_| {
+                let (pictures, to_mp4) = (Arc::clone(&png_pictures), to_mp4.clone());
+                scope.spawn(move || png_stage(lanes, to_mp4, size, &pictures, stop))
+            })
+            .collect();
+        // The writers alone hold the queues now: each closes when they stop.
+        drop((png_pictures, to_mp4));
+        let rendered = renderer.render_shared(frames, |index, pictures| {
+            for (video, rgba) in pictures.into_iter().enumerate() {
+                if stop.load(Ordering::Relaxed) || to_png.send((video, index, rgba)).is_err() {
+                    return Err(anyhow::Error::new(Stopped("the PNG writers")));
+                }
             }
-            crate::render::FrameInstances::build(&skeletons, towards_light)
-        });
-        let render_result = renderer.render_all(frames, |index, rgba| {
-            to_png
-                .send((index, rgba))
-                .map_err(|_| anyhow::Error::new(Stopped("the PNG writers")))
+            Ok(())
         });
         drop(to_png);
-        let png_result = png_workers
-            .into_iter()
-            .map(|worker| worker.join().expect("the PNG stage does not panic"))
-            .sum::<Result<u64>>();
-        let mp4_result =
-            mp4_worker.map(|worker| worker.join().expect("the MP4 stage does not panic"));
-        (png_result, mp4_result, render_result)
-    });
-    // Report the failure that stopped the pipeline: a stage that stopped
-    // only because the next one had is not the cause.
-    let (png_bytes, png_error) = split(png_result);
-    let (mp4_bytes, mp4_error) = split(mp4_result.transpose());
-    let (_, render_error) = split(render_result);
-    if let Some(cause) = first_cause([png_error, mp4_error, render_error]) {
-        return Err(cause);
-    }
-
-    // Replace the old outputs only now that the new ones are complete: the
-    // MP4 first, so that a failure to write it leaves the old frames.
-    let mp4 = match mp4_bytes {
-        Some(bytes) => {
-            let path = mp4_path(&request.folder);
-            write_bytes_atomically(&path, &bytes)?;
-            Some((path, bytes.len() as u64))
+        let mut png_bytes = vec![0u64; requests.len()];
+        let mut errors = Vec::new();
+        for worker in png_workers {
+            let (bytes, error) = split(worker.join().expect("the PNG stage does not panic"));
+            png_bytes
+                .iter_mut()
+                .zip(bytes)
+                .for_each(|(sum, b)| *sum += b);
+            errors.push(error);
         }
-        None => None,
-    };
-    partial.commit()?;
-    Ok(VideoOutput {
-        folder: request.folder.clone(),
-        frames: request.frames.len(),
-        png_bytes,
-        mp4_bytes: mp4.as_ref().map_or(0, |(_, bytes)| *bytes),
-        mp4: mp4.map(|(path, _)| path),
-        took: started.elapsed(),
+        let mut mp4s = Vec::new();
+        for worker in mp4_workers {
+            let encoded = worker.map(|worker| worker.join().expect("the MP4 stage does not panic"));
+            let (bytes, error) = split(encoded.transpose());
+            errors.push(error);
+            mp4s.push(bytes);
+        }
+        errors.push(rendered.err());
+        match first_cause(errors) {
+            Some(cause) => Err(cause),
+            None => Ok((png_bytes, mp4s)),
+        }
     })
 }
 
