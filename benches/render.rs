@@ -6,6 +6,7 @@
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use mocap_interp::camera::CameraMode;
 use mocap_interp::formats::{read_amc, read_asf};
 use mocap_interp::render::{INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, RenderError, Renderer};
 use mocap_interp::video::{Overlay, VideoRequest, make_video};
@@ -78,6 +79,8 @@ fn render(c: &mut Criterion) {
             frames: frames.clone(),
             motion_fps: 120.0,
             write_mp4,
+            camera: CameraMode::Course,
+            crop: None,
         };
         let name = if write_mp4 {
             "video: PNGs + MP4"

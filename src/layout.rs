@@ -70,3 +70,9 @@ pub fn bone_error_chart_name(motion: &str) -> String {
 pub fn thumbnail_folder(out: &Path, name: &str) -> PathBuf {
     out.join("thumbnails").join(name)
 }
+
+/// The folder of a video's strip for the report: close-ups of the frames
+/// around its worst moment.
+pub fn strip_folder(out: &Path, video: &str) -> PathBuf {
+    out.join("strips").join(video)
+}

@@ -11,29 +11,35 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
+use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::adaptive::{StudyResult, keyframe_study};
 use crate::analysis::{ErrorFigures, Measurement, error_figures, measure};
+use crate::camera::{Camera, CameraMode, player_position};
 use crate::candidate::Candidate;
 use crate::charts::{BoneErrors, ErrorGrowth};
 use crate::dofs::restrict_to_asf_dofs;
 use crate::formats::{DofLayout, file_label, write_amc_file_with, write_bvh};
 use crate::graphs::{GraphSeries, SchemeResult, graph_series};
 use crate::interpolation::{Keyframes, Scheme, interpolate};
+use crate::kinematics::Kinematics;
 use crate::layout::{
     GRAPH_EXTENSIONS, REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path,
-    graphs_folder, manifest_path, thumbnail_folder, video_amc_path, video_bvh_path, video_folder,
+    graphs_folder, manifest_path, strip_folder, thumbnail_folder, video_amc_path, video_bvh_path,
+    video_folder,
 };
 use crate::motion::Motion;
 use crate::output::{check_file, write_bytes_atomically, write_bytes_if_changed};
 use crate::plot::{
     GraphLabels, RateDistortion, joint_angle_figure, line_chart_png, line_chart_svg,
 };
-use crate::render::Renderer;
+use crate::render::{Renderer, close_up};
 use crate::report::review::{Headline, at_headline, thumbnail_name_for, worst_moment};
+use crate::report::strip_frames;
 use crate::reuse::{Key, OutputKind, Reuse};
 use crate::schedule::Schedule;
+use crate::skeleton::Skeleton;
 use crate::spec::{AnalysisCase, GraphSpec, Spec, VideoSpec};
 use crate::timing::{SchemeTiming, time_scheme};
 use crate::video::{
@@ -568,6 +574,8 @@ fn spec_video_request<'a>(
         frames,
         motion_fps: crate::FRAMES_PER_SECOND,
         write_mp4: video.mp4,
+        camera: video.camera,
+        crop: None,
     }
 }
 
@@ -626,6 +634,12 @@ pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: us
             check_file(&out.join(name))?;
         }
         check_summary_charts(spec, out)?;
+    }
+    if writing.report && writing.videos {
+        for video in &spec.videos {
+            check_video_outputs(&strip_folder(out, &video.name), false)
+                .with_context(|| format!("the strip of video '{}'", video.name))?;
+        }
     }
     if writing.report && writing.videos && !spec.videos.is_empty() {
         for scheme in Scheme::ALL {
@@ -780,6 +794,9 @@ pub fn make_thumbnails(
         let input_label = file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone());
         let interpolated = interpolations.get(&case);
         let setting = case.schedule.label();
+        let shown = [&motion.motion, &interpolated.motion];
+        let points = joint_points(&motion.skeleton, shown, &[worst.frame]);
+        let camera = Camera::course_default(VIDEO_SIZE.0, VIDEO_SIZE.1);
         let request = VideoRequest {
             folder: folder.clone(),
             skeleton: &motion.skeleton,
@@ -794,6 +811,8 @@ pub fn make_thumbnails(
             frames: vec![worst.frame],
             motion_fps: crate::FRAMES_PER_SECOND,
             write_mp4: false,
+            camera: CameraMode::Course,
+            crop: Some(close_up(&camera, VIDEO_SIZE, points)),
         };
         let output = make_video(renderer, &request, &indicatif::ProgressBar::hidden())
             .with_context(|| format!("the thumbnail of {}", candidate.title()))?;
@@ -807,6 +826,84 @@ pub fn make_thumbnails(
             None,
         );
         written.push(Made::Now(output.folder));
+    }
+    reuse.save()?;
+    Ok(written)
+}
+
+/// The joint centres (player units) of a skeleton in these motions at
+/// these frames: what a close-up of them must hold.
+fn joint_points(skeleton: &Skeleton, motions: [&Motion; 2], frames: &[usize]) -> Vec<DVec3> {
+    let kinematics = Kinematics::new(skeleton);
+    frames
+        .iter()
+        .flat_map(|&frame| motions.map(|motion| kinematics.solve(motion.pose(frame))))
+        .flatten()
+        .map(|bone| player_position(bone.end))
+        .collect()
+}
+
+/// Renders the report's strip of each video with a scheme and the course
+/// camera: the frames around its worst moment ([`strip_frames`]), cropped
+/// to one close-up that holds both skeletons in all of them, into
+/// `<out>/strips/<video>/frame-*.png`. A follow-camera video's strip is
+/// its own frames.
+pub fn make_strips(
+    spec: &Spec,
+    interpolations: &Interpolations,
+    errors: &[ErrorFigures],
+    out: &Path,
+    extra_stride: usize,
+    reuse: &Reuse,
+) -> Result<Vec<Made<PathBuf>>> {
+    let mut renderer: Option<Renderer> = None;
+    let mut written = Vec::new();
+    for video in &spec.videos {
+        let Some(overlay) = &video.scheme else {
+            continue;
+        };
+        if video.camera != CameraMode::Course {
+            continue;
+        }
+        let motion = &spec.motions[video.motion];
+        let Some(worst) = errors.iter().find(|figures| {
+            figures.motion == motion.name
+                && figures.scheme == overlay.scheme
+                && figures.schedule == Some(overlay.schedule)
+        }) else {
+            continue;
+        };
+        let frames = strip_frames(&video_frames(video, extra_stride)?, worst.worst_frame);
+        let folder = strip_folder(out, &video.name);
+        let key = reuse.strip_key(spec, video, &frames, VIDEO_SIZE);
+        if reuse.reuse(OutputKind::Strip, &video.name, key.as_ref()) {
+            written.push(Made::Reused(folder));
+            continue;
+        }
+        let renderer = match &mut renderer {
+            Some(renderer) => renderer,
+            None => renderer.insert(Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?),
+        };
+        let names = VideoNames {
+            input_label: file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone()),
+            setting: Some(overlay.schedule.label()),
+        };
+        let mut request =
+            spec_video_request(spec, interpolations, video, &names, frames.clone(), out);
+        let shown = [request.input, request.overlay.expect("a scheme").motion()];
+        let points = joint_points(&motion.skeleton, shown, &frames);
+        let camera = Camera::course_default(VIDEO_SIZE.0, VIDEO_SIZE.1);
+        request.folder = folder.clone();
+        request.write_mp4 = false;
+        request.crop = Some(close_up(&camera, VIDEO_SIZE, points));
+        make_video(renderer, &request, &indicatif::ProgressBar::hidden())
+            .with_context(|| format!("the strip of video '{}'", video.name))?;
+        let pngs: Vec<PathBuf> = frames
+            .iter()
+            .map(|&f| folder.join(frame_file_name(f)))
+            .collect();
+        reuse.record(OutputKind::Strip, &video.name, key, &pngs, &[&folder], None);
+        written.push(Made::Now(folder));
     }
     reuse.save()?;
     Ok(written)

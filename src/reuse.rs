@@ -59,6 +59,8 @@ pub enum OutputKind {
     StudyFigure,
     /// A scheme's worst-frame thumbnail (one rendered frame).
     Thumbnail,
+    /// A video's strip for the report (close-ups of a few frames).
+    Strip,
 }
 
 impl OutputKind {
@@ -69,6 +71,7 @@ impl OutputKind {
             OutputKind::StudyResults => "study",
             OutputKind::StudyFigure => "study-figure",
             OutputKind::Thumbnail => "thumbnail",
+            OutputKind::Strip => "strip",
         }
     }
 
@@ -415,8 +418,24 @@ impl Reuse {
     ) -> Option<Key> {
         let (inputs, motion) = Self::motion_identity(spec, case.motion, [&case.scheme]);
         let camera = Camera::course_default(size.0, size.1);
-        let settings: [&dyn fmt::Debug; 5] = [&motion, case, &frame, &size, &camera];
+        let settings: [&dyn fmt::Debug; 6] = [&motion, case, &frame, &size, &camera, &"close-up"];
         self.key(OutputKind::Thumbnail, &inputs, &settings)
+    }
+
+    /// A video's strip's key: the video's motion files, the video as
+    /// checked, the strip's frames, the frame size and the camera.
+    pub fn strip_key(
+        &self,
+        spec: &Spec,
+        video: &VideoSpec,
+        frames: &[usize],
+        size: (u32, u32),
+    ) -> Option<Key> {
+        let overlay = video.scheme.as_ref().map(|overlay| &overlay.scheme);
+        let (inputs, motion) = Self::motion_identity(spec, video.motion, overlay);
+        let camera = Camera::course_default(size.0, size.1);
+        let settings: [&dyn fmt::Debug; 6] = [&motion, video, &frames, &size, &camera, &"close-up"];
+        self.key(OutputKind::Strip, &inputs, &settings)
     }
 
     /// A keyframe study's key (results and figure alike): its motion's

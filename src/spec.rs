@@ -214,6 +214,10 @@ struct VideoEntry {
     /// `"asf"` (each bone's own ASF dofs, standard AMC).
     #[serde(default)]
     dofs: Option<Spanned<String>>,
+    /// `"course"` (the course player's fixed camera, the default) or
+    /// `"follow"` (its angles, tracking the root).
+    #[serde(default)]
+    camera: Option<Spanned<String>>,
 }
 
 /// A motion of the spec, read and checked.
@@ -264,6 +268,8 @@ pub struct VideoSpec {
     pub bvh: bool,
     /// Whether (and with which channels) it is written as AMC beside it.
     pub amc: Option<DofLayout>,
+    /// The course camera or a follow camera.
+    pub camera: crate::camera::CameraMode,
 }
 
 impl VideoSpec {
@@ -1220,9 +1226,29 @@ fn check_videos(
             mp4: entry.mp4.unwrap_or(true),
             bvh: entry.bvh.unwrap_or(false),
             amc: check_amc(locator, entry)?,
+            camera: check_camera(locator, entry)?,
         });
     }
     Ok(videos)
+}
+
+/// A video's camera: `camera = "course"` (the default) or `"follow"`.
+fn check_camera(
+    locator: &Locator<'_>,
+    entry: &VideoEntry,
+) -> Result<crate::camera::CameraMode, SpecError> {
+    let Some(camera) = &entry.camera else {
+        return Ok(crate::camera::CameraMode::Course);
+    };
+    crate::camera::CameraMode::parse(camera.get_ref()).ok_or_else(|| {
+        locator.at(
+            camera,
+            format_args!(
+                "camera = \"{}\": expected \"course\" (the course player's fixed camera) or \"follow\" (its angles, following the root)",
+                camera.get_ref()
+            ),
+        )
+    })
 }
 
 /// A video's AMC output: `amc = true`, with `dofs = "3"` or `"asf"`.

@@ -11,6 +11,7 @@ mod mp4_common;
 use std::path::{Path, PathBuf};
 
 use common::*;
+use mocap_interp::camera::CameraMode;
 use mocap_interp::kinematics::BonePlacement;
 use mocap_interp::render::{
     INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer, SkeletonStyle,
@@ -326,6 +327,8 @@ fn a_video_writes_named_pngs_and_a_playable_mp4() {
         frames: frames.clone(),
         motion_fps: 120.0,
         write_mp4: true,
+        camera: CameraMode::Course,
+        crop: None,
     };
     let output = make_video(&mut renderer, &request, &indicatif::ProgressBar::hidden()).unwrap();
     assert_eq!(output.frames, frames.len());

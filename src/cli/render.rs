@@ -5,6 +5,7 @@ use std::ops::RangeInclusive;
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
+use mocap_interp::camera::CameraMode;
 use mocap_interp::formats::{read_amc, read_asf};
 use mocap_interp::pipeline::{VIDEO_SIZE, video_progress_bar};
 use mocap_interp::render::Renderer;
@@ -36,6 +37,14 @@ pub struct Args {
     /// Do not write the MP4.
     #[arg(long)]
     pub no_mp4: bool,
+    /// The camera: `course` (the course player's fixed camera) or `follow`
+    /// (its angles, following the root smoothly, both skeletons in view).
+    #[arg(long, default_value = "course", value_parser = parse_camera)]
+    pub camera: CameraMode,
+}
+
+fn parse_camera(name: &str) -> Result<CameraMode, String> {
+    CameraMode::parse(name).ok_or_else(|| format!("'{name}': expected course or follow"))
 }
 
 fn label(path: &std::path::Path) -> String {
@@ -96,6 +105,8 @@ pub fn run(args: Args) -> Result<()> {
         frames: frames.step_by(args.stride as usize).collect(),
         motion_fps: mocap_interp::FRAMES_PER_SECOND,
         write_mp4: !args.no_mp4,
+        camera: args.camera,
+        crop: None,
     };
     let mut renderer = Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?;
     let bar = video_progress_bar(&label(&args.out), request.frames.len());

@@ -4,11 +4,11 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
-use mocap_interp::layout::thumbnail_folder;
+use mocap_interp::layout::{strip_folder, thumbnail_folder};
 use mocap_interp::pipeline::{
     GraphOutput, Interpolations, Made, StageTime, Writing, analyse, asf_dof_costs, check_outputs,
-    make_graphs, make_summary_charts, make_thumbnails, make_videos, run_studies, time_schemes,
-    timed, write_studies,
+    make_graphs, make_strips, make_summary_charts, make_thumbnails, make_videos, run_studies,
+    time_schemes, timed, write_studies,
 };
 use mocap_interp::report::review::headlines;
 use mocap_interp::report::{Report, RunResults};
@@ -179,6 +179,26 @@ pub fn run(args: Args) -> Result<()> {
                 .iter()
                 .filter(|made| matches!(made, Made::Now(_)))
                 .count();
+            let strips = timed("strips", &mut times, || {
+                make_strips(
+                    &spec,
+                    &interpolations,
+                    &errors,
+                    &args.out,
+                    args.preview_stride as usize,
+                    &reuse,
+                )
+            })?;
+            let strips_made = strips
+                .iter()
+                .filter(|made| matches!(made, Made::Now(_)))
+                .count();
+            if strips_made > 0 {
+                say!(
+                    "  wrote {} ({strips_made} strips of close-ups)",
+                    strip_folder(&args.out, "").display()
+                );
+            }
             let folder = thumbnail_folder(&args.out, "");
             match thumbnails.len() - made {
                 0 if made > 0 => say!("  wrote {} ({made} worst frames)", folder.display()),

@@ -116,6 +116,9 @@ impl Renderer {
     /// Encodes and submits `frame`'s pictures into readback slot `slot`,
     /// and asks for the buffers to be mapped once the GPU is done.
     pub(super) fn submit(&mut self, frame: &SharedFrame, slot: usize) -> InFlight {
+        if let Some(camera) = frame.camera {
+            self.camera = camera;
+        }
         let pictures = frame.pictures();
         self.targets.readback_for(&self.gpu.device, pictures);
         let ranges = self
@@ -128,6 +131,9 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
+        if self.ground_camera != self.camera {
+            self.redraw_ground(&mut encoder);
+        }
         if let Some(rect) = rect {
             self.prepare_tile(rect, pictures > 1);
         }
@@ -179,6 +185,24 @@ impl Renderer {
             submission,
             mapped,
         }
+    }
+
+    /// Draws the empty scene anew for this renderer's camera (a follow
+    /// camera moves every frame).
+    fn redraw_ground(&mut self, encoder: &mut wgpu::CommandEncoder) {
+        let scene = SceneUniform::new(
+            self.camera.view_projection(),
+            self.camera.eye().as_vec3(),
+            self.towards_light,
+        );
+        self.uniforms.write_frame(&self.gpu.queue, &scene);
+        super::targets::encode_ground(
+            encoder,
+            &self.targets.ground_view,
+            &self.pipelines,
+            &self.uniforms,
+        );
+        self.ground_camera = self.camera;
     }
 
     fn copy_whole(

@@ -45,7 +45,7 @@ pub use scene::{
     FrameInstances, INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, SharedFrame, SkeletonStyle,
 };
 use targets::{FrameTargets, TileTargets};
-pub use tile::PixelRect;
+pub use tile::{PixelRect, close_up};
 use uniforms::{SceneUniform, Uniforms};
 
 /// Multisample count of the colour and depth targets.
@@ -105,6 +105,8 @@ pub struct Renderer {
     targets: FrameTargets,
     /// The skeletons' tile of the last frame, reused while its size holds.
     tile: Option<TileTargets>,
+    /// The camera the ground texture (and the frame uniform) was drawn for.
+    ground_camera: Camera,
 }
 
 impl Renderer {
@@ -133,7 +135,14 @@ impl Renderer {
             pipelines,
             targets,
             tile: None,
+            ground_camera: camera,
         })
+    }
+
+    /// Sees the frames rendered from now on through `camera` (of this
+    /// renderer's size); the key light stays where it is in the world.
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
     }
 
     /// The pixel rectangle that holds every joint sphere (and so every bone)
@@ -194,6 +203,7 @@ impl Renderer {
         let shared = frames.into_iter().map(|base| SharedFrame {
             base,
             overlays: Vec::new(),
+            camera: None,
         });
         self.render_shared(shared, |index, mut pictures| {
             sink(index, pictures.pop().expect("one picture a frame"))

@@ -82,6 +82,8 @@ pub struct SharedFrame {
     /// One picture per overlay, each drawn over the base; with none, the
     /// base alone is the one picture.
     pub overlays: Vec<FrameInstances>,
+    /// The camera of this frame and those after it (`None`: the one before).
+    pub camera: Option<crate::camera::Camera>,
 }
 
 impl SharedFrame {
@@ -135,6 +137,17 @@ impl FrameInstances {
     /// Builds the instances for the skeletons, in order (later ones are
     /// drawn over earlier ones). `towards_light` is a unit vector.
     pub fn build(skeletons: &[PosedSkeleton<'_>], towards_light: Vec3) -> FrameInstances {
+        FrameInstances::build_sized(skeletons, towards_light, 1.0)
+    }
+
+    /// [`FrameInstances::build`] with joint, bone and shadow sizes `size_scale`
+    /// times the course's (see [`crate::camera::MotionView::size_scale`]).
+    pub fn build_sized(
+        skeletons: &[PosedSkeleton<'_>],
+        towards_light: Vec3,
+        size_scale: f64,
+    ) -> FrameInstances {
+        let scale = size_scale as f32;
         let mut frame = FrameInstances::default();
         for skeleton in skeletons {
             let colour = [
@@ -146,26 +159,27 @@ impl FrameInstances {
             for (bone, placement) in skeleton.placements.iter().enumerate() {
                 let start = to_f32(player_position(placement.start));
                 let end = to_f32(player_position(placement.end));
-                if let Some(model) = cylinder_model(start, end, BONE_RADIUS) {
+                if let Some(model) = cylinder_model(start, end, BONE_RADIUS * scale) {
                     frame.bones.push(MeshInstance {
                         model: model.to_cols_array_2d(),
                         colour,
                     });
                 }
-                let radius = if Some(bone) == skeleton.head {
-                    HEAD_RADIUS
-                } else {
-                    JOINT_RADIUS
-                };
+                let radius = scale
+                    * if Some(bone) == skeleton.head {
+                        HEAD_RADIUS
+                    } else {
+                        JOINT_RADIUS
+                    };
                 frame.joints.push(MeshInstance {
                     model: sphere_model(end, radius).to_cols_array_2d(),
                     colour,
                 });
                 // Higher bones cast wider, fainter shadows.
-                let height = 0.5 * (start.y + end.y).max(0.0);
+                let height = 0.5 * (start.y + end.y).max(0.0) / scale;
                 let [ax, az] = on_ground(start, towards_light);
                 let [bx, bz] = on_ground(end, towards_light);
-                let shadow_radius = (radius + 0.05 + 0.12 * height).min(0.4);
+                let shadow_radius = scale * (radius / scale + 0.05 + 0.12 * height).min(0.4);
                 let strength = 0.32 / (1.0 + 0.8 * height);
                 frame.shadows.push(ShadowInstance {
                     segment: [ax, az, bx, bz],

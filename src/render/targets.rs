@@ -19,6 +19,7 @@ pub(super) struct FrameTargets {
     pub base_view: wgpu::TextureView,
     /// The empty scene: white sky and the checkered ground.
     pub ground: wgpu::Texture,
+    pub ground_view: wgpu::TextureView,
     /// `readback[slot][picture]`.
     pub readback: Vec<Vec<wgpu::Buffer>>,
     size: u64,
@@ -60,6 +61,7 @@ impl FrameTargets {
             frame,
             base_view: base.create_view(&wgpu::TextureViewDescriptor::default()),
             base,
+            ground_view: ground.create_view(&wgpu::TextureViewDescriptor::default()),
             ground,
             readback: (0..FRAMES_IN_FLIGHT).map(|_| Vec::new()).collect(),
             size: layout.buffer_size(),
@@ -83,7 +85,7 @@ impl FrameTargets {
     }
 }
 
-/// Draws the empty scene (sky and ground) into `ground`, once.
+/// Draws the empty scene (sky and ground) into `ground`.
 fn draw_ground(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -94,18 +96,27 @@ fn draw_ground(
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("ground"),
     });
-    {
-        let ground_view = ground.create_view(&wgpu::TextureViewDescriptor::default());
-        let mut pass = super::frame::frame_pass(
-            &mut encoder,
-            &ground_view,
-            wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-        );
-        pass.set_bind_group(0, &uniforms.frame_scene, &[]);
-        pass.set_pipeline(&pipelines.ground);
-        pass.draw(0..6, 0..1);
-    }
+    let ground_view = ground.create_view(&wgpu::TextureViewDescriptor::default());
+    encode_ground(&mut encoder, &ground_view, pipelines, uniforms);
     queue.submit(Some(encoder.finish()));
+}
+
+/// Encodes the pass that draws the empty scene into `ground_view`, as the
+/// frame's scene uniform sees it.
+pub(super) fn encode_ground(
+    encoder: &mut wgpu::CommandEncoder,
+    ground_view: &wgpu::TextureView,
+    pipelines: &Pipelines,
+    uniforms: &Uniforms,
+) {
+    let mut pass = super::frame::frame_pass(
+        encoder,
+        ground_view,
+        wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+    );
+    pass.set_bind_group(0, &uniforms.frame_scene, &[]);
+    pass.set_pipeline(&pipelines.ground);
+    pass.draw(0..6, 0..1);
 }
 
 /// A multisampled colour and depth pair of a tile.

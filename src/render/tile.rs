@@ -66,6 +66,60 @@ pub(super) fn skeleton_rect<'a>(
     })
 }
 
+/// Pixels kept around the skeletons in a close-up, beyond their joints.
+const CLOSE_UP_MARGIN: f64 = 32.0;
+/// The smallest close-up: a quarter of the frame's width.
+const CLOSE_UP_MIN_FRACTION: f64 = 0.25;
+
+/// A close-up of a `size` frame seen by `camera`: the rectangle that holds
+/// every point (joint centres, player units) with a margin, grown about its
+/// centre to the frame's aspect ratio and at least a quarter of its width,
+/// kept inside the frame. The whole frame if no point is in front of the
+/// camera.
+pub fn close_up(
+    camera: &Camera,
+    size: (u32, u32),
+    points: impl IntoIterator<Item = DVec3>,
+) -> PixelRect {
+    let whole = PixelRect {
+        x: 0,
+        y: 0,
+        width: size.0,
+        height: size.1,
+    };
+    let (mut low, mut high) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for point in points {
+        let Some((x, y)) = camera.project(point) else {
+            return whole;
+        };
+        low = low.min(DVec2::new(x, y));
+        high = high.max(DVec2::new(x, y));
+    }
+    if low.x > high.x {
+        return whole;
+    }
+    let (width, height) = (size.0 as f64, size.1 as f64);
+    let aspect = width / height;
+    let span = (high - low) + 2.0 * CLOSE_UP_MARGIN;
+    let crop_width = span
+        .x
+        .max(span.y * aspect)
+        .max(width * CLOSE_UP_MIN_FRACTION)
+        .min(width);
+    let crop_height = (crop_width / aspect).min(height);
+    let centre = (low + high) / 2.0;
+    let place = |centre: f64, length: f64, limit: f64| {
+        (centre - length / 2.0).clamp(0.0, limit - length).round() as u32
+    };
+    let (crop_width, crop_height) = (crop_width.round(), crop_height.round());
+    PixelRect {
+        x: place(centre.x, crop_width, width),
+        y: place(centre.y, crop_height, height),
+        width: crop_width as u32,
+        height: crop_height as u32,
+    }
+}
+
 /// The span `low..high` clamped to `0..limit` and grown, about its centre,
 /// to whole tile steps: its start and length; `None` if it is empty.
 fn fit_steps(low: f64, high: f64, limit: u32) -> Option<(u32, u32)> {
@@ -100,4 +154,29 @@ pub(super) fn crop(projection: DMat4, frame: (u32, u32), rect: PixelRect) -> DMa
         DVec4::new(offset_x, offset_y, 0.0, 1.0),
     );
     crop * projection
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_close_up_holds_the_points_with_a_margin_in_the_frames_aspect() {
+        let camera = Camera::course_default(640, 480);
+        let points = [DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.2, 1.6, 0.1)];
+        let rect = close_up(&camera, (640, 480), points);
+        assert!(rect.x + rect.width <= 640 && rect.y + rect.height <= 480);
+        assert!((rect.width as f64 / rect.height as f64 - 4.0 / 3.0).abs() < 0.02);
+        for point in points {
+            let (x, y) = camera.project(point).unwrap();
+            assert!(x >= rect.x as f64 + CLOSE_UP_MARGIN - 1.0);
+            assert!(x <= (rect.x + rect.width) as f64 - CLOSE_UP_MARGIN + 1.0);
+            assert!(y >= rect.y as f64 + CLOSE_UP_MARGIN - 1.0);
+            assert!(y <= (rect.y + rect.height) as f64 - CLOSE_UP_MARGIN + 1.0);
+        }
+        assert!(rect.height < 480 / 2, "a close-up: {rect:?}");
+        // A point at the frame's edge keeps the rectangle inside the frame.
+        let edge = close_up(&camera, (640, 480), [DVec3::new(-2.2, 0.0, 1.0)]);
+        assert!(edge.x + edge.width <= 640 && edge.y + edge.height <= 480);
+    }
 }

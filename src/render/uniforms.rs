@@ -61,6 +61,7 @@ pub(super) struct Uniforms {
     pub frame_scene: wgpu::BindGroup,
     /// The scene with the projection cropped to this frame's tile.
     pub tile_scene: wgpu::BindGroup,
+    frame_buffer: wgpu::Buffer,
     tile_buffer: wgpu::Buffer,
     composite_buffer: wgpu::Buffer,
 }
@@ -85,7 +86,7 @@ impl Uniforms {
         let frame_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("frame scene"),
             contents: bytemuck::bytes_of(frame_scene),
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let tile_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("tile scene"),
@@ -133,9 +134,15 @@ impl Uniforms {
             tile_scene: scene_group(&tile_buffer),
             scene_layout,
             composite_layout,
+            frame_buffer,
             tile_buffer,
             composite_buffer,
         }
+    }
+
+    /// Sets the whole frame's scene uniform (before this frame's submission).
+    pub fn write_frame(&self, queue: &wgpu::Queue, scene: &SceneUniform) {
+        queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(scene));
     }
 
     /// Sets the tile's scene uniform (before this frame's submission).

@@ -23,8 +23,8 @@ use crate::candidate::Candidate;
 use crate::formats::DofLayout;
 
 use crate::layout::{
-    REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path, thumbnail_folder,
-    video_amc_path, video_bvh_path, video_folder,
+    REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path, strip_folder,
+    thumbnail_folder, video_amc_path, video_bvh_path, video_folder,
 };
 use crate::pipeline::{StageTime, StudyOutput};
 use crate::reuse::{OutputKind, ReusedOutputs};
@@ -298,8 +298,8 @@ fn frames_on_disk(folder: &Path) -> Vec<usize> {
 }
 
 /// Frames around `centre` from those available: the nearest, and two
-/// either side at about a tenth of a second apart.
-fn strip_around(available: &[usize], centre: usize) -> Vec<usize> {
+/// either side at about a tenth of a second apart (a video's strip).
+pub fn strip_frames(available: &[usize], centre: usize) -> Vec<usize> {
     const OFFSETS: [i64; 5] = [-24, -12, 0, 12, 24];
     let mut picked: Vec<usize> = Vec::new();
     for offset in OFFSETS {
@@ -434,9 +434,20 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         frame,
         png: relative(out, &folder.join(frame_file_name(frame))),
     };
-    let strip: Vec<StripFrame> = strip_around(&in_range, centre)
+    // The close-ups made for the strip where they are on disk, else the frames.
+    let close_ups = strip_folder(out, &video.name);
+    let strip: Vec<StripFrame> = strip_frames(&in_range, centre)
         .into_iter()
-        .map(strip_frame)
+        .map(|frame| {
+            let close_up = close_ups.join(frame_file_name(frame));
+            match close_up.is_file() {
+                true => StripFrame {
+                    frame,
+                    png: relative(out, &close_up),
+                },
+                false => strip_frame(frame),
+            }
+        })
         .collect();
     let poster = in_range
         .iter()

@@ -20,6 +20,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow};
 
+use crate::camera::{Camera, CameraMode, FOLLOW_SMOOTHING_FRAMES, follow_cameras, player_position};
 use crate::interpolation::Keyframes;
 use crate::kinematics::Kinematics;
 use crate::motion::Motion;
@@ -27,7 +28,8 @@ use crate::output::{
     OutputError, PartialFolder, check_file, check_replaceable_folder, write_bytes_atomically,
 };
 use crate::render::{
-    FrameInstances, INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer, SharedFrame,
+    FrameInstances, INPUT_STYLE, INTERPOLATED_STYLE, PixelRect, PosedSkeleton, Renderer,
+    SharedFrame,
 };
 use crate::skeleton::Skeleton;
 use caption::{Span, TEXT, draw_caption, input_colour, interpolated_colour};
@@ -77,6 +79,11 @@ pub struct VideoRequest<'a> {
     /// Motion frames per second (CMU: 120); the MP4 plays in real time.
     pub motion_fps: f64,
     pub write_mp4: bool,
+    /// The course camera, or one that follows the root.
+    pub camera: CameraMode,
+    /// Only this part of each frame is kept, without the caption (for the
+    /// report's close-ups; no MP4 then).
+    pub crop: Option<PixelRect>,
 }
 
 /// What a video run wrote, and how long it took.
@@ -232,6 +239,17 @@ fn png_stage(
     Ok(bytes)
 }
 
+/// The pixels of `rect` of an RGB8 image of `size`.
+fn crop_rgb(rgb: &[u8], size: (u32, u32), rect: PixelRect) -> Vec<u8> {
+    let row = size.0 as usize * 3;
+    rgb.chunks_exact(row)
+        .skip(rect.y as usize)
+        .take(rect.height as usize)
+        .flat_map(|line| &line[rect.x as usize * 3..(rect.x + rect.width) as usize * 3])
+        .copied()
+        .collect()
+}
+
 /// Captions, encodes and writes one picture of a video, and hands it to
 /// the video's MP4 encoder; the PNG's size.
 fn write_png(
@@ -242,8 +260,17 @@ fn write_png(
     (index, rgba): (usize, &[u8]),
 ) -> Result<u64> {
     let frame = lane.request.frames[index];
-    let mut rgb = rgba_to_rgb(rgba);
-    draw_caption(&mut rgb, size, &caption_lines(lane.request, frame))?;
+    let (rgb, size) = match lane.request.crop {
+        Some(rect) => (
+            crop_rgb(&rgba_to_rgb(rgba), size, rect),
+            (rect.width, rect.height),
+        ),
+        None => {
+            let mut rgb = rgba_to_rgb(rgba);
+            draw_caption(&mut rgb, size, &caption_lines(lane.request, frame))?;
+            (rgb, size)
+        }
+    };
     let png = palette
         .encode_png(&rgb, size.0, size.1)
         .context("encoding a frame PNG")?;
@@ -330,7 +357,11 @@ pub fn make_video(
 /// Whether two videos can be rendered together: the same skeleton, input
 /// motion and frames (then each frame's input layer is drawn once for both).
 pub fn can_render_together(a: &VideoRequest<'_>, b: &VideoRequest<'_>) -> bool {
-    std::ptr::eq(a.skeleton, b.skeleton) && std::ptr::eq(a.input, b.input) && a.frames == b.frames
+    std::ptr::eq(a.skeleton, b.skeleton)
+        && std::ptr::eq(a.input, b.input)
+        && a.frames == b.frames
+        && a.camera == b.camera
+        && a.crop == b.crop
 }
 
 /// Renders videos that [`can_render_together`] in one pass over their
@@ -346,6 +377,10 @@ pub fn make_videos_together(
     let first = requests.first().context("no video to render")?;
     for request in requests {
         anyhow::ensure!(!request.frames.is_empty(), "no frames to render");
+        anyhow::ensure!(
+            request.crop.is_none() || !request.write_mp4,
+            "a cropped video has no MP4"
+        );
         anyhow::ensure!(
             can_render_together(first, request),
             "videos rendered together share their skeleton, input and frames"
@@ -394,49 +429,97 @@ pub fn make_videos_together(
 /// one overlay per video (one layer of both skeletons for a single video).
 fn shared_frames<'r>(
     requests: &'r [VideoRequest<'_>],
-    towards_light: glam::Vec3,
+    (size, towards_light): ((u32, u32), glam::Vec3),
 ) -> impl Iterator<Item = SharedFrame> + 'r {
     let first = &requests[0];
     let kinematics = Kinematics::new(first.skeleton);
     let head = first.skeleton.bone_index("head");
-    first.frames.iter().map(move |&frame| {
-        let input = kinematics.solve(first.input.pose(frame));
-        let skeleton = |placements, style| PosedSkeleton {
-            placements,
-            head,
-            style,
-        };
-        let overlays: Vec<Option<Vec<_>>> = requests
-            .iter()
-            .map(|request| {
-                let motion = request.overlay.map(|overlay| overlay.motion());
-                motion.map(|motion| kinematics.solve(motion.pose(frame)))
-            })
-            .collect();
-        let build =
-            |skeletons: &[PosedSkeleton<'_>]| FrameInstances::build(skeletons, towards_light);
-        let input_layer = skeleton(&input, INPUT_STYLE);
-        match overlays.as_slice() {
-            [only] => {
-                let mut skeletons = vec![input_layer];
-                skeletons.extend(only.as_deref().map(|o| skeleton(o, INTERPOLATED_STYLE)));
-                SharedFrame {
-                    base: build(&skeletons),
-                    overlays: Vec::new(),
+    let cameras = frame_cameras(requests, size, &kinematics);
+    first
+        .frames
+        .iter()
+        .zip(cameras)
+        .map(move |(&frame, camera)| {
+            let input = kinematics.solve(first.input.pose(frame));
+            let skeleton = |placements, style| PosedSkeleton {
+                placements,
+                head,
+                style,
+            };
+            let overlays: Vec<Option<Vec<_>>> = requests
+                .iter()
+                .map(|request| {
+                    let motion = request.overlay.map(|overlay| overlay.motion());
+                    motion.map(|motion| kinematics.solve(motion.pose(frame)))
+                })
+                .collect();
+            let build =
+                |skeletons: &[PosedSkeleton<'_>]| FrameInstances::build(skeletons, towards_light);
+            let input_layer = skeleton(&input, INPUT_STYLE);
+            match overlays.as_slice() {
+                [only] => {
+                    let mut skeletons = vec![input_layer];
+                    skeletons.extend(only.as_deref().map(|o| skeleton(o, INTERPOLATED_STYLE)));
+                    SharedFrame {
+                        base: build(&skeletons),
+                        overlays: Vec::new(),
+                        camera,
+                    }
                 }
+                several => SharedFrame {
+                    camera,
+                    base: build(&[input_layer]),
+                    overlays: several
+                        .iter()
+                        .map(|overlay| match overlay {
+                            Some(o) => build(&[skeleton(o, INTERPOLATED_STYLE)]),
+                            None => FrameInstances::default(),
+                        })
+                        .collect(),
+                },
             }
-            several => SharedFrame {
-                base: build(&[input_layer]),
-                overlays: several
-                    .iter()
-                    .map(|overlay| match overlay {
-                        Some(o) => build(&[skeleton(o, INTERPOLATED_STYLE)]),
-                        None => FrameInstances::default(),
-                    })
-                    .collect(),
-            },
-        }
-    })
+        })
+}
+
+/// Each frame's camera for the renderer (`None`: the one before): the
+/// course camera from the first frame on, or a follow camera per frame that
+/// keeps every skeleton of the videos in view.
+fn frame_cameras(
+    requests: &[VideoRequest<'_>],
+    size: (u32, u32),
+    kinematics: &Kinematics,
+) -> Vec<Option<Camera>> {
+    let first = &requests[0];
+    if first.camera == CameraMode::Course {
+        let mut cameras = vec![None; first.frames.len()];
+        cameras[0] = Some(Camera::course_default(size.0, size.1));
+        return cameras;
+    }
+    let motions: Vec<&Motion> = std::iter::once(first.input)
+        .chain(
+            requests
+                .iter()
+                .filter_map(|request| Some(request.overlay?.motion())),
+        )
+        .collect();
+    let (roots, points): (Vec<_>, Vec<_>) = first
+        .frames
+        .iter()
+        .map(|&frame| {
+            let placements: Vec<_> = motions
+                .iter()
+                .map(|motion| kinematics.solve(motion.pose(frame)))
+                .collect();
+            let root = player_position(placements[0][0].start);
+            let joints = placements.iter().flatten();
+            (root, joints.map(|bone| player_position(bone.end)).collect())
+        })
+        .unzip();
+    let smoothing = FOLLOW_SMOOTHING_FRAMES / step_of(&first.frames);
+    follow_cameras(size, &roots, &points, smoothing)
+        .into_iter()
+        .map(Some)
+        .collect()
 }
 
 /// The PNG bytes and MP4 (if asked) of each video.
@@ -479,7 +562,7 @@ fn run_pipeline(
     // failed), the queue's receiving end is gone and the renderer's next send
     // fails instead of waiting for ever.
     let png_pictures = Arc::new(Mutex::new(png_pictures));
-    let frames = shared_frames(requests, renderer.towards_light());
+    let frames = shared_frames(requests, (size, renderer.towards_light()));
     std::thread::scope(|scope| {
         let (stop, lanes) = (&stop, &lanes);
         let mp4_workers: Vec<_> = requests
