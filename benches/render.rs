@@ -1,7 +1,9 @@
-//! Renderer benchmarks on 135_06-martialArts with Bezier SLERP at N = 40:
-//! rendering + readback alone, and the whole video pipeline (render,
-//! readback, caption, indexed PNG, files; with and without the MP4), per
-//! batch of frames. Needs a Vulkan adapter (lavapipe is fine). Run with `cargo bench --bench render`.
+//! Renderer benchmarks on 135_06-martialArts at N = 40: rendering +
+//! readback alone, the whole video pipeline (render, readback, caption,
+//! indexed PNG, files; with and without the MP4) for one video, and the
+//! shipped report's case: four videos of the motion made together (their
+//! input layer drawn once), per frame of one video. Needs a Vulkan adapter
+//! (lavapipe is fine). Run with `cargo bench --bench render`.
 
 use std::path::Path;
 
@@ -9,7 +11,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use mocap_interp::camera::CameraMode;
 use mocap_interp::formats::{read_amc, read_asf};
 use mocap_interp::render::{INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, RenderError, Renderer};
-use mocap_interp::video::{Overlay, VideoRequest, make_video};
+use mocap_interp::video::{Overlay, VideoRequest, make_video, make_videos_together};
 use mocap_interp::{Keyframes, Kinematics, Scheme, interpolate};
 
 const FRAMES: usize = 120;
@@ -93,6 +95,46 @@ fn render(c: &mut Criterion) {
             })
         });
     }
+    let schemes = [
+        Scheme::BezierEuler,
+        Scheme::Slerp,
+        Scheme::BezierSlerp,
+        Scheme::LinearEuler,
+    ];
+    let overlays: Vec<_> = schemes
+        .iter()
+        .map(|&scheme| interpolate(&motion, &keys, scheme))
+        .collect();
+    let out = tempfile::tempdir().unwrap();
+    let requests: Vec<VideoRequest<'_>> = schemes
+        .iter()
+        .zip(&overlays)
+        .map(|(scheme, overlay)| VideoRequest {
+            folder: out.path().join(scheme.name()),
+            skeleton: &skeleton,
+            input: &motion,
+            input_label: "135_06-martialArts.amc.gz",
+            overlay: Some(Overlay::Interpolated {
+                motion: overlay,
+                title: scheme.title(),
+                setting: "N = 40",
+                keys: &keys,
+            }),
+            frames: frames.clone(),
+            motion_fps: 120.0,
+            write_mp4: true,
+            camera: CameraMode::Course,
+            crop: None,
+        })
+        .collect();
+    let bars: Vec<_> = requests
+        .iter()
+        .map(|_| indicatif::ProgressBar::hidden())
+        .collect();
+    group.throughput(Throughput::Elements((FRAMES * requests.len()) as u64));
+    group.bench_function("4 videos together: PNGs + MP4s", |b| {
+        b.iter(|| make_videos_together(&mut renderer, &requests, &bars).unwrap())
+    });
     group.finish();
 }
 

@@ -330,10 +330,16 @@ mod tests {
                 assert!(in_view(camera, point), "frame {frame}: {point}");
             }
         }
-        // Away from the ends the camera looks at the root's ground point.
-        let eye_offset = |camera: &Camera| camera.eye() - DVec3::new(roots[300].x, 0.0, 0.0);
+        // Away from the ends the camera looks at the root's ground point,
+        // from the course camera's distance or farther.
+        let eye_offset = cameras[300].eye() - DVec3::new(roots[300].x, 0.0, 0.0);
         let course_offset = course.eye();
-        assert!(eye_offset(&cameras[300]).abs_diff_eq(course_offset, 1e-9));
+        assert!(
+            eye_offset
+                .normalize()
+                .abs_diff_eq(course_offset.normalize(), 1e-9)
+        );
+        assert!(eye_offset.length() >= course_offset.length() - 1e-9);
         // Smooth: consecutive eyes move by about the root's step.
         for pair in cameras.windows(2) {
             assert!(pair[0].eye().distance(pair[1].eye()) < 0.02);

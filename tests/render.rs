@@ -14,7 +14,8 @@ use common::*;
 use mocap_interp::camera::CameraMode;
 use mocap_interp::kinematics::BonePlacement;
 use mocap_interp::render::{
-    INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer, SkeletonStyle,
+    FrameInstances, INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer, SharedFrame,
+    SkeletonStyle,
 };
 use mocap_interp::video::{Overlay, VideoRequest, frame_file_name, make_video, mp4_path};
 use mocap_interp::{Keyframes, Kinematics, Motion, Scheme, Skeleton, interpolate};
@@ -359,8 +360,12 @@ fn a_video_writes_named_pngs_and_a_playable_mp4() {
         count(key_frame.as_raw(), is_red) > 50,
         "the caption's legend is drawn"
     );
+    // Issue 20's bound: 1.3 times the 18.5 KB a frame took at zlib level 4.
     let average = output.png_bytes as f64 / frames.len() as f64;
-    assert!(average < 20.0 * 1024.0, "PNGs average {average} bytes");
+    assert!(
+        average < 1.3 * 18.5 * 1024.0,
+        "PNGs average {average} bytes"
+    );
 
     let mp4 = std::fs::read(mp4_path(&folder)).unwrap();
     assert_eq!(mp4_path(&folder), dir.path().join("videos/run-slerp.mp4"));
@@ -766,4 +771,240 @@ fn a_full_disk_during_a_video_ends_the_run_and_leaves_nothing() {
             .all(|path| path.file_name().unwrap() == "manifest.json"),
         "nothing but the manifest of reusable outputs: {left:?}"
     );
+}
+
+/// Pixels of two RGBA frames that differ by more than the golden tolerance.
+fn differing_pixels(a: &[u8], b: &[u8]) -> usize {
+    a.chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .filter(|(a, b)| (0..3).any(|c| a[c].abs_diff(b[c]) > GOLDEN_CHANNEL_TOLERANCE))
+        .count()
+}
+
+#[test]
+fn pictures_that_share_the_input_layer_are_the_pictures_drawn_alone() {
+    let Some(mut renderer) = renderer() else {
+        return;
+    };
+    let scene = dance_scene();
+    let keys = Keyframes::uniform(scene.input.frame_count(), 20).unwrap();
+    let slerp = interpolate(&scene.input, &keys, Scheme::Slerp);
+    let head = scene.skeleton.bone_index("head");
+    let light = renderer.towards_light();
+    let one = |placements: &[BonePlacement], style| {
+        FrameInstances::build(
+            &[PosedSkeleton {
+                placements,
+                head,
+                style,
+            }],
+            light,
+        )
+    };
+    for frame in [300, 700] {
+        let input = scene.kinematics.solve(scene.input.pose(frame));
+        let overlays = [
+            scene.kinematics.solve(scene.interpolated.pose(frame)),
+            scene.kinematics.solve(slerp.pose(frame)),
+        ];
+        let shared = SharedFrame {
+            base: one(&input, INPUT_STYLE),
+            overlays: overlays
+                .iter()
+                .map(|overlay| one(overlay, INTERPOLATED_STYLE))
+                .chain([FrameInstances::default()])
+                .collect(),
+            camera: None,
+        };
+        let mut pictures = Vec::new();
+        renderer
+            .render_shared([shared], |_, rgba| {
+                pictures = rgba;
+                Ok::<(), mocap_interp::render::RenderError>(())
+            })
+            .unwrap();
+        assert_eq!(pictures.len(), 3);
+        for (picture, overlay) in pictures.iter().zip(&overlays) {
+            let alone = draw(
+                &mut renderer,
+                &scene.skeleton,
+                &[(&input, INPUT_STYLE), (overlay, INTERPOLATED_STYLE)],
+            );
+            let differing = differing_pixels(picture, &alone);
+            assert!(differing <= 40, "frame {frame}: {differing} pixels differ");
+            assert!(count(picture, is_green) > 300 && count(picture, is_red) > 0);
+        }
+        // An empty overlay shows the input alone.
+        let alone = draw(&mut renderer, &scene.skeleton, &[(&input, INPUT_STYLE)]);
+        assert!(differing_pixels(&pictures[2], &alone) <= 40);
+        assert_eq!(count(&pictures[2], is_green), 0);
+    }
+}
+
+/// The joint centres of a pose, in player units.
+fn joint_centres(placements: &[BonePlacement]) -> Vec<glam::DVec3> {
+    placements
+        .iter()
+        .map(|bone| mocap_interp::camera::player_position(bone.end))
+        .collect()
+}
+
+#[test]
+fn a_follow_camera_video_keeps_the_skeleton_in_the_middle_of_the_picture() {
+    if renderer().is_none() {
+        return;
+    }
+    // 135_06 travels: at the frame where the course camera sees the actor
+    // farthest from the middle, the follow camera sees it near the middle.
+    let dir = tempfile::tempdir().unwrap();
+    let asf = data_file("135-martialArts.asf.gz");
+    let amc = data_file("135_06-martialArts.amc.gz");
+    let skeleton = mocap_interp::formats::read_asf(&asf).unwrap();
+    let motion = mocap_interp::formats::read_amc(&amc, &skeleton).unwrap();
+    let kinematics = Kinematics::new(&skeleton);
+    let camera = mocap_interp::camera::Camera::course_default(WIDTH, HEIGHT);
+    let seen_at = |frame: usize| {
+        let joints = joint_centres(&kinematics.solve(motion.pose(frame)));
+        joints
+            .iter()
+            .map(|&joint| camera.project(joint).unwrap().0)
+            .sum::<f64>()
+            / joints.len() as f64
+    };
+    let frames: Vec<usize> = (0..motion.frame_count()).step_by(10).collect();
+    let farthest = *frames
+        .iter()
+        .max_by(|&&a, &&b| {
+            (seen_at(a) - 320.0)
+                .abs()
+                .total_cmp(&(seen_at(b) - 320.0).abs())
+        })
+        .unwrap();
+    assert!(
+        (seen_at(farthest) - 320.0).abs() > 100.0,
+        "the actor travels"
+    );
+    let range = format!("{}..{}", farthest.saturating_sub(60), farthest);
+    let run = |camera: &str| {
+        let out = dir.path().join(camera);
+        let output = mocap_interp(&[
+            "render",
+            asf.to_str().unwrap(),
+            amc.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--frames",
+            &range,
+            "--stride",
+            "30",
+            "--camera",
+            camera,
+        ]);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{stderr}");
+        assert!(mp4_path(&out).exists());
+        out
+    };
+    let follow = run("follow");
+    let course = run("course");
+    let red_centre = |rgba: &[u8]| {
+        let (mut sum, mut n) = (0.0, 0.0);
+        for (index, pixel) in rgba.chunks_exact(4).enumerate() {
+            if is_red(pixel) && (index as u32 / WIDTH) < HEIGHT - CAPTION_HEIGHT {
+                sum += (index as u32 % WIDTH) as f64;
+                n += 1.0;
+            }
+        }
+        assert!(n > 300.0, "the skeleton is seen ({n} red pixels)");
+        sum / n
+    };
+    let name = frame_file_name(farthest);
+    let followed = image::open(follow.join(&name)).unwrap().to_rgba8();
+    let fixed = image::open(course.join(&name)).unwrap().to_rgba8();
+    let (x_follow, x_course) = (red_centre(followed.as_raw()), red_centre(fixed.as_raw()));
+    assert!(
+        (x_follow - 320.0).abs() < 80.0,
+        "frame {farthest}: {x_follow}"
+    );
+    assert!(
+        (x_course - seen_at(farthest)).abs() < 40.0,
+        "frame {farthest}: {x_course}"
+    );
+    // The same size as in the course view (the same distance, or a little more).
+    let size = |rgba: &[u8]| count(rgba, is_red);
+    let (big, small) = (size(fixed.as_raw()) as f64, size(followed.as_raw()) as f64);
+    assert!(
+        small > 0.6 * big && small < 1.6 * big,
+        "{small} and {big} red pixels"
+    );
+}
+
+#[test]
+fn the_report_strips_and_thumbnails_are_close_ups_of_both_skeletons() {
+    if renderer().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let spec_path = dir.path().join("strip.toml");
+    std::fs::write(
+        &spec_path,
+        format!(
+            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
+             [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"linear-euler\"\nn = 20\nmp4 = false\n",
+            data_dir().display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let output = mocap_interp(&[
+        "report",
+        spec_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let strip: Vec<PathBuf> = std::fs::read_dir(out.join("strips/v"))
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .collect();
+    assert_eq!(strip.len(), 5, "{strip:?}");
+    let mut sizes = Vec::new();
+    for png in &strip {
+        let close_up = image::open(png).unwrap().to_rgba8();
+        sizes.push(close_up.dimensions());
+        let (width, height) = close_up.dimensions();
+        assert!(
+            width < WIDTH * 3 / 4 && height < HEIGHT * 3 / 4,
+            "{png:?}: {width}x{height}"
+        );
+        // Both skeletons, large: at least as many coloured pixels as the
+        // whole frame has, in a far smaller picture.
+        let frame = image::open(out.join("videos/v").join(png.file_name().unwrap()))
+            .unwrap()
+            .to_rgba8();
+        let skeleton = |rgba: &[u8]| count(rgba, is_green) + count(rgba, is_red);
+        let in_frame =
+            skeleton(&frame.as_raw()[..(WIDTH * (HEIGHT - CAPTION_HEIGHT) * 4) as usize]);
+        assert!(skeleton(close_up.as_raw()) >= in_frame * 9 / 10, "{png:?}");
+        assert!(count(close_up.as_raw(), is_green) > 100);
+    }
+    assert!(
+        sizes.windows(2).all(|pair| pair[0] == pair[1]),
+        "one crop: {sizes:?}"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("strips/v/frame-"),
+        "the report shows the close-ups"
+    );
+    let thumbnails: Vec<PathBuf> = std::fs::read_dir(out.join("thumbnails/linear-euler"))
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .collect();
+    let thumbnail = image::open(&thumbnails[0]).unwrap();
+    assert!(thumbnail.width() < WIDTH * 3 / 4, "a close-up thumbnail");
 }

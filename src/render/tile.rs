@@ -174,7 +174,11 @@ mod tests {
             assert!(y >= rect.y as f64 + CLOSE_UP_MARGIN - 1.0);
             assert!(y <= (rect.y + rect.height) as f64 - CLOSE_UP_MARGIN + 1.0);
         }
-        assert!(rect.height < 480 / 2, "a close-up: {rect:?}");
+        // Tight: the points' span plus the margins, along one side.
+        let [(x0, y0), (x1, y1)] = points.map(|point| camera.project(point).unwrap());
+        let tight_x = (rect.width as f64 - (x1 - x0).abs() - 2.0 * CLOSE_UP_MARGIN).abs() < 2.0;
+        let tight_y = (rect.height as f64 - (y1 - y0).abs() - 2.0 * CLOSE_UP_MARGIN).abs() < 2.0;
+        assert!(tight_x || tight_y, "a close-up: {rect:?}");
         // A point at the frame's edge keeps the rectangle inside the frame.
         let edge = close_up(&camera, (640, 480), [DVec3::new(-2.2, 0.0, 1.0)]);
         assert!(edge.x + edge.width <= 640 && edge.y + edge.height <= 480);

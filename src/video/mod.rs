@@ -1,11 +1,17 @@
 //! Overlay videos: for each frame, the input skeleton (red) and an
-//! interpolated one (green) rendered with the default camera, a caption
-//! drawn in, then written as `<dir>/frame-00000.png` … (0-based motion frame
-//! numbers) and, optionally, an H.264 MP4 beside the folder.
+//! interpolated one (green) rendered with the course camera (or a follow
+//! camera), a caption drawn in, then written as `<dir>/frame-00000.png` …
+//! (0-based motion frame numbers) and, optionally, an H.264 MP4 beside the
+//! folder. A close-up (`crop`) keeps part of each frame, without caption.
 //!
 //! Rendering, PNG encoding and H.264 encoding run as a pipeline: the GPU
-//! (lavapipe's threads on a CPU) renders on the calling thread while one
-//! thread composes and writes PNGs and another encodes the MP4.
+//! (lavapipe's threads on a CPU) renders on the calling thread while two
+//! threads caption, map to the palette, deflate and write PNGs, and one
+//! thread per video encodes its MP4. Videos of one motion with the same
+//! frames and camera are made together ([`make_videos_together`]): each
+//! frame's input layer is drawn once for all of them. A stage that fails
+//! ends the run: the others stop at their next frame, and the error that
+//! caused it is the one reported.
 
 pub mod caption;
 pub mod mp4;
