@@ -92,6 +92,18 @@ struct Input {
     identity: Option<Identity>,
 }
 
+impl Input {
+    /// Whether the input's file is still where it was read, as the same
+    /// file: once it is deleted, its inode may be reused by an unrelated
+    /// file (a long-lived process, such as the test suite, outlives inputs).
+    fn is_still_there(&self) -> bool {
+        let now = std::fs::metadata(&self.resolved)
+            .ok()
+            .and_then(|meta| identity(&meta));
+        now.is_some() && now == self.identity
+    }
+}
+
 /// Device and inode: the same file under any name.
 type Identity = (u64, u64);
 
@@ -143,7 +155,7 @@ fn input_at(resolved: &Path, existing: Option<&Metadata>, inside: bool) -> Optio
         .find(|input| {
             input.resolved == resolved
                 || (inside && input.resolved.starts_with(resolved))
-                || (identity.is_some() && input.identity == identity)
+                || (identity.is_some() && input.identity == identity && input.is_still_there())
         })
         .map(|input| input.given.clone())
 }

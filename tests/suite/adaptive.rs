@@ -4,11 +4,9 @@
 //! `--keyframes-out` reproduces the output exactly, and adaptive keys are
 //! never worse than the same number of evenly spread keys.
 
-mod common;
-
 use std::path::Path;
 
-use common::*;
+use crate::util::*;
 use glam::{DMat3, DVec3};
 use mocap_interp::adaptive::{Budget, SelectionError, evenly_spread, select_keys};
 use mocap_interp::formats::read_amc;
@@ -145,11 +143,7 @@ fn keyframes_out_reproduces_the_output_exactly() {
             &path(&adaptive),
         ]);
         let stdout = String::from_utf8_lossy(&output.stdout);
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        assert!(output.status.success(), "{}", stderr(&output));
         assert!(stdout.contains("chose "), "{stdout}");
         let line = std::fs::read_to_string(&keys).unwrap();
         assert!(
@@ -165,7 +159,7 @@ fn keyframes_out_reproduces_the_output_exactly() {
             assert_eq!(frames.len(), 12);
         }
         assert_eq!((frames[0], *frames.last().unwrap()), (0, 140));
-        let output = mocap_interp(&[
+        mocap_interp_ok(&[
             "interpolate",
             &path(&asf),
             &path(&amc),
@@ -176,11 +170,6 @@ fn keyframes_out_reproduces_the_output_exactly() {
             "-o",
             &path(&again),
         ]);
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
         assert_eq!(
             std::fs::read(&adaptive).unwrap(),
             std::fs::read(&again).unwrap()
@@ -211,7 +200,7 @@ fn random_frames(values: Vec<[f64; 11]>) -> Vec<TinyFrame> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(if std::env::var("CI").as_deref() == Ok("true") { 200 } else { 48 }))]
+    #![proptest_config(ProptestConfig::with_cases(if in_ci() { 200 } else { 48 }))]
 
     /// On random short motions, adaptive keys for linear Euler are never
     /// worse (RMS, all frames) than the same number of evenly spread keys.
@@ -232,9 +221,6 @@ proptest! {
         prop_assert!(adaptive_rms <= even_rms + 1e-9, "{count} keys: adaptive {adaptive_rms} > even {even_rms}");
     }
 }
-
-const RUN_MOTION: &str =
-    "[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n";
 
 fn study_spec(study: &str) -> String {
     format!(
@@ -294,34 +280,19 @@ fn keyframe_study_spec_errors_give_line_and_column() {
 
 #[test]
 fn a_keyframe_study_writes_its_figure_and_reports_what_the_selector_gives() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec = dir.path().join("study.toml");
-    std::fs::write(
-        &spec,
-        study_spec("schemes = [\"linear-euler\", \"squad\"]\nkeys = [5, 12]\nbounds = [4]\n"),
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let output = mocap_interp(&[
-        "report",
-        spec.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--only",
-        "graphs,report",
-    ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let run = ReportRun::new(&study_spec(
+        "schemes = [\"linear-euler\", \"squad\"]\nkeys = [5, 12]\nbounds = [4]\n",
+    ))
+    .only("graphs,report");
+    run.run();
+    let out = run.out();
     for extension in ["png", "svg", "csv"] {
         let path = out.join(format!("graphs/run-keys.{extension}"));
         assert!(path.metadata().unwrap().len() > 0, "{}", path.display());
     }
-    let svg = std::fs::read_to_string(out.join("graphs/run-keys.svg")).unwrap();
+    let svg = run.read("graphs/run-keys.svg");
     roxmltree::Document::parse(&svg).expect("the SVG is well-formed");
-    let csv = std::fs::read_to_string(out.join("graphs/run-keys.csv")).unwrap();
+    let csv = run.read("graphs/run-keys.csv");
     let rows: Vec<Vec<&str>> = csv
         .lines()
         .skip(1)
@@ -335,34 +306,26 @@ fn a_keyframe_study_writes_its_figure_and_reports_what_the_selector_gives() {
         let selection = select_keys(&skeleton, &motion, scheme, Budget::Keys(keys)).unwrap();
         let result = interpolate(&motion, &selection.keys, scheme);
         let (rms, max) = position_error(&skeleton, &motion, &result);
-        assert!(
-            (row[2].parse::<f64>().unwrap() - rms).abs() < 1e-6,
-            "{row:?}"
-        );
-        assert!(
-            (row[3].parse::<f64>().unwrap() - max).abs() < 1e-6,
-            "{row:?}"
-        );
+        // The CSV's RMS and largest error in columns `at` and `at + 1`.
+        let assert_columns = |at: usize, (rms, max): (f64, f64)| {
+            for (column, expected) in [(at, rms), (at + 1, max)] {
+                let written: f64 = row[column].parse().unwrap();
+                assert!((written - expected).abs() < 1e-6, "{row:?}");
+            }
+        };
+        assert_columns(2, (rms, max));
         // The uniform schedule with about as many keys, measured independently.
         let n: usize = row[4].parse().unwrap();
         let uniform_keys = Keyframes::uniform(motion.frame_count(), n).unwrap();
         assert_eq!(uniform_keys.len(), row[5].parse::<usize>().unwrap());
         let uniform = interpolate(&motion, &uniform_keys, scheme);
         let (rms, max) = position_error(&skeleton, &motion, &uniform);
-        assert!(
-            (row[6].parse::<f64>().unwrap() - rms).abs() < 1e-6,
-            "{row:?}"
-        );
-        assert!(
-            (row[7].parse::<f64>().unwrap() - max).abs() < 1e-6,
-            "{row:?}"
-        );
+        assert_columns(6, (rms, max));
     }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value = run.summary();
     let bounds = summary["studies"][0]["bounds"].as_array().unwrap();
     assert_eq!(bounds.len(), 2);
-    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let html = run.read("report.html");
     assert!(html.contains("graphs/run-keys.png") && html.contains("Adaptive keyframes"));
     let findings = summary["findings"].as_array().unwrap();
     assert!(

@@ -10,12 +10,10 @@
 //! it the test is skipped with a message, except under `CI=true`, where it
 //! fails.
 
-mod common;
-
 use std::path::Path;
 use std::process::Command;
 
-use common::{data_dir, mocap_interp};
+use crate::util::{RUN_MOTION, ReportRun, ci_requires, stderr};
 
 const WIDTHS: [u32; 2] = [800, 1200];
 
@@ -149,45 +147,21 @@ fn chromium() -> Option<&'static str> {
     })
 }
 
-fn in_ci() -> bool {
-    std::env::var("CI").as_deref() == Ok("true")
-}
-
-/// Writes a small spec (the run clip: a graph, a video, an analysis, a tiny
-/// keyframe study) and renders its report into `out`; `false` if the report
-/// cannot render here (no renderer) and the test may skip.
-fn render_report(dir: &Path, out: &Path) -> bool {
-    let spec = dir.join("browser.toml");
-    std::fs::write(
-        &spec,
-        format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
-             [[graph]]\nname = \"run-lfemur\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 140]\nn = 10\n\
-             schemes = [\"linear-euler\", \"slerp\"]\n\n\
-             [[video]]\nname = \"run-bezier-euler\"\nmotion = \"run\"\nscheme = \"bezier-euler\"\nn = 10\n\n\
-             [[analysis]]\nmotion = \"run\"\nn = [4, 10, 20]\n\n\
-             [[keyframe_study]]\nname = \"run-keys\"\nmotion = \"run\"\nkeys = [8, 15]\nschemes = [\"slerp\"]\nbounds = [5]\n",
-            data_dir().display().to_string()
-        ),
-    )
-    .unwrap();
-    let output = mocap_interp(&[
-        "report",
-        spec.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--preview-stride",
-        "2",
-    ]);
-    if output.status.success() {
-        return true;
-    }
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    if stderr.contains("no graphics adapter") && !in_ci() {
-        eprintln!("skipping: no renderer here ({stderr})");
-        return false;
-    }
-    panic!("the report failed: {stderr}");
+/// A small spec (the run clip: a graph, a video, an analysis, a tiny
+/// keyframe study) and its report; `None` if the report cannot render here
+/// (no renderer) and the test may skip.
+fn render_report() -> Option<ReportRun> {
+    let run = ReportRun::new(&format!(
+        "{RUN_MOTION}\n\
+         [[graph]]\nname = \"run-lfemur\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 140]\nn = 10\n\
+         schemes = [\"linear-euler\", \"slerp\"]\n\n\
+         [[video]]\nname = \"run-bezier-euler\"\nmotion = \"run\"\nscheme = \"bezier-euler\"\nn = 10\n\n\
+         [[analysis]]\nmotion = \"run\"\nn = [4, 10, 20]\n\n\
+         [[keyframe_study]]\nname = \"run-keys\"\nmotion = \"run\"\nkeys = [8, 15]\nschemes = [\"slerp\"]\nbounds = [5]\n"
+    ))
+    .preview_stride(2);
+    run.run_rendered()?;
+    Some(run)
 }
 
 /// Opens the harness in headless Chromium: the DOM it printed, and every
@@ -216,7 +190,7 @@ fn run_harness(browser: &str, harness: &Path, profile: &Path) -> (String, Vec<St
         .arg(format!("file://{}", harness.display()))
         .output()
         .expect("chromium runs");
-    let console = String::from_utf8_lossy(&output.stderr)
+    let console = stderr(&output)
         .lines()
         .filter(|line| line.contains("CONSOLE"))
         .map(str::to_string)
@@ -245,18 +219,13 @@ fn harness_result(dom: &str) -> serde_json::Value {
 #[test]
 fn the_report_works_in_headless_chromium_at_800_and_1200_px() {
     let Some(browser) = chromium() else {
-        assert!(
-            !in_ci(),
-            "chromium is missing (CI=true): run scripts/install-deps"
-        );
-        eprintln!("skipping: chromium is not installed (scripts/install-deps installs it)");
+        ci_requires("chromium", "not installed");
         return;
     };
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    if !render_report(dir.path(), &out) {
+    let Some(report) = render_report() else {
         return;
-    }
+    };
+    let (dir, out) = (report.dir(), report.out());
     let harness = out.join("harness.html");
     let widths = format!("{WIDTHS:?}");
     std::fs::write(&harness, HARNESS.replace("__WIDTHS__", &widths)).unwrap();

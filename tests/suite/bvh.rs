@@ -4,30 +4,16 @@
 //! clip's BVH, and its world joint positions must match the project's forward
 //! kinematics within 0.01 cm on every frame and every joint.
 
-mod common;
-
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-use common::*;
+use crate::util::*;
 use mocap_interp::formats::{bvh_text, read_amc, read_asf};
 use mocap_interp::{Kinematics, Motion, Skeleton};
 
 /// The issue's bound on every joint of every frame.
 const POSITION_TOLERANCE_CM: f64 = 0.01;
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn path_str(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
-
-fn is_ci() -> bool {
-    std::env::var("CI").as_deref() == Ok("true")
-}
 
 /// The MOTION section's rows, each split into numbers.
 fn motion_rows(text: &str) -> Vec<Vec<f64>> {
@@ -147,8 +133,8 @@ fn read_with_bvhio(bvh: &Path) -> Option<(Vec<String>, Vec<Vec<f64>>)> {
         .expect("python3 is needed for the BVH check (scripts/install-deps)");
     match output.status.code() {
         Some(0) => {}
-        Some(3) if !is_ci() => {
-            eprintln!("skipping the bvhio check: {}", stderr(&output).trim());
+        Some(3) => {
+            ci_requires("bvhio", stderr(&output).trim());
             return None;
         }
         _ => panic!(
@@ -279,7 +265,7 @@ fn interpolate_writes_bvh_when_the_output_ends_in_bvh() {
     let dir = tempfile::tempdir().unwrap();
     let (asf, amc) = (data_file("09-run.asf.gz"), data_file("09_06-run.amc.gz"));
     let run = |output: &PathBuf| {
-        let result = mocap_interp(&[
+        mocap_interp_ok(&[
             "interpolate",
             path_str(&asf),
             path_str(&amc),
@@ -290,7 +276,6 @@ fn interpolate_writes_bvh_when_the_output_ends_in_bvh() {
             "-o",
             path_str(output),
         ]);
-        assert!(result.status.success(), "{}", stderr(&result));
     };
     let [as_amc, as_bvh, as_bvh_gz] =
         ["out.amc", "out.BVH", "out.bvh.gz"].map(|n| dir.path().join(n));
@@ -319,8 +304,8 @@ fn convert_writes_bvh_or_amc_by_the_output_name() {
     let (asf, amc) = (data_file("09-run.asf.gz"), data_file("09_06-run.amc.gz"));
     let (bvh, again) = (dir.path().join("run.bvh"), dir.path().join("run.amc"));
     for output in [&bvh, &again] {
-        let result = mocap_interp(&["convert", path_str(&asf), path_str(&amc), path_str(output)]);
-        assert!(result.status.success(), "{}", stderr(&result));
+        let result =
+            mocap_interp_ok(&["convert", path_str(&asf), path_str(&amc), path_str(output)]);
         let said = String::from_utf8_lossy(&result.stdout).into_owned();
         assert!(
             said.contains(&format!("wrote {}", output.display())),
@@ -427,46 +412,33 @@ fn only_the_file_name_picks_bvh() {
     let dir = tempfile::tempdir().unwrap();
     let folder = dir.path().join("x.bvh");
     let output = folder.join("out.amc");
-    let result = mocap_interp(&[
+    mocap_interp_ok(&[
         "convert",
         path_str(&data_file("09-run.asf.gz")),
         path_str(&data_file("09_06-run.amc.gz")),
         path_str(&output),
     ]);
-    assert!(result.status.success(), "{}", stderr(&result));
     let text = std::fs::read_to_string(&output).unwrap();
     assert!(text.starts_with(":FULLY-SPECIFIED"), "{}", &text[..40]);
 }
 
 #[test]
 fn a_video_with_bvh_true_writes_its_green_motion_beside_its_mp4() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec = dir.path().join("spec.toml");
-    std::fs::write(
-        &spec,
-        "[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
-         [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"bezier-slerp\"\nn = 10\nframes = [0, 20]\nbvh = true\n",
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let output = mocap_interp(&[
-        "report",
-        path_str(&spec),
-        "--data",
-        path_str(&data_dir()),
-        "--out",
-        path_str(&out),
-        "--only",
-        "videos,report",
-        "--preview-stride",
-        "10",
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
+    let run = ReportRun::new(&format!(
+        "{RUN_MOTION}\n\
+         [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"bezier-slerp\"\nn = 10\nframes = [0, 20]\nbvh = true\n"
+    ))
+    .only("videos,report")
+    .preview_stride(10);
+    if run.run_rendered().is_none() {
+        return;
+    }
+    let dir = run.dir();
     // The same text `interpolate … -o x.bvh` writes: every frame of the
     // scheme's result, not only the frames the video shows.
-    let written = std::fs::read_to_string(out.join("videos/v.bvh")).unwrap();
+    let written = run.read("videos/v.bvh");
     let expected_path = dir.path().join("expected.bvh");
-    let output = mocap_interp(&[
+    mocap_interp_ok(&[
         "interpolate",
         path_str(&data_file("09-run.asf.gz")),
         path_str(&data_file("09_06-run.amc.gz")),
@@ -477,10 +449,9 @@ fn a_video_with_bvh_true_writes_its_green_motion_beside_its_mp4() {
         "-o",
         path_str(&expected_path),
     ]);
-    assert!(output.status.success(), "{}", stderr(&output));
     assert_eq!(written, std::fs::read_to_string(&expected_path).unwrap());
     assert!(written.contains("Frames: 141"));
-    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let html = run.read("report.html");
     assert!(
         html.contains("href=\"videos/v.bvh\""),
         "the report links the BVH"

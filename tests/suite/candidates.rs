@@ -2,66 +2,50 @@
 //! scheme name goes in the spec gives a graph column, an overlay video and
 //! error rows, measured exactly as a built-in scheme's result would be.
 
-mod common;
-
 use std::path::Path;
 
-use common::*;
+use crate::util::*;
 use mocap_interp::spec::Spec;
 use serde_json::Value;
 
 /// A data folder holding the run clip and `mine.amc`: SLERP's result at
 /// N = 10, written by `interpolate`, as a student's own output would be.
-fn data_with_a_candidate() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
+fn data_with_a_candidate() -> Dir {
+    let dir = Dir::new();
     for name in ["09-run.asf.gz", "09_06-run.amc.gz"] {
-        std::fs::copy(data_file(name), dir.path().join(name)).unwrap();
+        std::fs::copy(data_file(name), dir.join(name)).unwrap();
     }
-    let output = mocap_interp(&[
+    mocap_interp_ok(&[
         "interpolate",
-        &dir.path().join("09-run.asf.gz").display().to_string(),
-        &dir.path().join("09_06-run.amc.gz").display().to_string(),
+        path_str(&dir.join("09-run.asf.gz")),
+        path_str(&dir.join("09_06-run.amc.gz")),
         "--method",
         "slerp",
         "-n",
         "10",
         "-o",
-        &dir.path().join("mine.amc").display().to_string(),
+        path_str(&dir.join("mine.amc")),
     ]);
-    assert!(output.status.success(), "{output:?}");
     dir
 }
 
-const RUN: &str =
-    "[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n";
 const MINE: &str = "{ file = \"mine.amc\", label = \"mine\" }";
 
 #[test]
 fn a_motion_file_gets_a_graph_column_an_overlay_video_and_error_rows() {
     let data = data_with_a_candidate();
     let spec = format!(
-        "{RUN}\n[[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 140]\nn = 10\nschemes = [\"slerp\", {MINE}]\n\n\
+        "{RUN_MOTION}\n[[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 140]\nn = 10\nschemes = [\"slerp\", {MINE}]\n\n\
          [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = {MINE}\nn = 10\nframes = [0, 40]\n\n\
          [[analysis]]\nmotion = \"run\"\nn = [10]\nschemes = [\"slerp\", {MINE}]\n"
     );
-    let spec_path = data.path().join("spec.toml");
-    std::fs::write(&spec_path, spec).unwrap();
-    let out = data.path().join("out");
-    let output = mocap_interp(&[
-        "report",
-        &spec_path.display().to_string(),
-        "--data",
-        &data.path().display().to_string(),
-        "--out",
-        &out.display().to_string(),
-        "--preview-stride",
-        "8",
-    ]);
-    assert!(output.status.success(), "{output:?}");
+    let run = ReportRun::new(&spec).data(data.path()).preview_stride(8);
+    run.run();
+    let out = run.out();
 
     // The graph's CSV: a column named by the label, equal to SLERP's (the
     // file is SLERP's result, written exactly).
-    let csv = std::fs::read_to_string(out.join("graphs/g.csv")).unwrap();
+    let csv = run.read("graphs/g.csv");
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("frame,input,slerp,mine"));
     for line in lines {
@@ -75,8 +59,7 @@ fn a_motion_file_gets_a_graph_column_an_overlay_video_and_error_rows() {
     assert!(out.join("videos/v.mp4").is_file());
 
     // The error rows: the file's figures are SLERP's, named by label and file.
-    let summary: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: Value = run.summary();
     let errors = summary["errors"].as_array().unwrap();
     let row = |label: &str| {
         errors
@@ -99,7 +82,7 @@ fn a_motion_file_gets_a_graph_column_an_overlay_video_and_error_rows() {
     }
     assert_eq!(summary["videos"][0]["scheme"], "mine");
     assert_eq!(summary["graphs"][0]["schemes"][1], "mine");
-    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let html = run.read("report.html");
     // A section of its own, saying where its frames come from.
     assert!(html.contains("read from mine.amc"), "the file's section");
     assert!(
@@ -122,7 +105,7 @@ fn a_bad_motion_file_entry_is_an_error_at_its_place_in_the_spec() {
     let short = &text[..text.find("\n3\n").unwrap() + 1];
     std::fs::write(data.path().join("short.amc"), short).unwrap();
     let analysis = |schemes: &str| {
-        format!("{RUN}\n[[analysis]]\nmotion = \"run\"\nn = [10]\nschemes = [{schemes}]\n")
+        format!("{RUN_MOTION}\n[[analysis]]\nmotion = \"run\"\nn = [10]\nschemes = [{schemes}]\n")
     };
     let cases = [
         (
@@ -165,7 +148,7 @@ fn a_bad_motion_file_entry_is_an_error_at_its_place_in_the_spec() {
         ),
         (
             format!(
-                "{RUN}\n[[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = {MINE}\nkeys = 20\n"
+                "{RUN_MOTION}\n[[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = {MINE}\nkeys = 20\n"
             ),
             "spec.toml:9:10: motion file 'mine' needs n (its keys, every N+1 frames): adaptive keys (20 adaptive keys) are chosen for a scheme",
         ),

@@ -1,26 +1,11 @@
 //! The `mocap-interp` binary: the course driver's arguments, long forms,
 //! messages, exit codes, and that failures leave no output and inputs alone.
 
-mod common;
-
 use std::path::Path;
-use std::process::Output;
 
-use common::*;
+use crate::util::*;
 use mocap_interp::formats::read_amc;
 use mocap_interp::{Keyframes, Scheme, interpolate};
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-fn path_str(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
 
 #[test]
 fn course_form_and_long_form_give_the_same_file() {
@@ -29,7 +14,7 @@ fn course_form_and_long_form_give_the_same_file() {
     let amc = data_file("09_06-run.amc.gz");
     let course = dir.path().join("course.amc");
     let long = dir.path().join("long.amc");
-    let output = mocap_interp(&[
+    let output = mocap_interp_ok(&[
         "interpolate",
         path_str(&asf),
         path_str(&amc),
@@ -38,11 +23,10 @@ fn course_form_and_long_form_give_the_same_file() {
         "20",
         path_str(&course),
     ]);
-    assert!(output.status.success(), "{}", stderr(&output));
     let text = stdout(&output);
     assert!(text.contains("bezier-slerp with N = 20: 7 keyframes of 141 frames (120 interpolated); 14 frame(s) outside the keyframes copied"), "{text}");
     assert!(text.contains("interpolation took"), "{text}");
-    let output = mocap_interp(&[
+    mocap_interp_ok(&[
         "interpolate",
         path_str(&asf),
         path_str(&amc),
@@ -53,7 +37,6 @@ fn course_form_and_long_form_give_the_same_file() {
         "-o",
         path_str(&long),
     ]);
-    assert!(output.status.success(), "{}", stderr(&output));
     assert_eq!(
         std::fs::read(&course).unwrap(),
         std::fs::read(&long).unwrap()
@@ -143,15 +126,11 @@ fn a_bad_input_fails_cleanly_and_writes_nothing() {
     let amc = dir.path().join("truncated.amc");
     std::fs::write(&amc, truncated).unwrap();
     let out = dir.path().join("out.amc");
-    let output = mocap_interp(&[
-        "interpolate",
-        path_str(&asf),
-        path_str(&amc),
-        "l",
-        "e",
-        "1",
-        path_str(&out),
-    ]);
+    let interpolate = || {
+        let args = ["interpolate", path_str(&asf), path_str(&amc), "l", "e", "1"];
+        mocap_interp(&[&args[..], &[path_str(&out)]].concat())
+    };
+    let output = interpolate();
     assert_eq!(output.status.code(), Some(1));
     let message = stderr(&output);
     assert!(
@@ -169,15 +148,7 @@ fn a_bad_input_fails_cleanly_and_writes_nothing() {
 
     // An existing output survives a failed run untouched.
     std::fs::write(&out, "previous").unwrap();
-    let output = mocap_interp(&[
-        "interpolate",
-        path_str(&asf),
-        path_str(&amc),
-        "l",
-        "e",
-        "1",
-        path_str(&out),
-    ]);
+    let output = interpolate();
     assert_eq!(output.status.code(), Some(1));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "previous");
 }
@@ -226,12 +197,11 @@ fn missing_files_and_output_over_input_are_refused() {
 
 #[test]
 fn info_describes_skeleton_and_motion() {
-    let output = mocap_interp(&[
+    let output = mocap_interp_ok(&[
         "info",
         path_str(&data_file("131-dance.asf.gz")),
         path_str(&data_file("131_04-dance.amc.gz")),
     ]);
-    assert!(output.status.success(), "{}", stderr(&output));
     let text = stdout(&output);
     assert!(
         text.contains("31 bones (29 with dofs), 62 values per frame"),
@@ -246,7 +216,7 @@ fn explicit_keyframes_are_non_uniform_in_time() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("explicit.amc");
     let (asf, amc) = (data_file("09-run.asf.gz"), data_file("09_06-run.amc.gz"));
-    let output = mocap_interp(&[
+    let output = mocap_interp_ok(&[
         "interpolate",
         path_str(&asf),
         path_str(&amc),
@@ -257,7 +227,6 @@ fn explicit_keyframes_are_non_uniform_in_time() {
         "-o",
         path_str(&out),
     ]);
-    assert!(output.status.success(), "{}", stderr(&output));
     assert!(
         stdout(&output).contains(
             "slerp with explicit keyframes: 5 keyframes of 141 frames (91 interpolated); 45 frame(s) outside the keyframes copied"

@@ -3,11 +3,9 @@
 //! schedule; mismatched files are clear errors; `--max-rms-cm` sets the exit
 //! status for graders' scripts.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 
-use common::*;
+use crate::util::*;
 use mocap_interp::analysis::{ErrorFigures, Spread, error_figures};
 use mocap_interp::formats::read_amc;
 use mocap_interp::schedule::Schedule;
@@ -234,16 +232,10 @@ fn the_readable_form_names_the_figures_and_a_bound_sets_the_exit_status() {
     assert_eq!(json["label"], "mine");
 
     let above = format!("{}", rms * 0.99);
-    let output = mocap_interp(&[
-        "compare",
-        asf,
-        input,
-        mine,
-        "-n",
-        "1",
-        "--max-rms-cm",
-        &above,
-    ]);
+    let compare_at_n1 = |extra: &[&str]| {
+        mocap_interp(&[&["compare", asf, input, mine, "-n", "1"][..], extra].concat())
+    };
+    let output = compare_at_n1(&["--max-rms-cm", &above]);
     assert_eq!(output.status.code(), Some(3), "{output:?}");
     let stderr = String::from_utf8(output.stderr).unwrap();
     assert!(
@@ -257,17 +249,7 @@ fn the_readable_form_names_the_figures_and_a_bound_sets_the_exit_status() {
     );
 
     let within = format!("{}", rms * 1.01);
-    let output = mocap_interp(&[
-        "compare",
-        asf,
-        input,
-        mine,
-        "-n",
-        "1",
-        "--json",
-        "--max-rms-cm",
-        &within,
-    ]);
+    let output = compare_at_n1(&["--json", "--max-rms-cm", &within]);
     assert_eq!(output.status.code(), Some(0), "{output:?}");
     let parsed: Value = serde_json::from_slice(&output.stdout).expect("JSON alone on stdout");
     assert_eq!(parsed["joint_position_cm"]["rms"], rms);

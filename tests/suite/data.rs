@@ -4,12 +4,10 @@
 //! decompressed text's line numbers, broken gzip is a clear error, and `-o
 //! *.gz` writes gzip.
 
-mod common;
-
 use std::io::Write;
 use std::path::Path;
 
-use common::*;
+use crate::util::*;
 use flate2::Compression;
 use flate2::write::GzEncoder;
 use mocap_interp::formats::{read_amc, read_asf, read_file};
@@ -190,7 +188,7 @@ fn interpolate_writes_gzip_when_the_output_ends_in_gz() {
     let plain = dir.path().join("out.amc");
     let compressed = dir.path().join("out.amc.gz");
     for out in [&plain, &compressed] {
-        let output = mocap_interp(&[
+        mocap_interp_ok(&[
             "interpolate",
             asf.to_str().unwrap(),
             amc.to_str().unwrap(),
@@ -199,11 +197,6 @@ fn interpolate_writes_gzip_when_the_output_ends_in_gz() {
             "10",
             out.to_str().unwrap(),
         ]);
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
     }
     let gz_bytes = std::fs::read(&compressed).unwrap();
     assert_eq!(&gz_bytes[..2], &[0x1f, 0x8b], "the .gz output is gzip");
@@ -222,7 +215,7 @@ fn nothing_in_the_project_reads_the_shared_folder() {
     let mut offenders = Vec::new();
     for folder in ["src", "tests", "benches", "scripts", ".ci"] {
         visit(&root.join(folder), &mut |path| {
-            if path.ends_with("tests/data.rs") {
+            if path.ends_with("tests/suite/data.rs") {
                 return;
             }
             if let Ok(text) = std::fs::read_to_string(path)

@@ -4,13 +4,11 @@
 //! ASF dofs (`tests/reference/asf_fk.py`, written by someone who has not read
 //! this crate), which must put the joints where this crate's own reading does.
 
-mod common;
-
 use std::collections::HashMap;
 use std::path::Path;
 use std::process::Command;
 
-use common::*;
+use crate::util::*;
 use glam::{DQuat, DVec3};
 use mocap_interp::analysis::measure;
 use mocap_interp::dofs::{nearest_in_dofs, restrict_to_asf_dofs};
@@ -238,7 +236,7 @@ fn reference_joints(asf: &Path, amc: &Path) -> HashMap<(usize, String), DVec3> {
     assert!(
         output.status.success(),
         "asf_fk.py failed: {}",
-        String::from_utf8_lossy(&output.stderr)
+        stderr(&output)
     );
     let text = String::from_utf8(output.stdout).unwrap();
     let mut lines = text.lines();
@@ -376,34 +374,20 @@ fn compare_reads_asf_dofs_files_and_reports_their_cost() {
     assert_eq!(printed, cost.joint_position_cm.max);
 }
 
-/// `report` with this spec over the shipped data; its output folder.
-fn report_with(dir: &Path, spec_text: &str) -> std::process::Output {
-    let spec = dir.join("spec.toml");
-    std::fs::write(&spec, spec_text).unwrap();
-    mocap_interp(&[
-        "report",
-        spec.to_str().unwrap(),
-        "--data",
-        data_dir().to_str().unwrap(),
-        "--out",
-        dir.join("out").to_str().unwrap(),
-        "--only",
-        "videos,report",
-        "--preview-stride",
-        "20",
-    ])
+/// `report` of this spec's videos and report, over the shipped data.
+fn report_with(spec_text: &str) -> ReportRun {
+    ReportRun::new(spec_text)
+        .only("videos,report")
+        .preview_stride(20)
 }
 
 const DANCE_SPEC: &str = "[[motion]]\nname = \"dance\"\nskeleton = \"131-dance.asf.gz\"\nmotion = \"131_04-dance.amc.gz\"\n\n[[video]]\nname = \"v\"\nmotion = \"dance\"\nscheme = \"bezier-slerp\"\nn = 20\nframes = [0, 100]\n";
 
 #[test]
 fn a_video_with_amc_and_asf_dofs_writes_standard_amc_and_reports_its_cost() {
-    let dir = tempfile::tempdir().unwrap();
-    let output = report_with(
-        dir.path(),
-        &format!("{DANCE_SPEC}amc = true\ndofs = \"asf\"\n"),
-    );
-    assert!(output.status.success(), "{output:?}");
+    let run = report_with(&format!("{DANCE_SPEC}amc = true\ndofs = \"asf\"\n"));
+    run.run();
+    let dir = run.dir();
     // The same file `interpolate --dofs asf` writes.
     let expected = dir.path().join("expected.amc");
     let made = mocap_interp(&[
@@ -420,7 +404,7 @@ fn a_video_with_amc_and_asf_dofs_writes_standard_amc_and_reports_its_cost() {
         expected.to_str().unwrap(),
     ]);
     assert!(made.status.success(), "{made:?}");
-    let written = std::fs::read_to_string(dir.path().join("out/videos/v.amc")).unwrap();
+    let written = run.read("videos/v.amc");
     assert_eq!(written, std::fs::read_to_string(&expected).unwrap());
     assert!(!written.contains(":FORCE-ALL-JOINTS-BE-3DOF"));
     // The cost, in summary.json and on the page, is measured against the
@@ -430,22 +414,18 @@ fn a_video_with_amc_and_asf_dofs_writes_standard_amc_and_reports_its_cost() {
     let three = interpolate(&input, &keys, Scheme::BezierSlerp);
     let restricted = restrict_to_asf_dofs(&skeleton, &three);
     let cost = measure(&skeleton, &three, &restricted, 0..three.frame_count()).unwrap();
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap(),
-    )
-    .unwrap();
+    let summary = run.summary();
     let amc = &summary["videos"][0]["amc"];
     assert_eq!(amc["dofs"], "asf");
     assert_eq!(amc["path"], "videos/v.amc");
     let rms = amc["asf_dof_cost_cm"]["rms"].as_f64().unwrap();
     assert!((rms - cost.joint_position_cm.rms).abs() < 1e-9, "{rms}");
-    let html = std::fs::read_to_string(dir.path().join("out/report.html")).unwrap();
+    let html = run.read("report.html");
     assert!(html.contains(&format!("{:.3} cm RMS", cost.joint_position_cm.rms)));
 }
 
 #[test]
 fn a_video_dofs_setting_needs_amc_and_a_known_layout() {
-    let dir = tempfile::tempdir().unwrap();
     for (extra, message) in [
         (
             "dofs = \"asf\"\n",
@@ -456,10 +436,9 @@ fn a_video_dofs_setting_needs_amc_and_a_known_layout() {
             "spec.toml:13:8: dofs = \"6\": expected \"3\" (the course's 3-dof AMC) or \"asf\" (each bone's own ASF dofs)",
         ),
     ] {
-        let output = report_with(dir.path(), &format!("{DANCE_SPEC}{extra}"));
-        assert_eq!(output.status.code(), Some(1));
-        let stderr = String::from_utf8_lossy(&output.stderr);
+        let run = report_with(&format!("{DANCE_SPEC}{extra}"));
+        let stderr = run.fails();
         assert!(stderr.contains(message), "{stderr}");
-        assert!(!dir.path().join("out/videos").exists(), "nothing written");
+        assert!(!run.out().join("videos").exists(), "nothing written");
     }
 }

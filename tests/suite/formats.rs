@@ -1,11 +1,9 @@
 //! ASF and AMC: parsing what the CMU files use, writing the course layout,
 //! round trips, and every error message.
 
-mod common;
-
 use std::path::Path;
 
-use common::*;
+use crate::util::*;
 use glam::DVec3;
 use mocap_interp::formats::{parse_amc, parse_asf, read_amc, read_asf, write_amc, write_amc_file};
 use mocap_interp::skeleton::Dof;

@@ -7,6 +7,8 @@
 use std::path::Path;
 use std::process::Command;
 
+use crate::util::{TestCommand, stderr};
+
 #[test]
 fn a_clone_with_nothing_beside_it_makes_the_graphs_and_videos() {
     let scratch = tempfile::tempdir().unwrap();
@@ -21,22 +23,22 @@ fn a_clone_with_nothing_beside_it_makes_the_graphs_and_videos() {
     assert!(
         cloned.status.success(),
         "git clone failed: {}",
-        String::from_utf8_lossy(&cloned.stderr)
+        stderr(&cloned)
     );
     let beside: Vec<_> = std::fs::read_dir(scratch.path()).unwrap().collect();
     assert_eq!(beside.len(), 1, "the clone is alone in its folder");
 
-    let report = Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .current_dir(&clone)
-        .args(["report", "report.toml", "--only", "graphs,videos"])
-        .args(["--preview-stride", "400"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&report.stderr);
-    assert!(
-        report.status.success(),
-        "the report failed in a fresh clone: {stderr}"
-    );
+    let report = TestCommand::new([
+        "report",
+        "report.toml",
+        "--only",
+        "graphs,videos",
+        "--preview-stride",
+        "400",
+    ])
+    .current_dir(&clone)
+    .succeeds();
+    let stderr = stderr(&report);
     assert_eq!(stderr, "", "a successful run prints nothing on stderr");
 
     let out = clone.join("out");

@@ -1,11 +1,9 @@
 //! Graphs: the spec and its error messages, the CSV series against the
 //! schemes, the PNG and SVG figures, and an end-to-end `report` run.
 
-mod common;
+use std::path::Path;
 
-use std::path::{Path, PathBuf};
-
-use common::*;
+use crate::util::*;
 use mocap_interp::adaptive::Budget;
 use mocap_interp::candidate::Candidate;
 use mocap_interp::pipeline::{Interpolations, make_graphs};
@@ -380,29 +378,14 @@ fn svgs_parse_and_hold_three_series_and_the_title() {
 
 #[test]
 fn report_command_writes_a_small_spec_end_to_end() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec_path = dir.path().join("small.toml");
-    let spec = format!(
-        "data = {:?}\n\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
+    let run = ReportRun::new(&format!(
+        "{RUN_MOTION}\n\
          [[graph]]\nname = \"run-rfemur\"\nmotion = \"run\"\njoint = \"rfemur\"\naxis = \"z\"\nframes = [10, 60]\nn = 7\n\
-         schemes = [\"slerp\", \"bezier-euler\", \"bezier-slerp\"]\ntitle = \"Running: right femur\"\n",
-        data_dir().display().to_string()
-    );
-    std::fs::write(&spec_path, spec).unwrap();
-    let out: PathBuf = dir.path().join("out");
-    let output = mocap_interp(&[
-        "report",
-        spec_path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--only",
-        "graphs",
-    ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+         schemes = [\"slerp\", \"bezier-euler\", \"bezier-slerp\"]\ntitle = \"Running: right femur\"\n"
+    ))
+    .only("graphs");
+    let output = run.run();
+    let out = run.out();
     for extension in ["png", "svg", "csv"] {
         let path = out.join(format!("graphs/run-rfemur.{extension}"));
         assert!(
@@ -411,8 +394,7 @@ fn report_command_writes_a_small_spec_end_to_end() {
             path.display()
         );
     }
-    let (header, rows) =
-        parse_csv(&std::fs::read_to_string(out.join("graphs/run-rfemur.csv")).unwrap());
+    let (header, rows) = parse_csv(&run.read("graphs/run-rfemur.csv"));
     assert_eq!(
         header,
         ["frame", "input", "slerp", "bezier-euler", "bezier-slerp"]
@@ -428,31 +410,23 @@ fn report_command_writes_a_small_spec_end_to_end() {
             "{row:?}"
         );
     }
-    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stdout = stdout(&output);
     assert!(stdout.contains("run-rfemur.png"), "{stdout}");
 
     // A spec error exits 1 with the message and writes nothing new.
-    std::fs::write(&spec_path, "[[graph]]\nnme = \"x\"\n").unwrap();
-    let failed_out = dir.path().join("failed");
-    let output = mocap_interp(&[
-        "report",
-        spec_path.to_str().unwrap(),
-        "--out",
-        failed_out.to_str().unwrap(),
-    ]);
-    assert_eq!(output.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&output.stderr);
+    let failed = ReportRun::new("[[graph]]\nnme = \"x\"\n");
+    let stderr = failed.fails();
     assert!(
-        stderr.contains("small.toml:2:1: unknown field `nme`"),
+        stderr.contains("spec.toml:2:1: unknown field `nme`"),
         "{stderr}"
     );
-    assert!(!failed_out.exists());
+    assert!(!failed.out().exists());
 }
 
 #[test]
 fn plot_command_draws_one_graph() {
     let dir = tempfile::tempdir().unwrap();
-    let output = mocap_interp(&[
+    mocap_interp_ok(&[
         "plot",
         data_file("131-dance.asf.gz").to_str().unwrap(),
         data_file("131_04-dance.amc.gz").to_str().unwrap(),
@@ -469,11 +443,6 @@ fn plot_command_draws_one_graph() {
         "--out",
         dir.path().to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
     let csv = std::fs::read_to_string(dir.path().join("131_04-dance-lfemur-x-N20.csv")).unwrap();
     let shipped = tempfile::tempdir().unwrap();
     render_shipped_graphs(shipped.path());

@@ -4,13 +4,11 @@
 //! folder, writes a small spec of its own, and runs `mocap-interp report`
 //! twice or more with a short `--preview-stride`.
 
-mod common;
-
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
-use common::*;
+use crate::util::*;
 
 const CLIPS: [&str; 4] = [
     "09-run.asf.gz",
@@ -75,71 +73,54 @@ bounds = [2]
     )
 }
 
-/// A spec and its data in a temporary folder.
+/// A spec and its data in a temporary folder, and its report runs.
 struct Project {
-    dir: tempfile::TempDir,
+    run: ReportRun,
 }
 
 impl Project {
     fn new() -> Project {
-        let dir = tempfile::tempdir().unwrap();
-        std::fs::create_dir(dir.path().join("data")).unwrap();
+        let run = ReportRun::new(&spec_text(10)).preview_stride(4);
         for clip in CLIPS {
-            std::fs::copy(data_file(clip), dir.path().join("data").join(clip)).unwrap();
+            run.dir().write(
+                Path::new("data").join(clip),
+                std::fs::read(data_file(clip)).unwrap(),
+            );
         }
-        let project = Project { dir };
-        project.write_spec(&spec_text(10));
-        project
+        Project { run }
     }
 
-    fn spec(&self) -> PathBuf {
-        self.dir.path().join("report.toml")
+    /// A project after its first report run, and its outputs then; `None`
+    /// where there is no renderer (outside CI).
+    fn after_a_first_run() -> Option<(Project, Snapshot)> {
+        let project = Project::new();
+        project.report(&[])?;
+        let outputs = project.outputs();
+        Some((project, outputs))
     }
 
     fn out(&self) -> PathBuf {
-        self.dir.path().join("out")
+        self.run.out()
     }
 
     fn write_spec(&self, text: &str) {
-        std::fs::write(self.spec(), text).unwrap();
+        std::fs::write(self.run.spec(), text).unwrap();
     }
 
     fn append_to_spec(&self, text: &str) {
-        let mut spec = std::fs::read_to_string(self.spec()).unwrap();
+        let mut spec = std::fs::read_to_string(self.run.spec()).unwrap();
         spec.push_str(text);
         self.write_spec(&spec);
     }
 
     /// Runs the report; `None` where there is no renderer (outside CI).
     fn report(&self, extra: &[&str]) -> Option<String> {
-        let (spec, out) = (self.spec(), self.out());
-        let mut args = vec![
-            "report",
-            spec.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--preview-stride",
-            "4",
-        ];
-        args.extend(extra);
-        let output = mocap_interp(&args);
-        let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-        if !output.status.success() {
-            let stderr = String::from_utf8_lossy(&output.stderr);
-            if stderr.contains("no graphics adapter")
-                && std::env::var("CI").as_deref() != Ok("true")
-            {
-                eprintln!("skipping: no renderer here ({stderr})");
-                return None;
-            }
-            panic!("report failed: {stderr}\n{stdout}");
-        }
-        Some(stdout)
+        let output = self.run.run_rendered_with(extra)?;
+        Some(stdout(&output))
     }
 
     fn summary(&self) -> serde_json::Value {
-        let text = std::fs::read_to_string(self.out().join("summary.json")).unwrap();
-        serde_json::from_str(&text).unwrap()
+        self.run.summary()
     }
 
     /// Every file under `out/graphs` and `out/videos`, as it is now.
@@ -337,11 +318,9 @@ fn adding_an_analysis_or_a_graph_renders_no_video_and_leaves_every_frame() {
 
 #[test]
 fn changing_one_videos_n_renders_that_video_only() {
-    let project = Project::new();
-    let Some(_) = project.report(&[]) else {
+    let Some((project, before)) = Project::after_a_first_run() else {
         return;
     };
-    let before = project.outputs();
     project.write_spec(&spec_text(20));
     let second = project.report(&[]).unwrap();
     let after = project.outputs();
@@ -360,11 +339,9 @@ fn changing_one_videos_n_renders_that_video_only() {
 
 #[test]
 fn force_makes_everything_anew() {
-    let project = Project::new();
-    let Some(_) = project.report(&[]) else {
+    let Some((project, before)) = Project::after_a_first_run() else {
         return;
     };
-    let before = project.outputs();
     let second = project.report(&["--force"]).unwrap();
     before.remade_in(&project.outputs(), "");
     assert!(!second.contains("reused"), "{second}");
@@ -424,7 +401,7 @@ fn a_deleted_or_corrupted_frame_renders_its_video_again() {
 /// Moves the walk's root by one unit at frame 2 (AMC frame 3), written back
 /// as plain text under the same name.
 fn change_walk_motion(project: &Project) {
-    let path = project.dir.path().join("data/07_05-walk.amc.gz");
+    let path = project.run.dir().join("data/07_05-walk.amc.gz");
     let text = String::from_utf8(mocap_interp::formats::read_file(&path).unwrap()).unwrap();
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
     let frame = lines.iter().position(|line| line.trim() == "3").unwrap();
@@ -439,11 +416,9 @@ fn change_walk_motion(project: &Project) {
 
 #[test]
 fn a_changed_amc_remakes_what_uses_it() {
-    let project = Project::new();
-    let Some(_) = project.report(&[]) else {
+    let Some((project, before)) = Project::after_a_first_run() else {
         return;
     };
-    let before = project.outputs();
     change_walk_motion(&project);
     let second = project.report(&[]).unwrap();
     let after = project.outputs();
@@ -459,13 +434,11 @@ fn a_changed_amc_remakes_what_uses_it() {
 
 #[test]
 fn a_corrupt_manifest_gives_a_full_run_and_no_error() {
-    let project = Project::new();
-    let Some(_) = project.report(&[]) else {
+    let Some((project, before)) = Project::after_a_first_run() else {
         return;
     };
     let manifest = project.out().join(".mocap-interp-manifest.json");
     assert!(manifest.exists());
-    let before = project.outputs();
     std::fs::write(&manifest, b"{\"format\": 1, \"outputs\": [tru").unwrap();
     let second = project.report(&[]).unwrap();
     assert!(second.contains("is not a manifest"), "{second}");

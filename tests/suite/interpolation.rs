@@ -2,9 +2,7 @@
 //! properties MOCAP.md demands (keys exact, copies, C¹, constant speed, …).
 #![allow(clippy::needless_range_loop)] // curves are indexed by key number, as in the formulas
 
-mod common;
-
-use common::*;
+use crate::util::*;
 use glam::{DQuat, DVec3};
 use mocap_interp::interpolation::euler::{BezierCurve, LinearCurve};
 use mocap_interp::interpolation::quaternion::{BezierSlerpCurve, SlerpCurve, SquadCurve};
@@ -339,18 +337,95 @@ fn n_at_least_the_frame_count_copies_everything() {
 fn bezier_euler_is_c1_at_interior_keys() {
     let keys = [3.0, -20.0, 45.0, 44.0, 120.0, -7.0];
     let curve = BezierCurve::new(&keys);
-    let h = 1e-6;
+    assert_passes_through_keys(&curve, &keys);
+    assert_c1_at_interior_keys("Bezier Euler", &curve, &keys, &uniform_frames(keys.len()));
     for n in 1..keys.len() - 1 {
-        let left = (keys[n] - curve.evaluate(n - 1, 1.0 - h)) / h;
-        let right = (curve.evaluate(n, h) - keys[n]) / h;
-        assert!(
-            (left - right).abs() < 1e-3 * left.abs().max(1.0),
-            "key {n}: {left} vs {right}"
-        );
         // And exactly: p_n − b_n = a_n − p_n.
         let incoming = keys[n] - curve.segment(n - 1)[2];
         let outgoing = curve.segment(n)[1] - keys[n];
         assert!((incoming - outgoing).abs() < 1e-12);
+    }
+}
+
+/// What the key checks need of a curve's values: how far apart two are,
+/// and the velocity between two of them a time step apart.
+trait KeyValue: Copy {
+    /// The distance between two values (degrees, for rotations).
+    fn distance(a: Self, b: Self) -> f64;
+    /// The velocity from `key` to `near`, `step` later in time (earlier
+    /// where negative): per unit of time, as a vector (rotations: the
+    /// rotation vector in the key's frame).
+    fn velocity(key: Self, near: Self, step: f64) -> DVec3;
+    /// Whether a value is well-formed (a rotation: unit length).
+    fn is_sound(self) -> bool;
+}
+
+impl KeyValue for f64 {
+    fn distance(a: f64, b: f64) -> f64 {
+        (a - b).abs()
+    }
+    fn velocity(key: f64, near: f64, step: f64) -> DVec3 {
+        DVec3::new((near - key) / step, 0.0, 0.0)
+    }
+    fn is_sound(self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl KeyValue for DQuat {
+    fn distance(a: DQuat, b: DQuat) -> f64 {
+        rotation_angle_between(a, b)
+    }
+    fn velocity(key: DQuat, near: DQuat, step: f64) -> DVec3 {
+        let relative = key.conjugate() * near;
+        let relative = if relative.w < 0.0 {
+            -relative
+        } else {
+            relative
+        };
+        relative.to_scaled_axis() / step
+    }
+    fn is_sound(self) -> bool {
+        (self.length() - 1.0).abs() < 1e-14
+    }
+}
+
+/// Keys one time unit apart: frames 0, 1, 2, …
+fn uniform_frames(count: usize) -> Vec<usize> {
+    (0..count).collect()
+}
+
+/// Every segment starts at its key and ends at the next one (within
+/// [`SAME_ROTATION_DEGREES`]), and every value along it is sound.
+fn assert_passes_through_keys<V: KeyValue>(curve: &dyn Curve<Value = V>, keys: &[V]) {
+    for n in 0..keys.len() - 1 {
+        assert!(V::distance(curve.evaluate(n, 0.0), keys[n]) < SAME_ROTATION_DEGREES);
+        assert!(V::distance(curve.evaluate(n, 1.0), keys[n + 1]) < SAME_ROTATION_DEGREES);
+        for i in 0..=20 {
+            assert!(curve.evaluate(n, i as f64 / 20.0).is_sound(), "segment {n}");
+        }
+    }
+}
+
+/// C¹ in time: at every interior key (keys at `frames`), the velocity per
+/// frame arriving equals the velocity leaving.
+fn assert_c1_at_interior_keys<V: KeyValue>(
+    name: &str,
+    curve: &dyn Curve<Value = V>,
+    keys: &[V],
+    frames: &[usize],
+) {
+    let h = 1e-6;
+    for n in 1..frames.len() - 1 {
+        let key = frames[n] as f64;
+        let (before, t_before) = segment_at(frames, key - h);
+        let t_after = h / (frames[n + 1] as f64 - key);
+        let incoming = V::velocity(keys[n], curve.evaluate(before, t_before), -h);
+        let outgoing = V::velocity(keys[n], curve.evaluate(n, t_after), h);
+        assert!(
+            (incoming - outgoing).length() < 1e-4 * incoming.length().max(1.0),
+            "{name} at key {n}: {incoming} vs {outgoing} per frame"
+        );
     }
 }
 
@@ -397,66 +472,22 @@ fn slerp_is_unit_constant_speed_and_takes_the_shorter_arc() {
 #[test]
 fn bezier_slerp_passes_through_its_keys() {
     let keys = random_rotations(12, 99);
-    let curve = BezierSlerpCurve::new(&keys);
-    for n in 0..keys.len() - 1 {
-        assert!(rotation_angle_between(curve.evaluate(n, 0.0), keys[n]) < SAME_ROTATION_DEGREES);
-        assert!(
-            rotation_angle_between(curve.evaluate(n, 1.0), keys[n + 1]) < SAME_ROTATION_DEGREES
-        );
-        for i in 0..=20 {
-            assert!((curve.evaluate(n, i as f64 / 20.0).length() - 1.0).abs() < 1e-14);
-        }
-    }
+    assert_passes_through_keys(&BezierSlerpCurve::new(&keys), &keys);
 }
 
 #[test]
 fn bezier_slerp_is_c1_at_interior_keys() {
     let keys = random_rotations(8, 5);
     let curve = BezierSlerpCurve::new(&keys);
-    let h = 1e-5;
-    for n in 1..keys.len() - 1 {
-        let incoming = rotation_angle_between(curve.evaluate(n - 1, 1.0 - h), keys[n]);
-        let outgoing = rotation_angle_between(keys[n], curve.evaluate(n, h));
-        assert!(
-            (incoming - outgoing).abs() < 1e-3 * incoming.max(1e-6),
-            "speed at key {n}: {incoming} vs {outgoing}"
-        );
-    }
+    assert_c1_at_interior_keys("Bezier SLERP", &curve, &keys, &uniform_frames(keys.len()));
 }
 
 #[test]
 fn squad_passes_through_its_keys_and_is_c1_at_interior_keys() {
     let keys = random_rotations(10, 17);
     let curve = SquadCurve::new(&keys);
-    for n in 0..keys.len() - 1 {
-        assert!(rotation_angle_between(curve.evaluate(n, 0.0), keys[n]) < SAME_ROTATION_DEGREES);
-        assert!(
-            rotation_angle_between(curve.evaluate(n, 1.0), keys[n + 1]) < SAME_ROTATION_DEGREES
-        );
-        for i in 0..=20 {
-            assert!((curve.evaluate(n, i as f64 / 20.0).length() - 1.0).abs() < 1e-14);
-        }
-    }
-    // C¹: the angular velocity (as a rotation vector in the key's frame) is
-    // the same arriving at and leaving every interior key.
-    let h = 1e-6;
-    for n in 1..keys.len() - 1 {
-        let velocity = |q: DQuat, sign: f64| {
-            let relative = keys[n].conjugate() * q;
-            let relative = if relative.w < 0.0 {
-                -relative
-            } else {
-                relative
-            };
-            relative.to_scaled_axis() * (sign / h)
-        };
-        let incoming = velocity(curve.evaluate(n - 1, 1.0 - h), -1.0);
-        let outgoing = velocity(curve.evaluate(n, h), 1.0);
-        assert!(
-            (incoming - outgoing).length() < 1e-4 * incoming.length().max(1.0),
-            "angular velocity at key {n}: {incoming} vs {outgoing}"
-        );
-    }
+    assert_passes_through_keys(&curve, &keys);
+    assert_c1_at_interior_keys("SQUAD", &curve, &keys, &uniform_frames(keys.len()));
 }
 
 #[test]
@@ -771,39 +802,9 @@ fn the_smooth_schemes_are_c1_in_time_at_uneven_interior_keys() {
     let values = [10.0, -20.0, 35.0, 30.0, -5.0, 0.0, 60.0, 58.0];
     let rotations = random_rotations(UNEVEN_KEYS.len(), 21);
     let scalar = BezierCurve::timed(&values, &spacing);
+    assert_c1_at_interior_keys("Bezier Euler", &scalar, &values, &UNEVEN_KEYS);
     let bezier = BezierSlerpCurve::timed(&rotations, &spacing);
+    assert_c1_at_interior_keys("Bezier SLERP", &bezier, &rotations, &UNEVEN_KEYS);
     let squad = SquadCurve::timed(&rotations, &spacing);
-    // Velocity per frame just before and just after each interior key.
-    let h = 1e-6;
-    for n in 1..UNEVEN_KEYS.len() - 1 {
-        let key = UNEVEN_KEYS[n] as f64;
-        let (before, t_before) = segment_at(&UNEVEN_KEYS, key - h);
-        let (after, t_after) = (n, h / (UNEVEN_KEYS[n + 1] as f64 - key));
-        let incoming = (values[n] - scalar.evaluate(before, t_before)) / h;
-        let outgoing = (scalar.evaluate(after, t_after) - values[n]) / h;
-        assert!(
-            (incoming - outgoing).abs() < 1e-4 * incoming.abs().max(1.0),
-            "Bezier Euler at key {n}: {incoming} vs {outgoing} per frame"
-        );
-        for (name, curve) in [
-            ("Bezier SLERP", &bezier as &dyn Curve<Value = DQuat>),
-            ("SQUAD", &squad),
-        ] {
-            let velocity = |q: DQuat, sign: f64| {
-                let relative = rotations[n].conjugate() * q;
-                let relative = if relative.w < 0.0 {
-                    -relative
-                } else {
-                    relative
-                };
-                relative.to_scaled_axis() * (sign / h)
-            };
-            let incoming = velocity(curve.evaluate(before, t_before), -1.0);
-            let outgoing = velocity(curve.evaluate(after, t_after), 1.0);
-            assert!(
-                (incoming - outgoing).length() < 1e-4 * incoming.length().max(1.0),
-                "{name} at key {n}: {incoming} vs {outgoing} rad per frame"
-            );
-        }
-    }
+    assert_c1_at_interior_keys("SQUAD", &squad, &rotations, &UNEVEN_KEYS);
 }

@@ -3,11 +3,9 @@
 //! truncation of an encoded file is an error, and random bytes, mutated
 //! files and hand-built adversarial boxes come back as `Ok` or `Err`.
 
-mod mp4_common;
-
 use std::sync::OnceLock;
 
-use mp4_common::{encode_scene, read_video};
+use crate::util::mp4::{encode_scene, read_video};
 use proptest::prelude::*;
 
 /// A small encoded file (64×48, 10 frames) to mutate.

@@ -1,7 +1,5 @@
-mod mp4_common;
-
+use crate::util::mp4::{encode_scene, read_video, render_frame, top_level_boxes};
 use mocap_interp::video::mp4::{EncoderOptions, Mp4Encoder, VideoError};
-use mp4_common::{encode_scene, read_video, render_frame, top_level_boxes};
 use mp4parse::CodecType;
 use openh264::decoder::Decoder;
 use openh264::formats::{RgbSliceU8, YUVBuffer, YUVSource};
@@ -65,7 +63,7 @@ fn round_trip_psnr(hard: bool) -> (f64, f64, usize) {
     let mut rgb = Vec::new();
     for t in 0..n {
         if hard {
-            mp4_common::render_hard_frame(w, h, t, &mut rgb)
+            crate::util::mp4::render_hard_frame(w, h, t, &mut rgb)
         } else {
             render_frame(w, h, t, &mut rgb)
         }
@@ -83,7 +81,7 @@ fn round_trip_psnr(hard: bool) -> (f64, f64, usize) {
         };
         assert_eq!(yuv.dimensions(), (w as usize, h as usize));
         if hard {
-            mp4_common::render_hard_frame(w, h, i as u32, &mut rgb)
+            crate::util::mp4::render_hard_frame(w, h, i as u32, &mut rgb)
         } else {
             render_frame(w, h, i as u32, &mut rgb)
         }

@@ -3,12 +3,10 @@
 //! reading this crate) interpolates each CMU motion with each scheme; our
 //! result must match it rotation by rotation.
 
-mod common;
-
 use std::path::Path;
 use std::process::Command;
 
-use common::*;
+use crate::util::*;
 use mocap_interp::formats::{read_amc, read_asf};
 use mocap_interp::rotation::euler_angle_between;
 use mocap_interp::{Keyframes, Scheme, interpolate};

@@ -5,19 +5,16 @@
 //! With `CI=true` a missing adapter fails these tests; elsewhere they say
 //! so and pass, so a machine without Vulkan can still run the rest.
 
-mod common;
-mod mp4_common;
-
 use std::path::{Path, PathBuf};
 
-use common::*;
+use crate::util::mp4::read_video;
+use crate::util::*;
 use mocap_interp::kinematics::BonePlacement;
 use mocap_interp::render::{
     INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer, SkeletonStyle,
 };
 use mocap_interp::video::{Overlay, VideoRequest, frame_file_name, make_video, mp4_path};
 use mocap_interp::{Keyframes, Kinematics, Motion, Scheme, Skeleton, interpolate};
-use mp4_common::read_video;
 
 const WIDTH: u32 = 640;
 const HEIGHT: u32 = 480;
@@ -35,11 +32,8 @@ const GOLDEN_PIXEL_BUDGET: usize = 640 * 480 / 200;
 fn renderer() -> Option<Renderer> {
     match Renderer::new(WIDTH, HEIGHT) {
         Ok(renderer) => Some(renderer),
-        Err(error) if std::env::var("CI").as_deref() == Ok("true") => {
-            panic!("CI=true and no renderer: {error}")
-        }
         Err(error) => {
-            eprintln!("skipping renderer test: {error}");
+            ci_requires("a graphics adapter", error);
             None
         }
     }
@@ -387,32 +381,14 @@ fn report_renders_a_small_video_spec_end_to_end() {
     if renderer().is_none() {
         return;
     }
-    let dir = tempfile::tempdir().unwrap();
-    let spec_path = dir.path().join("video.toml");
-    std::fs::write(
-        &spec_path,
-        format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
-             [[video]]\nname = \"run-bezier-slerp\"\nmotion = \"run\"\nscheme = \"bezier-slerp\"\nn = 10\nframes = [0, 40]\nstride = 4\n\n\
-             [[video]]\nname = \"run-input\"\nmotion = \"run\"\nframes = [5, 9]\nmp4 = false\n",
-            data_dir().display().to_string()
-        ),
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let output = mocap_interp(&[
-        "report",
-        spec_path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--only",
-        "videos",
-    ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let run = ReportRun::new(&format!(
+        "{RUN_MOTION}\n\
+         [[video]]\nname = \"run-bezier-slerp\"\nmotion = \"run\"\nscheme = \"bezier-slerp\"\nn = 10\nframes = [0, 40]\nstride = 4\n\n\
+         [[video]]\nname = \"run-input\"\nmotion = \"run\"\nframes = [5, 9]\nmp4 = false\n"
+    ))
+    .only("videos");
+    run.run();
+    let out = run.out();
     let frames = std::fs::read_dir(out.join("videos/run-bezier-slerp"))
         .unwrap()
         .count();
@@ -432,32 +408,31 @@ fn report_renders_a_small_video_spec_end_to_end() {
     );
 }
 
+/// `render` of the run clip overlaid on itself, `frames` into `out`.
+fn render_run_clip(out: &Path, frames: &str, extra: &[&str]) -> TestCommand {
+    let (asf, amc) = (data_file("09-run.asf.gz"), data_file("09_06-run.amc.gz"));
+    let args = [
+        "render",
+        path_str(&asf),
+        path_str(&amc),
+        "--overlay",
+        path_str(&amc),
+        "--out",
+        path_str(out),
+        "--frames",
+        frames,
+    ];
+    TestCommand::new(args.iter().chain(extra))
+}
+
 #[test]
 fn render_command_overlays_two_motion_files() {
     if renderer().is_none() {
         return;
     }
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("overlay");
-    let asf = data_file("09-run.asf.gz");
-    let amc = data_file("09_06-run.amc.gz");
-    let output = mocap_interp(&[
-        "render",
-        asf.to_str().unwrap(),
-        amc.to_str().unwrap(),
-        "--overlay",
-        amc.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--frames",
-        "3..7",
-        "--no-mp4",
-    ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let dir = Dir::new();
+    let out = dir.join("overlay");
+    let output = render_run_clip(&out, "3..7", &["--no-mp4"]).succeeds();
     let names: Vec<String> = (3..=7).map(frame_file_name).collect();
     for name in &names {
         let frame = image::open(out.join(name)).unwrap().to_rgba8();
@@ -472,25 +447,22 @@ fn render_command_overlays_two_motion_files() {
     assert!(stdout.contains("wrote 5 frames"), "{stdout}");
 
     // A folder holding anything but frame PNGs is never replaced.
-    let precious = dir.path().join("precious");
-    std::fs::create_dir_all(&precious).unwrap();
-    std::fs::write(precious.join("notes.txt"), "mine").unwrap();
-    let output = mocap_interp(&[
+    let precious = dir.write("precious/notes.txt", "mine");
+    let precious = precious.parent().unwrap();
+    let stderr = TestCommand::new([
         "render",
-        asf.to_str().unwrap(),
-        amc.to_str().unwrap(),
+        path_str(&data_file("09-run.asf.gz")),
+        path_str(&data_file("09_06-run.amc.gz")),
         "--out",
-        precious.to_str().unwrap(),
+        path_str(precious),
         "--frames",
         "0..1",
         "--no-mp4",
-    ]);
-    assert_eq!(output.status.code(), Some(1));
+    ])
+    .fails();
     assert!(
-        String::from_utf8_lossy(&output.stderr)
-            .contains("holds 'notes.txt', which is not a frame PNG"),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
+        stderr.contains("holds 'notes.txt', which is not a frame PNG"),
+        "{stderr}"
     );
     assert_eq!(
         std::fs::read_to_string(precious.join("notes.txt")).unwrap(),
@@ -500,30 +472,20 @@ fn render_command_overlays_two_motion_files() {
 
 #[test]
 fn without_an_adapter_the_error_says_what_to_install() {
-    // Point the Vulkan loader at no driver at all.
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
-        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
-        .args([
-            "render",
-            data_file("09-run.asf.gz").to_str().unwrap(),
-            data_file("09_06-run.amc.gz").to_str().unwrap(),
-        ])
-        .args([
-            "--out",
-            tempfile::tempdir()
-                .unwrap()
-                .path()
-                .join("v")
-                .to_str()
-                .unwrap(),
-            "--frames",
-            "0..1",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(output.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&output.stderr);
+    let dir = Dir::new();
+    let out = dir.join("v");
+    let stderr = TestCommand::new([
+        "render",
+        path_str(&data_file("09-run.asf.gz")),
+        path_str(&data_file("09_06-run.amc.gz")),
+        "--out",
+        path_str(&out),
+        "--frames",
+        "0..1",
+    ])
+    .env("VK_ICD_FILENAMES", NO_VULKAN_DRIVER)
+    .env("VK_DRIVER_FILES", NO_VULKAN_DRIVER)
+    .fails();
     assert!(
         stderr.contains("error: no graphics adapter found"),
         "{stderr}"
@@ -539,37 +501,19 @@ fn without_an_adapter_the_error_says_what_to_install() {
 
 #[test]
 fn a_failed_stage_is_named_and_earlier_outputs_stay() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec_path = dir.path().join("spec.toml");
-    std::fs::write(
-        &spec_path,
-        format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
-             [[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"root\"\naxis = \"y\"\nframes = [0, 50]\nn = 5\nschemes = [\"slerp\"]\n\n\
-             [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 5\nframes = [0, 3]\n",
-            data_dir().display().to_string()
-        ),
-    )
-    .unwrap();
-    let out = dir.path().join("out");
     // The videos stage fails: no Vulkan driver can be found.
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
-        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
-        .args([
-            "report",
-            spec_path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(output.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&output.stderr);
+    let run = ReportRun::new(&format!(
+        "{RUN_MOTION}\n\
+         [[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"root\"\naxis = \"y\"\nframes = [0, 50]\nn = 5\nschemes = [\"slerp\"]\n\n\
+         [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 5\nframes = [0, 3]\n"
+    ))
+    .without_an_adapter();
+    let stderr = run.fails();
     assert!(
         stderr.contains("error: stage 'videos' failed: no graphics adapter found"),
         "{stderr}"
     );
+    let out = run.out();
     for extension in ["png", "svg", "csv"] {
         assert!(
             out.join(format!("graphs/g.{extension}")).exists(),
@@ -586,23 +530,10 @@ fn a_successful_render_prints_only_the_tools_own_lines() {
     if renderer().is_none() {
         return;
     }
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("quiet");
-    let asf = data_file("09-run.asf.gz");
-    let amc = data_file("09_06-run.amc.gz");
-    let output = mocap_interp(&[
-        "render",
-        asf.to_str().unwrap(),
-        amc.to_str().unwrap(),
-        "--overlay",
-        amc.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--frames",
-        "0..5",
-    ]);
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "{stderr}");
+    let dir = Dir::new();
+    let out = dir.join("quiet");
+    let output = render_run_clip(&out, "0..5", &[]).succeeds();
+    let stderr = stderr(&output);
     assert!(mp4_path(&out).exists());
     assert_eq!(stderr, "", "stderr holds nothing but the tool's own lines");
     let stdout = String::from_utf8_lossy(&output.stdout);

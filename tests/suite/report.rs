@@ -2,15 +2,13 @@
 //! end-to-end run whose three outputs agree with each other and whose HTML
 //! refers only to files that exist.
 
-mod common;
-
 use std::path::Path;
 
-use common::*;
-use mocap_interp::Keyframes;
+use crate::util::*;
 use mocap_interp::Scheme;
-use mocap_interp::analysis::error_figures;
+use mocap_interp::analysis::{ErrorFigures, error_figures};
 use mocap_interp::schedule::Schedule;
+use mocap_interp::{Keyframes, Motion};
 
 /// Figures computed from a handful of frames agree with the hand values to this.
 const HAND_TOLERANCE: f64 = 1e-9;
@@ -22,9 +20,23 @@ fn close(actual: f64, expected: f64, what: &str) {
     );
 }
 
+/// The error figures of `interpolated` against `input` (tiny skeleton),
+/// with keys every N + 1 frames.
+fn tiny_figures(input: &Motion, interpolated: &Motion, scheme: Scheme, n: usize) -> ErrorFigures {
+    let keys = Keyframes::uniform(input.frame_count(), n).unwrap();
+    error_figures(
+        &tiny_skeleton(),
+        "tiny",
+        input,
+        interpolated,
+        &keys,
+        scheme.into(),
+        Schedule::Uniform(n),
+    )
+}
+
 #[test]
 fn a_bone_turned_ten_degrees_off_gives_ten_degrees_and_known_centimetres() {
-    let skeleton = tiny_skeleton();
     let input = tiny_motion(&[TinyFrame::default(); 5]);
     let off = TinyFrame {
         arm: [0.0, 0.0, 10.0],
@@ -32,16 +44,7 @@ fn a_bone_turned_ten_degrees_off_gives_ten_degrees_and_known_centimetres() {
     };
     // Keys 0 and 4 (N = 3) are exact; frames 1–3 have the arm 10° off about z.
     let interpolated = tiny_motion(&[TinyFrame::default(), off, off, off, TinyFrame::default()]);
-    let keys = Keyframes::uniform(5, 3).unwrap();
-    let figures = error_figures(
-        &skeleton,
-        "tiny",
-        &input,
-        &interpolated,
-        &keys,
-        Scheme::Slerp.into(),
-        Schedule::Uniform(3),
-    );
+    let figures = tiny_figures(&input, &interpolated, Scheme::Slerp, 3);
     assert_eq!(figures.frames, 3);
     close(figures.joint_angle_degrees.max, 10.0, "max angle");
     assert_eq!(figures.joint_angle_degrees.max_bone.as_deref(), Some("arm"));
@@ -76,23 +79,13 @@ fn a_bone_turned_ten_degrees_off_gives_ten_degrees_and_known_centimetres() {
 
 #[test]
 fn a_root_offset_gives_a_known_root_error() {
-    let skeleton = tiny_skeleton();
     let input = tiny_motion(&[TinyFrame::default(); 3]);
     let moved = TinyFrame {
         root: [3.0, 4.0, 0.0, 0.0, 0.0, 0.0],
         ..TinyFrame::default()
     };
     let interpolated = tiny_motion(&[TinyFrame::default(), moved, TinyFrame::default()]);
-    let keys = Keyframes::uniform(3, 1).unwrap();
-    let figures = error_figures(
-        &skeleton,
-        "tiny",
-        &input,
-        &interpolated,
-        &keys,
-        Scheme::LinearEuler.into(),
-        Schedule::Uniform(1),
-    );
+    let figures = tiny_figures(&input, &interpolated, Scheme::LinearEuler, 1);
     let expected = 5.0 * 2.54 / 0.45;
     close(figures.root_position_cm.rms, expected, "root RMS");
     close(figures.root_position_cm.max, expected, "root max");
@@ -130,36 +123,17 @@ fn escape_html(text: &str) -> String {
 
 #[test]
 fn report_end_to_end_outputs_agree_and_reference_existing_files() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec_path = dir.path().join("small.toml");
-    std::fs::write(
-        &spec_path,
-        format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
-             [[graph]]\nname = \"run-lfemur\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 100]\nn = 10\n\
-             schemes = [\"linear-euler\", \"bezier-slerp\"]\n\n\
-             [[video]]\nname = \"run-slerp\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 10\nframes = [0, 60]\nstride = 6\n\n\
-             [[analysis]]\nmotion = \"run\"\nn = [4, 10]\n",
-            data_dir().display().to_string()
-        ),
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let output = mocap_interp(&[
-        "report",
-        spec_path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    if !output.status.success() {
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        if stderr.contains("no graphics adapter") && std::env::var("CI").as_deref() != Ok("true") {
-            eprintln!("skipping: no renderer here ({stderr})");
-            return;
-        }
-        panic!("report failed: {stderr}\n{stdout}");
-    }
+    let run = ReportRun::new(&format!(
+        "{RUN_MOTION}\n\
+         [[graph]]\nname = \"run-lfemur\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 100]\nn = 10\n\
+         schemes = [\"linear-euler\", \"bezier-slerp\"]\n\n\
+         [[video]]\nname = \"run-slerp\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 10\nframes = [0, 60]\nstride = 6\n\n\
+         [[analysis]]\nmotion = \"run\"\nn = [4, 10]\n"
+    ));
+    let Some(output) = run.run_rendered() else {
+        return;
+    };
+    let (out, stdout) = (run.out(), stdout(&output));
     for file in [
         "report.html",
         "report.md",
@@ -171,10 +145,9 @@ fn report_end_to_end_outputs_agree_and_reference_existing_files() {
     }
     assert!(stdout.contains("done in"), "{stdout}");
 
-    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    let markdown = std::fs::read_to_string(out.join("report.md")).unwrap();
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let html = run.read("report.html");
+    let markdown = run.read("report.md");
+    let summary: serde_json::Value = run.summary();
 
     // Every figure the JSON holds is what the HTML and Markdown tables show.
     let errors = summary["errors"].as_array().unwrap();
@@ -401,29 +374,14 @@ fn at_a_glance_parts_are_there(
 
 #[test]
 fn a_graph_named_like_a_summary_chart_is_refused_before_anything_is_written() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec_path = dir.path().join("clash.toml");
-    std::fs::write(
-        &spec_path,
-        format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
-             [[graph]]\nname = \"bone-error-run\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 100]\nn = 10\n\
-             schemes = [\"slerp\"]\n",
-            data_dir().display().to_string()
-        ),
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let output = mocap_interp(&[
-        "report",
-        spec_path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--only",
-        "graphs,report",
-    ]);
-    assert!(!output.status.success());
-    let stderr = String::from_utf8_lossy(&output.stderr);
+    let run = ReportRun::new(&format!(
+        "{RUN_MOTION}\n\
+         [[graph]]\nname = \"bone-error-run\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 100]\nn = 10\n\
+         schemes = [\"slerp\"]\n"
+    ))
+    .only("graphs,report");
+    let stderr = run.fails();
+    let out = run.out();
     assert!(
         stderr.contains("graph 'bone-error-run'") && stderr.contains("summary chart"),
         "{stderr}"

@@ -1,12 +1,10 @@
 //! No input panics: random byte mutations and truncations of real ASF and
 //! AMC files either parse or give an error that names the file.
 
-mod common;
-
 use std::path::Path;
 use std::sync::OnceLock;
 
-use common::*;
+use crate::util::*;
 use mocap_interp::formats::amc::parse_amc_in_pieces;
 use mocap_interp::formats::{parse_amc, parse_asf, text_from_bytes};
 use mocap_interp::{Keyframes, Scheme, interpolate};
@@ -98,10 +96,7 @@ fn apply(original: &[u8], mutations: &[Mutation]) -> Vec<u8> {
 
 /// Cases per property: 400 locally, 1,000 under `CI=true` (5,000 in all).
 fn cases() -> u32 {
-    match std::env::var("CI").as_deref() {
-        Ok("true") => 1000,
-        _ => 400,
-    }
+    if in_ci() { 1000 } else { 400 }
 }
 
 /// A spec over the run clip, whose text the spec test mutates.

@@ -4,21 +4,11 @@
 //! and symlinks follow one rule, interrupted runs leave nothing behind, and
 //! everything that can be checked is checked before anything is written.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::time::{Duration, Instant};
 
-use common::*;
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn text(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
+use crate::util::*;
 
 /// A folder with the tiny skeleton and a five-frame motion.
 struct Tiny {
@@ -52,14 +42,14 @@ fn tiny_files() -> Tiny {
 fn interpolate_to(tiny: &Tiny, output: &Path) -> Output {
     mocap_interp(&[
         "interpolate",
-        text(&tiny.asf),
-        text(&tiny.amc),
+        path_str(&tiny.asf),
+        path_str(&tiny.amc),
         "--method",
         "slerp",
         "-n",
         "1",
         "-o",
-        text(output),
+        path_str(output),
     ])
 }
 
@@ -126,10 +116,10 @@ fn render_refuses_an_mp4_beside_the_frames_that_is_the_input() {
     let folder = tiny.dir.path().join("v");
     let output = mocap_interp(&[
         "render",
-        text(&tiny.asf),
-        text(&motion),
+        path_str(&tiny.asf),
+        path_str(&motion),
         "--out",
-        text(&folder),
+        path_str(&folder),
     ]);
     assert_refused(&output, "is the input");
     assert_eq!(std::fs::read_to_string(&motion).unwrap(), tiny.amc_text);
@@ -140,26 +130,16 @@ fn render_refuses_an_mp4_beside_the_frames_that_is_the_input() {
 fn the_report_refuses_an_output_that_is_one_of_its_inputs() {
     let tiny = tiny_files();
     // The spec's own data folder doubles as the output folder's graphs/.
-    let data = tiny.dir.path().join("graphs");
-    std::fs::create_dir(&data).unwrap();
-    std::fs::copy(&tiny.asf, data.join("tiny.asf")).unwrap();
-    std::fs::write(data.join("g.csv"), &tiny.amc_text).unwrap();
-    let spec = tiny.dir.path().join("spec.toml");
-    std::fs::write(
-        &spec,
-        "data = \"graphs\"\n[[motion]]\nname = \"m\"\nskeleton = \"tiny.asf\"\nmotion = \"g.csv\"\n\
-         [[graph]]\nname = \"g\"\nmotion = \"m\"\njoint = \"arm\"\naxis = \"x\"\nframes = [0, 4]\nn = 1\nschemes = [\"slerp\"]\n",
-    )
-    .unwrap();
-    let output = mocap_interp(&[
-        "report",
-        text(&spec),
-        "--out",
-        text(tiny.dir.path()),
-        "--only",
-        "graphs",
-    ]);
-    assert_refused(&output, "is the input");
+    let motion = TINY_MOTION_TABLE.replace("tiny.amc", "g.csv");
+    let run = ReportRun::new(&format!(
+        "data = \"out/graphs\"\n{motion}{}",
+        graph_table("g")
+    ))
+    .only("graphs");
+    let data = run.out().join("graphs");
+    run.dir().write(data.join("tiny.asf"), TINY_ASF);
+    run.dir().write(data.join("g.csv"), &tiny.amc_text);
+    assert_refused(&run.output(), "is the input");
     assert_eq!(
         std::fs::read_to_string(data.join("g.csv")).unwrap(),
         tiny.amc_text
@@ -173,7 +153,7 @@ fn a_character_device_output_is_written_into_and_kept() {
     // A null device of our own (as root); elsewhere the system's.
     let node = tiny.dir.path().join("null");
     let made = std::process::Command::new("mknod")
-        .args([text(&node), "c", "1", "3"])
+        .args([path_str(&node), "c", "1", "3"])
         .status()
         .is_ok_and(|status| status.success());
     let device = if made {
@@ -260,16 +240,14 @@ fn a_symlinked_output_is_written_through_to_its_target() {
     assert!(written.contains(":FULLY-SPECIFIED"), "{written}");
 }
 
+/// The tiny motion as a spec's `[[motion]]` table, named `m`.
+const TINY_MOTION_TABLE: &str =
+    "[[motion]]\nname = \"m\"\nskeleton = \"tiny.asf\"\nmotion = \"tiny.amc\"\n";
+
 /// A spec over the tiny data in `tiny.dir` with these extra tables.
 fn tiny_spec(tiny: &Tiny, tables: &str) -> PathBuf {
     let spec = tiny.dir.path().join("spec.toml");
-    std::fs::write(
-        &spec,
-        format!(
-            "data = \".\"\n[[motion]]\nname = \"m\"\nskeleton = \"tiny.asf\"\nmotion = \"tiny.amc\"\n{tables}"
-        ),
-    )
-    .unwrap();
+    std::fs::write(&spec, format!("data = \".\"\n{TINY_MOTION_TABLE}{tables}")).unwrap();
     spec
 }
 
@@ -280,7 +258,14 @@ fn graph_table(name: &str) -> String {
 }
 
 fn report(spec: &Path, out: &Path, only: &str) -> Output {
-    mocap_interp(&["report", text(spec), "--out", text(out), "--only", only])
+    mocap_interp(&[
+        "report",
+        path_str(spec),
+        "--out",
+        path_str(out),
+        "--only",
+        only,
+    ])
 }
 
 #[test]
@@ -417,14 +402,14 @@ fn a_terminated_or_interrupted_interpolate_leaves_nothing() {
         let result = out.join("long.amc.gz");
         let args = [
             "interpolate",
-            text(&asf),
-            text(&amc),
+            path_str(&asf),
+            path_str(&amc),
             "--method",
             "bezier-slerp",
             "-n",
             "4",
             "-o",
-            text(&result),
+            path_str(&result),
         ];
         let status = interrupt(&args, &out, signal, |dir| !hidden_entries(dir).is_empty());
         assert_eq!(status.code(), Some(code), "{signal}: {status:?}");
@@ -440,7 +425,13 @@ fn a_terminated_render_leaves_nothing() {
     let out = dir.path().join("videos");
     std::fs::create_dir(&out).unwrap();
     let folder = out.join("martial");
-    let args = ["render", text(&asf), text(&amc), "--out", text(&folder)];
+    let args = [
+        "render",
+        path_str(&asf),
+        path_str(&amc),
+        "--out",
+        path_str(&folder),
+    ];
     // Interrupt once frames are being written into the partial folder.
     let status = interrupt(&args, &out, "-TERM", |dir| {
         hidden_entries(dir).iter().any(|name| {
@@ -527,8 +518,8 @@ fn a_name_too_long_for_a_file_is_refused_up_front_and_one_that_fits_works() {
 fn plot(tiny: &Tiny, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "plot",
-        text(&tiny.asf),
-        text(&tiny.amc),
+        path_str(&tiny.asf),
+        path_str(&tiny.amc),
         "--joint",
         "arm",
         "--axis",
@@ -538,7 +529,7 @@ fn plot(tiny: &Tiny, out: &Path, extra: &[&str]) -> Output {
         "-n",
         "1",
         "--out",
-        text(out),
+        path_str(out),
     ];
     args.extend_from_slice(extra);
     mocap_interp(&args)
@@ -567,8 +558,8 @@ fn plot_refuses_an_n_that_leaves_nothing_to_interpolate() {
     let out = tiny.dir.path().join("graphs");
     let mut args = vec![
         "plot",
-        text(&tiny.asf),
-        text(&tiny.amc),
+        path_str(&tiny.asf),
+        path_str(&tiny.amc),
         "--joint",
         "arm",
         "--axis",
@@ -578,7 +569,7 @@ fn plot_refuses_an_n_that_leaves_nothing_to_interpolate() {
         "--methods",
         "slerp",
         "--out",
-        text(&out),
+        path_str(&out),
     ];
     let huge = usize::MAX.to_string();
     args.extend(["-n", &huge]);
@@ -592,7 +583,7 @@ fn asf_error(replace: &str, with: &str) -> String {
     let asf = TINY_ASF.replacen(replace, with, 1);
     assert_ne!(asf, TINY_ASF, "{replace}");
     std::fs::write(&tiny.asf, asf).unwrap();
-    let output = mocap_interp(&["info", text(&tiny.asf)]);
+    let output = mocap_interp(&["info", path_str(&tiny.asf)]);
     assert_eq!(output.status.code(), Some(1), "{with}: {}", stderr(&output));
     stderr(&output)
 }
@@ -646,24 +637,17 @@ fn a_bone_key_given_twice_is_an_error_with_file_and_line() {
 #[test]
 fn a_preview_stride_times_a_video_stride_beyond_any_number_is_an_error_not_a_panic() {
     let tiny = tiny_files();
-    let spec = tiny_spec(
-        &tiny,
-        "[[video]]\nname = \"v\"\nmotion = \"m\"\nstride = 4\n",
-    );
-    let out = tiny.dir.path().join("out");
-    let output = mocap_interp(&[
-        "report",
-        text(&spec),
-        "--out",
-        text(&out),
-        "--only",
-        "videos",
-        "--preview-stride",
-        &u64::MAX.to_string(),
-    ]);
+    let run = ReportRun::new(&format!(
+        "{TINY_MOTION_TABLE}[[video]]\nname = \"v\"\nmotion = \"m\"\nstride = 4\n"
+    ))
+    .data(tiny.dir.path())
+    .only("videos")
+    .arg("--preview-stride")
+    .arg(u64::MAX.to_string());
+    let output = run.output();
     assert_refused(&output, "stride");
     assert!(!stderr(&output).contains("panicked"), "{}", stderr(&output));
-    assert!(!out.exists());
+    assert!(!run.out().exists());
 }
 
 // ---- 4. messages ----
@@ -678,14 +662,14 @@ fn each_cause_is_said_once() {
     let message = stderr(&output);
     assert!(message.contains("folder"), "{message}");
     let missing = tiny.dir.path().join("missing.amc");
-    let output = mocap_interp(&["info", text(&tiny.asf), text(&missing)]);
+    let output = mocap_interp(&["info", path_str(&tiny.asf), path_str(&missing)]);
     let message = stderr(&output);
     assert_eq!(
         message.matches("No such file or directory").count(),
         1,
         "{message}"
     );
-    let output = mocap_interp(&["report", text(&missing)]);
+    let output = mocap_interp(&["report", path_str(&missing)]);
     let message = stderr(&output);
     assert_eq!(
         message.matches("No such file or directory").count(),
@@ -698,7 +682,7 @@ fn each_cause_is_said_once() {
 fn control_bytes_in_user_text_are_escaped_in_messages() {
     let tiny = tiny_files();
     std::fs::write(&tiny.asf, TINY_ASF.replace("name arm", "nam\u{1b}[31m arm")).unwrap();
-    let output = mocap_interp(&["info", text(&tiny.asf)]);
+    let output = mocap_interp(&["info", path_str(&tiny.asf)]);
     assert_eq!(output.status.code(), Some(1));
     assert!(!output.stderr.contains(&0x1b), "{:?}", stderr(&output));
     assert!(
@@ -713,7 +697,7 @@ fn a_spec_that_is_not_utf8_gives_its_line_and_column() {
     let tiny = tiny_files();
     let spec = tiny.dir.path().join("spec.toml");
     std::fs::write(&spec, b"data = \".\"\n# caf\xe9\n").unwrap();
-    let output = mocap_interp(&["report", text(&spec)]);
+    let output = mocap_interp(&["report", path_str(&spec)]);
     assert_refused(&output, "spec.toml:2:6:");
 }
 

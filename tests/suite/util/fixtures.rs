@@ -1,6 +1,5 @@
-//! Helpers shared by the integration tests: the CMU data folder and tiny
+//! The tests' data: the CMU clips the project ships in `data/`, and tiny
 //! hand-checkable skeletons and motions written by the tests themselves.
-#![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 
@@ -14,6 +13,11 @@ pub const CMU_MOTIONS: [(&str, &str, usize); 4] = [
     ("07-walk.asf.gz", "07_05-walk.amc.gz", 517),
     ("09-run.asf.gz", "09_06-run.amc.gz", 141),
 ];
+
+/// The run clip (09_06-run, 141 frames) as a spec's `[[motion]]` table,
+/// named `run`: the small motion the report tests use.
+pub const RUN_MOTION: &str =
+    "[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n";
 
 /// The repository's `data/` folder, where the CMU clips ship (gzipped).
 pub fn data_dir() -> PathBuf {
@@ -124,14 +128,6 @@ pub fn read_cmu(index: usize) -> (Skeleton, Motion) {
     let motion =
         mocap_interp::formats::read_amc(data_file(amc), &skeleton).expect("CMU motion parses");
     (skeleton, motion)
-}
-
-/// Runs the `mocap-interp` binary with these arguments.
-pub fn mocap_interp(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
 }
 
 /// Bone indices of the tiny skeleton.

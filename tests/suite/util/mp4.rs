@@ -1,12 +1,9 @@
 //! Shared by the MP4 tests: a synthetic scene to encode, and reading the
 //! encoded files back through a real demuxer ([`demux`]).
-#![allow(dead_code)]
 
 mod demux;
 
-// Each test file uses its own part of this module.
-#[allow(unused_imports)]
-pub use demux::{Mp4Video, read_video, top_level_boxes};
+pub use demux::{read_video, top_level_boxes};
 
 /// Renders frame `t` of a simple scene: white background, a red and a green
 /// rectangle and a blue disc moving smoothly (RGB8, row-major, no padding).

@@ -1,0 +1,28 @@
+//! The integration tests: one test binary (as ripgrep has it), one module per
+//! area, all sharing the fixtures and helpers in [`util`]. Run one area with
+//! `cargo test --release --test suite AREA::` (for example `render::`).
+
+mod util;
+
+mod adaptive;
+mod browser;
+mod bvh;
+mod candidates;
+mod cli;
+mod compare;
+mod data;
+
+mod dofs;
+mod formats;
+mod fresh_clone;
+mod graphs;
+mod incremental;
+mod interpolation;
+mod mp4_demux;
+mod mp4_encode;
+mod reference;
+mod render;
+mod report;
+mod robustness;
+mod rotation;
+mod safety;

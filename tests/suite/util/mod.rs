@@ -1,0 +1,154 @@
+//! What the tests share: the shipped data and tiny hand-built motions
+//! ([`fixtures`]), a temporary folder to write into ([`Dir`]), running the
+//! binary ([`TestCommand`], [`mocap_interp`]) and a whole report
+//! ([`ReportRun`]), reading what it printed ([`stderr`], [`stdout`]), and the
+//! one rule for a missing tool ([`ci_requires`]): under `CI=true` it fails the
+//! test, elsewhere the test says so and skips.
+
+pub mod fixtures;
+pub mod mp4;
+mod report_run;
+
+use std::ffi::OsStr;
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub use fixtures::*;
+pub use report_run::ReportRun;
+
+/// A Vulkan driver list that names no driver: the loader then finds no
+/// graphics adapter (`VK_ICD_FILENAMES`, `VK_DRIVER_FILES`).
+pub const NO_VULKAN_DRIVER: &str = "/nonexistent/icd.json";
+
+/// Whether this run is CI (`CI=true`), where no test may skip.
+pub fn in_ci() -> bool {
+    std::env::var("CI").as_deref() == Ok("true")
+}
+
+/// `what` is missing (a tool, an adapter, a browser) for `why`: under
+/// `CI=true` that fails the test; elsewhere it prints a line saying so, and
+/// the caller skips (returns).
+pub fn ci_requires(what: &str, why: impl Display) {
+    if in_ci() {
+        panic!("CI=true and {what} is missing: {why} (scripts/install-deps installs it)");
+    }
+    eprintln!("skipping: {what} is missing here ({why})");
+}
+
+/// What a run printed on stderr, as text.
+pub fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// What a run printed on stdout, as text.
+pub fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+/// A path as the `&str` a command line takes (the tests' paths are UTF-8).
+pub fn path_str(path: &Path) -> &str {
+    path.to_str().expect("a UTF-8 path")
+}
+
+/// A temporary folder, removed when dropped, with helpers to write into it.
+pub struct Dir {
+    inner: tempfile::TempDir,
+}
+
+impl Dir {
+    pub fn new() -> Self {
+        Dir {
+            inner: tempfile::tempdir().expect("a temporary folder"),
+        }
+    }
+
+    pub fn path(&self) -> &Path {
+        self.inner.path()
+    }
+
+    /// `name` inside the folder (not created).
+    pub fn join(&self, name: impl AsRef<Path>) -> PathBuf {
+        self.inner.path().join(name)
+    }
+
+    /// Writes `contents` to `name` inside the folder (making its parent
+    /// folders) and returns the file's path.
+    pub fn write(&self, name: impl AsRef<Path>, contents: impl AsRef<[u8]>) -> PathBuf {
+        let path = self.join(name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).unwrap();
+        }
+        std::fs::write(&path, contents).unwrap();
+        path
+    }
+}
+
+/// The `mocap-interp` binary with its arguments (and environment), run and
+/// checked: [`TestCommand::succeeds`] fails the test with the run's stderr.
+pub struct TestCommand {
+    command: Command,
+}
+
+impl TestCommand {
+    pub fn new<I, S>(args: I) -> Self
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<OsStr>,
+    {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_mocap-interp"));
+        command.args(args);
+        TestCommand { command }
+    }
+
+    pub fn env(mut self, key: &str, value: impl AsRef<OsStr>) -> Self {
+        self.command.env(key, value);
+        self
+    }
+
+    pub fn current_dir(mut self, dir: &Path) -> Self {
+        self.command.current_dir(dir);
+        self
+    }
+
+    /// Runs it, whatever its exit status.
+    pub fn output(mut self) -> Output {
+        self.command.output().expect("the binary runs")
+    }
+
+    /// Runs it and requires success; the failure shows stderr and stdout.
+    pub fn succeeds(self) -> Output {
+        let output = self.output();
+        assert!(
+            output.status.success(),
+            "mocap-interp failed ({}): {}\n{}",
+            output.status,
+            stderr(&output),
+            stdout(&output)
+        );
+        output
+    }
+
+    /// Runs it and requires exit status 1 (an error); returns its stderr.
+    pub fn fails(self) -> String {
+        let output = self.output();
+        assert_eq!(
+            output.status.code(),
+            Some(1),
+            "expected an error: {}\n{}",
+            stderr(&output),
+            stdout(&output)
+        );
+        stderr(&output)
+    }
+}
+
+/// Runs the `mocap-interp` binary with these arguments, whatever it returns.
+pub fn mocap_interp(args: &[&str]) -> Output {
+    TestCommand::new(args).output()
+}
+
+/// Runs the `mocap-interp` binary with these arguments and requires success.
+pub fn mocap_interp_ok(args: &[&str]) -> Output {
+    TestCommand::new(args).succeeds()
+}
