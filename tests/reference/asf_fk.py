@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Independent ASF/AMC reader and forward kinematics (a test reference).
 
-Written from MOCAP.md alone (the spec of record), without reading the
+Written from docs/MOCAP.md alone (the spec of record), without reading the
 implementation it checks.  numpy + standard library only.
 
 Usage:  python3 asf_fk.py <skeleton.asf[.gz]> <motion.amc[.gz]>

@@ -16,7 +16,7 @@ Input ASF/AMC files may be gzip-compressed: a file whose first two bytes are
 1f 8b is decompressed with the gzip module (whatever its name); any other file
 is read as plain text.
 
-Follows /work/shared/docs/MOCAP.md literally (standard library only, doubles):
+Follows docs/MOCAP.md literally (standard library only, doubles):
   * rotation of a bone: M = Rz(rz) . Ry(ry) . Rx(rx), column vectors, degrees,
     missing dofs are 0;
   * keyframes 0, N+1, 2(N+1), ... <= L-1; frames strictly between two keys get

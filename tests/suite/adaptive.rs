@@ -1,6 +1,6 @@
 //! Adaptive keyframes: `--keys K` gives K sorted keys with both ends,
 //! `--max-error CM` keeps every joint within CM (checked by a forward
-//! kinematics written here from MOCAP.md, not the selector's bookkeeping),
+//! kinematics written here from docs/MOCAP.md, not the selector's bookkeeping),
 //! `--keyframes-out` reproduces the output exactly, and adaptive keys are
 //! never worse than the same number of evenly spread keys.
 
@@ -14,7 +14,7 @@ use mocap_interp::{Keyframes, Motion, Scheme, Skeleton, interpolate};
 use proptest::prelude::*;
 
 /// Joint positions (each bone's end, the root's at the root translation) by
-/// MOCAP.md: `G_b = G_p · C_b · M_b · C_b⁻¹`, `M = Rz·Ry·Rx`.
+/// docs/MOCAP.md: `G_b = G_p · C_b · M_b · C_b⁻¹`, `M = Rz·Ry·Rx`.
 fn joint_positions(skeleton: &Skeleton, motion: &Motion, frame: usize) -> Vec<DVec3> {
     let pose = motion.pose(frame);
     let bones = skeleton.bones();

@@ -1,5 +1,5 @@
 //! The schemes: golden numbers on hand-checkable motions, and the
-//! properties MOCAP.md demands (keys exact, copies, C¹, constant speed, …).
+//! properties docs/MOCAP.md demands (keys exact, copies, C¹, constant speed, …).
 #![allow(clippy::needless_range_loop)] // curves are indexed by key number, as in the formulas
 
 use crate::util::*;

@@ -11,6 +11,7 @@ mod candidates;
 mod cli;
 mod compare;
 mod data;
+mod docs;
 
 mod dofs;
 mod formats;

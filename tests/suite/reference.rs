@@ -1,5 +1,5 @@
 //! Cross-check against an independent implementation: the pure-Python
-//! reference in `tests/reference/` (written from MOCAP.md alone, without
+//! reference in `tests/reference/` (written from docs/MOCAP.md alone, without
 //! reading this crate) interpolates each CMU motion with each scheme; our
 //! result must match it rotation by rotation.
 

@@ -1,4 +1,4 @@
-//! What mocap-interp promises about the user's files (README "What
+//! What mocap-interp promises about the user's files (docs/files.md, "What
 //! mocap-interp promises about your files"): inputs are never touched under
 //! any spelling of their path, outputs are complete or absent, special files
 //! and symlinks follow one rule, interrupted runs leave nothing behind, and
