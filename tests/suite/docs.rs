@@ -1,7 +1,8 @@
 //! The documentation: README.md is the front door (at most 10 KB), every
 //! relative link in README.md, ARCHITECTURE.md and docs/*.md reaches a file
 //! (and its `#anchor` a heading there), and every page in docs/ can be
-//! reached from the README by following links.
+//! reached from the README by following links. The scheme count and names
+//! they state are the registry's.
 
 use std::collections::{BTreeSet, VecDeque};
 use std::path::{Component, Path, PathBuf};
@@ -209,4 +210,34 @@ fn the_link_check_sees_links_and_anchors_as_github_does() {
         normalise(Path::new("docs/../ARCHITECTURE.md")),
         Path::new("ARCHITECTURE.md")
     );
+}
+
+#[test]
+fn the_scheme_count_and_names_said_in_the_docs_are_the_registrys() {
+    use mocap_interp::Scheme;
+    const NUMBERS: [&str; 10] = [
+        "no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
+    ];
+    let count = NUMBERS[Scheme::COUNT];
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let schemes = std::fs::read_to_string(root().join("docs/schemes.md"))
+        .unwrap()
+        .to_lowercase();
+    assert!(
+        readme.contains(&format!("one of {count} schemes")),
+        "README.md: the scheme count"
+    );
+    assert!(
+        env!("CARGO_PKG_DESCRIPTION").contains(&format!("{count} schemes")),
+        "Cargo.toml's description: the scheme count"
+    );
+    for scheme in Scheme::ALL {
+        let name = format!("`{}`", scheme.name());
+        assert!(readme.contains(&name), "README.md names {name}");
+        let title = scheme.title().to_lowercase();
+        assert!(
+            schemes.contains(&title),
+            "docs/schemes.md describes {title}"
+        );
+    }
 }

@@ -12,7 +12,6 @@ mod cli;
 mod compare;
 mod data;
 mod docs;
-
 mod dofs;
 mod formats;
 mod fresh_clone;
