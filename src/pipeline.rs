@@ -344,6 +344,9 @@ pub struct VideosOutput {
     pub adapter: Option<String>,
 }
 
+/// A video to render now: its index in the spec, its frames and reuse key.
+type PendingVideo = (usize, Vec<usize>, Option<Key>);
+
 /// Renders every video of the spec into `<out>/videos/`, one progress bar
 /// each, but for those `reuse` finds up to date; `extra_stride` multiplies
 /// each video's stride (a quick preview). Videos of one motion with the same
@@ -360,8 +363,7 @@ pub fn make_videos(
 ) -> Result<VideosOutput> {
     let mut renderer: Option<Renderer> = None;
     let mut outputs: Vec<Option<Made<VideoOutput>>> = spec.videos.iter().map(|_| None).collect();
-    // Groups of (video index, frames, key) to render together.
-    let mut groups: Vec<Vec<(usize, Vec<usize>, Option<Key>)>> = Vec::new();
+    let mut groups: Vec<Vec<PendingVideo>> = Vec::new();
     for (index, video) in spec.videos.iter().enumerate() {
         let frames = video_frames(video, extra_stride)?;
         let key = reuse.video_key(spec, video, &frames, VIDEO_SIZE);
