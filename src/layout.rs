@@ -8,13 +8,16 @@
 //! <out>/graphs/error-against-n-<motion>.{png,svg,csv}   (summary charts)
 //! <out>/graphs/bone-error-<motion>.{png,svg,csv}
 //! <out>/thumbnails/<scheme>/frame-00000.png   (each scheme's worst frame)
-//! <out>/videos/<name>/frame-00000.png …   (see crate::video::frame_file_name)
-//! <out>/videos/<name>.mp4                 (see crate::video::mp4_path)
+//! <out>/videos/<name>/frame-00000.png …   (frame_file_name)
+//! <out>/videos/<name>.mp4                 (mp4_path)
+//! <out>/videos/<name>.bvh, <name>.amc
 //! <out>/report.html, report.md, summary.json
 //! <out>/.mocap-interp-manifest.json       (see crate::reuse)
 //! ```
 
 use std::path::{Path, PathBuf};
+
+use crate::interpolation::Scheme;
 
 /// The folder of the spec's graphs: `<out>/graphs`.
 pub fn graphs_folder(out: &Path) -> PathBuf {
@@ -32,6 +35,42 @@ pub fn graph_path(out: &Path, name: &str, extension: &str) -> PathBuf {
 /// Where a video's frames go: `<out>/videos/<name>/` (the MP4 beside it).
 pub fn video_folder(out: &Path, name: &str) -> PathBuf {
     out.join("videos").join(name)
+}
+
+/// The MP4 path that goes with a frame folder: `out/videos/x` → `out/videos/x.mp4`.
+pub fn mp4_path(folder: &Path) -> PathBuf {
+    let mut name = folder
+        .file_name()
+        .map(|name| name.to_os_string())
+        .unwrap_or_default();
+    name.push(".mp4");
+    folder.with_file_name(name)
+}
+
+/// The file name of a frame's PNG in a frame folder: `frame-00042.png`
+/// (the 0-based motion frame).
+pub fn frame_file_name(frame: usize) -> String {
+    format!("frame-{frame:05}.png")
+}
+
+/// A frame's PNG in a frame folder.
+pub fn frame_path(folder: &Path, frame: usize) -> PathBuf {
+    folder.join(frame_file_name(frame))
+}
+
+/// Whether a file name is a frame PNG's, as [`frame_file_name`] writes it.
+pub fn is_frame_file(name: &str) -> bool {
+    name.strip_prefix("frame-")
+        .and_then(|rest| rest.strip_suffix(".png"))
+        .is_some_and(|digits| !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// The motion frame of a frame PNG's file name; `None` for any other name.
+pub fn frame_of_file(name: &str) -> Option<usize> {
+    match is_frame_file(name) {
+        true => name["frame-".len()..name.len() - ".png".len()].parse().ok(),
+        false => None,
+    }
 }
 
 /// Where a video's BVH goes when the spec asks for one (`bvh = true`):
@@ -66,7 +105,27 @@ pub fn bone_error_chart_name(motion: &str) -> String {
 }
 
 /// Where a scheme's worst-frame thumbnail goes: `<out>/thumbnails/<name>/`
-/// (a frame folder, see [`crate::video::frame_file_name`]).
+/// (a frame folder, see [`frame_file_name`]).
 pub fn thumbnail_folder(out: &Path, name: &str) -> PathBuf {
     out.join("thumbnails").join(name)
 }
+
+/// The thumbnail folder name (under [`thumbnail_folder`]) of a scheme: its
+/// name; or (`None`) of a motion file labelled `label`: `file-` and the label
+/// in lower-case letters, digits and `-`.
+pub fn thumbnail_name(label: &str, scheme: Option<Scheme>) -> String {
+    match scheme {
+        Some(scheme) => scheme.name().to_string(),
+        None => {
+            let label: String = label
+                .chars()
+                .map(|c| match c.is_ascii_alphanumeric() {
+                    true => c.to_ascii_lowercase(),
+                    false => '-',
+                })
+                .collect();
+            format!("file-{label}")
+        }
+    }
+}
+

@@ -13,6 +13,7 @@ pub mod charts;
 pub mod dofs;
 pub mod formats;
 pub mod graphs;
+pub mod headline;
 pub mod interpolation;
 pub mod kinematics;
 pub mod layout;
@@ -27,6 +28,7 @@ pub mod rotation;
 pub mod schedule;
 pub mod skeleton;
 pub mod spec;
+pub mod stage;
 pub mod timing;
 pub mod video;
 

@@ -258,6 +258,41 @@ impl Reuse {
         state.reused.insert(kind.entry(name));
     }
 
+    /// The files of an output this run reused (see [`Reuse::reuse`]).
+    pub fn reused_files(&self, kind: OutputKind, name: &str) -> Option<Vec<PathBuf>> {
+        let state = self.state();
+        let entry = state.now.get(&kind.entry(name))?.as_ref()?;
+        state
+            .reused
+            .contains(&kind.entry(name))
+            .then(|| self.paths(entry))
+    }
+
+    /// The files an earlier run recorded for an output, when they are all
+    /// still there as recorded (whatever its key: for the outputs of a
+    /// stage that does not run now, so that the report can show them).
+    pub fn earlier_files(&self, kind: OutputKind, name: &str) -> Option<Vec<PathBuf>> {
+        let entry = self.earlier.get(&kind.entry(name))?;
+        let intact = entry
+            .files
+            .par_iter()
+            .all(|file| file_intact(&self.out, file))
+            && entry
+                .folders
+                .iter()
+                .all(|folder| folder_holds_only(&self.out, folder, &entry.files));
+        intact.then(|| self.paths(entry))
+    }
+
+    /// An entry's files, as paths under the output folder.
+    fn paths(&self, entry: &Entry) -> Vec<PathBuf> {
+        entry
+            .files
+            .iter()
+            .map(|file| self.out.join(&file.path))
+            .collect()
+    }
+
     /// Whether the output can be reused as it is (then it counts as reused).
     pub fn reuse(&self, kind: OutputKind, name: &str, key: Option<&Key>) -> bool {
         match self.intact(kind, name, key) {

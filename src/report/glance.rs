@@ -4,8 +4,10 @@
 //! thumbnail of its worst frame). Blocks only: the writers present them.
 
 use super::document::{Block, FRAME_SIZE, Figure, GRAPH_SIZE, Inline, Section, Table, link, text};
-use super::review::{SchemeReview, at_headline, figures_label, timing_at};
-use super::{ChartKind, ChartSummary, Report, fixed};
+use super::review::SchemeReview;
+use crate::headline::{at_headline, figures_label, timing_at};
+use super::{ChartSummary, Report, fixed};
+use crate::stage::ChartKind;
 
 /// "At a glance": the summary lines and the scheme × motion table.
 pub fn summary(report: &Report) -> Option<Section> {
@@ -146,7 +148,7 @@ fn list(sentences: &[String]) -> Block {
 
 /// One scheme's section: method, results, strengths, weaknesses, failures.
 pub fn scheme_section(review: &SchemeReview) -> Section {
-    let slug = super::review::thumbnail_name(review);
+    let slug = super::review::thumbnail_folder_name(review);
     let part = |name: &str| Block::Subheading {
         id: format!("scheme-{slug}-{}", name.to_lowercase().replace(' ', "-")),
         text: name.to_string(),

@@ -22,17 +22,16 @@ use crate::analysis::{ErrorFigures, Measurement, Spread};
 use crate::candidate::Candidate;
 use crate::formats::DofLayout;
 
-use crate::layout::{
-    REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path, thumbnail_folder,
-    video_amc_path, video_bvh_path, video_folder,
-};
-use crate::pipeline::{StageTime, StudyOutput};
-use crate::reuse::{OutputKind, ReusedOutputs};
+use crate::layout::{REPORT_FILES, frame_path, video_folder};
 use crate::schedule::Schedule;
 use crate::spec::{Spec, VideoSpec};
+use crate::stage::{
+    ChartKind, GraphFiles, Made, Output, StageTime, StudyOutput, SummaryChart, ThumbnailFiles,
+    VideoFiles,
+};
 use crate::timing::{Machine, SchemeTiming};
-use crate::video::{VideoOutput, frame_file_name, mp4_path};
-use review::{Headline, ReviewInput, SchemeReview};
+use crate::headline::Headline;
+use review::{ReviewInput, SchemeReview};
 
 /// Candidates in `summary.json`: by name (a scheme's, a file's label).
 fn candidate_names<S: serde::Serializer>(
@@ -212,16 +211,6 @@ pub struct Report {
     pub findings: Vec<String>,
 }
 
-/// What a summary chart shows.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ChartKind {
-    /// Joint-position error against N, per scheme.
-    ErrorGrowth,
-    /// Joint-angle error of the worst bones, per scheme, at a headline N.
-    BoneErrors,
-}
-
 /// A summary chart and its files (relative paths).
 #[derive(Clone, Debug, Serialize)]
 pub struct ChartSummary {
@@ -252,17 +241,20 @@ pub struct StudySummary {
     pub result: StudyResult,
 }
 
-/// What the pipeline measured and wrote in this run, for the report.
+/// What the pipeline measured and wrote in this run (and the outputs an
+/// earlier run left, of the stages that did not run), for the report.
 pub struct RunResults<'a> {
     pub out: &'a Path,
-    pub videos: &'a [VideoOutput],
+    pub graphs: &'a [Output<GraphFiles>],
+    pub study_figures: &'a [Output<GraphFiles>],
+    pub videos: &'a [Output<VideoFiles>],
+    pub charts: &'a [Output<SummaryChart>],
+    pub thumbnails: &'a [Output<ThumbnailFiles>],
     pub renderer: Option<String>,
     pub errors: Vec<ErrorFigures>,
     pub timings: Vec<SchemeTiming>,
     pub studies: &'a [StudyOutput],
     pub stages: &'a [StageTime],
-    /// The outputs this run reused from an earlier one.
-    pub reused: &'a ReusedOutputs,
     /// What ASF dofs cost each video whose AMC keeps to them (by name).
     pub asf_dof_costs: &'a [(String, Measurement)],
 }
@@ -278,23 +270,6 @@ fn file_name(path: &Path) -> String {
     path.file_name()
         .map(|name| name.to_string_lossy().into_owned())
         .unwrap_or_default()
-}
-
-/// Frames of a video folder on disk, increasing.
-fn frames_on_disk(folder: &Path) -> Vec<usize> {
-    let mut frames: Vec<usize> = std::fs::read_dir(folder)
-        .into_iter()
-        .flatten()
-        .filter_map(|entry| {
-            let name = entry.ok()?.file_name().to_string_lossy().into_owned();
-            name.strip_prefix("frame-")?
-                .strip_suffix(".png")?
-                .parse()
-                .ok()
-        })
-        .collect();
-    frames.sort_unstable();
-    frames
 }
 
 /// Frames around `centre` from those available: the nearest, and two
@@ -330,15 +305,18 @@ fn motion_summaries(spec: &Spec) -> Vec<MotionSummary> {
         .collect()
 }
 
-/// The graphs whose files are in the output folder (made now or earlier).
-fn graph_summaries(spec: &Spec, out: &Path, reused: &ReusedOutputs) -> Vec<GraphSummary> {
+/// The graphs whose files the run returned (made now or earlier).
+fn graph_summaries(spec: &Spec, run: &RunResults<'_>) -> Vec<GraphSummary> {
     spec.graphs
         .iter()
-        .filter(|graph| graph_path(out, &graph.name, "png").exists())
-        .map(|graph| {
+        .filter_map(|graph| {
+            let output = run
+                .graphs
+                .iter()
+                .find(|output| output.files.name == graph.name)?;
             let motion = &spec.motions[graph.motion];
-            let path = |extension: &str| relative(out, &graph_path(out, &graph.name, extension));
-            GraphSummary {
+            let [png, svg, csv] = output.files.paths().map(|path| relative(run.out, path));
+            Some(GraphSummary {
                 name: graph.name.clone(),
                 motion: motion.name.clone(),
                 joint: motion.skeleton.bone(graph.joint).name.clone(),
@@ -346,32 +324,37 @@ fn graph_summaries(spec: &Spec, out: &Path, reused: &ReusedOutputs) -> Vec<Graph
                 frames: [*graph.frames.start(), *graph.frames.end()],
                 schedule: graph.schedule,
                 schemes: graph.schemes.clone(),
-                png: path("png"),
-                svg: path("svg"),
-                csv: path("csv"),
-                reused: reused.contains(OutputKind::Graph, &graph.name),
-            }
+                png,
+                svg,
+                csv,
+                reused: output.made == Made::Reused,
+            })
         })
         .collect()
 }
 
-/// The keyframe studies of this run, with their figures if on disk.
+/// The keyframe studies of this run, with their figures where the run
+/// returned them.
 fn study_summaries(spec: &Spec, run: &RunResults<'_>) -> Vec<StudySummary> {
     run.studies
         .iter()
         .map(|study| {
             let motion = &spec.motions[study.motion];
-            let existing = |extension: &str| {
-                let path = graph_path(run.out, &study.name, extension);
-                path.exists().then(|| relative(run.out, &path))
+            let figure = run
+                .study_figures
+                .iter()
+                .find(|figure| figure.files.name == study.name);
+            let [png, svg, csv] = match figure {
+                Some(figure) => figure.files.paths().map(|path| Some(relative(run.out, path))),
+                None => [None, None, None],
             };
             StudySummary {
                 name: study.name.clone(),
                 motion: motion.name.clone(),
                 frames: motion.motion.frame_count(),
-                png: existing("png"),
-                svg: existing("svg"),
-                csv: existing("csv"),
+                png,
+                svg,
+                csv,
                 reused: study.reused,
                 result: study.result.clone(),
             }
@@ -391,11 +374,11 @@ pub struct AmcSummary {
     pub asf_dof_cost_cm: Option<Spread>,
 }
 
-fn amc_summary(run: &RunResults<'_>, video: &VideoSpec) -> Option<AmcSummary> {
+fn amc_summary(run: &RunResults<'_>, video: &VideoSpec, files: &VideoFiles) -> Option<AmcSummary> {
     let layout = video.amc?;
-    let path = video_amc_path(run.out, &video.name);
-    path.exists().then(|| AmcSummary {
-        path: relative(run.out, &path),
+    let path = files.amc.as_ref()?;
+    Some(AmcSummary {
+        path: relative(run.out, path),
         dofs: match layout {
             DofLayout::ThreeDof => "3",
             DofLayout::Asf => "asf",
@@ -412,9 +395,25 @@ fn amc_summary(run: &RunResults<'_>, video: &VideoSpec) -> Option<AmcSummary> {
 fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoSummary {
     let out = run.out;
     let motion = &spec.motions[video.motion];
-    let folder = video_folder(out, &video.name);
-    let available = frames_on_disk(&folder);
-    let in_range: Vec<usize> = available
+    let output = run
+        .videos
+        .iter()
+        .find(|output| output.files.name == video.name);
+    let files = match output {
+        Some(output) => output.files.clone(),
+        None => VideoFiles {
+            name: video.name.clone(),
+            folder: video_folder(out, &video.name),
+            frames: Vec::new(),
+            mp4: None,
+            bvh: None,
+            amc: None,
+            rendered: None,
+        },
+    };
+    let folder = &files.folder;
+    let in_range: Vec<usize> = files
+        .frames
         .iter()
         .copied()
         .filter(|frame| video.frames.contains(frame))
@@ -432,7 +431,7 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
     let centre = worst_frame.unwrap_or(*video.frames.start());
     let strip_frame = |frame: usize| StripFrame {
         frame,
-        png: relative(out, &folder.join(frame_file_name(frame))),
+        png: relative(out, &frame_path(folder, frame)),
     };
     let strip: Vec<StripFrame> = strip_around(&in_range, centre)
         .into_iter()
@@ -442,12 +441,7 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         .iter()
         .min_by_key(|&&frame| (frame as i64 - centre as i64).abs())
         .map(|&frame| strip_frame(frame));
-    let mp4 = mp4_path(&folder);
-    let rendered = run
-        .videos
-        .iter()
-        .find(|output| output.folder == folder)
-        .map(|output| RenderStats {
+    let rendered = files.rendered.as_ref().map(|output| RenderStats {
             frames: output.frames,
             seconds: output.took.as_secs_f64(),
             frames_per_second: output.frames_per_second(),
@@ -462,19 +456,15 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         motion: motion.name.clone(),
         scheme: video.scheme.as_ref().map(|overlay| overlay.scheme.clone()),
         schedule: video.scheme.as_ref().map(|overlay| overlay.schedule),
-        mp4: (video.mp4 && mp4.exists()).then(|| relative(out, &mp4)),
-        amc: amc_summary(run, video),
-        bvh: video
-            .bvh
-            .then(|| video_bvh_path(out, &video.name))
-            .filter(|path| path.exists())
-            .map(|path| relative(out, &path)),
-        frames_folder: relative(out, &folder),
+        mp4: files.mp4.as_ref().map(|path| relative(out, path)),
+        amc: amc_summary(run, video, &files),
+        bvh: files.bvh.as_ref().map(|path| relative(out, path)),
+        frames_folder: relative(out, folder),
         poster,
         strip,
         worst_frame,
         rendered,
-        reused: run.reused.contains(OutputKind::Video, &video.name),
+        reused: output.is_some_and(|output| output.made == Made::Reused),
         curve,
     }
 }
@@ -531,59 +521,46 @@ fn share_curve_scales(videos: &mut [VideoSummary]) {
     }
 }
 
-/// The summary charts whose files are in the output folder.
-fn chart_summaries(spec: &Spec, headlines: &[Headline], out: &Path) -> Vec<ChartSummary> {
-    let mut charts = Vec::new();
-    for motion in &spec.motions {
-        let headline = headlines.iter().find(|h| h.motion == motion.name);
-        let kinds = [
-            (
-                ChartKind::ErrorGrowth,
-                error_growth_chart_name(&motion.name),
-                None,
-            ),
-            (
-                ChartKind::BoneErrors,
-                bone_error_chart_name(&motion.name),
-                headline.map(|h| h.n),
-            ),
-        ];
-        for (kind, name, n) in kinds {
-            if !graph_path(out, &name, "png").exists() {
-                continue;
-            }
-            let path = |extension: &str| relative(out, &graph_path(out, &name, extension));
-            charts.push(ChartSummary {
-                kind,
-                motion: motion.name.clone(),
-                n,
-                png: path("png"),
-                svg: path("svg"),
-                csv: path("csv"),
-                name,
-            });
-        }
-    }
+/// The summary charts the run returned.
+fn chart_summaries(out: &Path, charts: &[Output<SummaryChart>]) -> Vec<ChartSummary> {
     charts
+        .iter()
+        .map(|chart| {
+            let chart = &chart.files;
+            let [png, svg, csv] = chart.files.paths().map(|path| relative(out, path));
+            ChartSummary {
+                name: chart.files.name.clone(),
+                kind: chart.kind,
+                motion: chart.motion.clone(),
+                n: chart.n,
+                png,
+                svg,
+                csv,
+            }
+        })
+        .collect()
 }
 
-/// Each review's worst-frame thumbnail, where its PNG is on disk.
-fn add_thumbnails(reviews: &mut [SchemeReview], out: &Path) {
+/// Each review's worst-frame thumbnail, where the run returned it.
+fn add_thumbnails(
+    reviews: &mut [SchemeReview],
+    out: &Path,
+    thumbnails: &[Output<ThumbnailFiles>],
+) {
     for review in reviews {
         let Some(worst) = &review.worst else { continue };
-        let folder = thumbnail_folder(out, &review::thumbnail_name(review));
-        let png = folder.join(frame_file_name(worst.frame));
-        if png.exists() {
-            review.thumbnail = Some(relative(out, &png));
-        }
+        let name = review::thumbnail_folder_name(review);
+        let thumbnail = thumbnails
+            .iter()
+            .find(|thumbnail| thumbnail.files.name == name && thumbnail.files.frame == worst.frame);
+        review.thumbnail = thumbnail.map(|thumbnail| relative(out, &thumbnail.files.png));
     }
 }
 
 impl Report {
     pub fn build(spec: &Spec, run: RunResults<'_>) -> Report {
-        let out = run.out;
         let motions = motion_summaries(spec);
-        let graphs = graph_summaries(spec, out, run.reused);
+        let graphs = graph_summaries(spec, &run);
         let mut videos: Vec<VideoSummary> = spec
             .videos
             .iter()
@@ -614,7 +591,7 @@ impl Report {
                 .then(a.scheme.cmp(&b.scheme))
         });
         let machine = Machine::this();
-        let headlines = review::headlines(spec, &errors);
+        let headlines = crate::headline::headlines(spec, &errors);
         let input = ReviewInput {
             spec,
             errors: &errors,
@@ -623,11 +600,11 @@ impl Report {
         };
         let summary = review::summary_lines(&input, &studies);
         let mut reviews = review::scheme_reviews(&input);
-        add_thumbnails(&mut reviews, out);
+        add_thumbnails(&mut reviews, run.out, run.thumbnails);
         let mut findings = summary.clone();
         findings.extend(reviews.iter().flat_map(|r| r.sentences().cloned()));
         findings.extend(narrative::adaptive_findings(&studies));
-        let charts = chart_summaries(spec, &headlines, out);
+        let charts = chart_summaries(run.out, run.charts);
         Report {
             generated_by: format!("mocap-interp {}", env!("CARGO_PKG_VERSION")),
             spec: spec.path.display().to_string(),

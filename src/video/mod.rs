@@ -21,6 +21,7 @@ use anyhow::{Context, Result, anyhow};
 
 use crate::interpolation::Keyframes;
 use crate::kinematics::Kinematics;
+use crate::layout::{frame_file_name, is_frame_file, mp4_path};
 use crate::motion::Motion;
 use crate::output::{
     OutputError, PartialFolder, check_file, check_replaceable_folder, write_bytes_atomically,
@@ -82,21 +83,6 @@ impl VideoOutput {
     pub fn frames_per_second(&self) -> f64 {
         self.frames as f64 / self.took.as_secs_f64().max(1e-9)
     }
-}
-
-/// The MP4 path that goes with a frame folder: `out/videos/x` → `out/videos/x.mp4`.
-pub fn mp4_path(folder: &Path) -> PathBuf {
-    let mut name = folder
-        .file_name()
-        .map(|name| name.to_os_string())
-        .unwrap_or_default();
-    name.push(".mp4");
-    folder.with_file_name(name)
-}
-
-/// The file name of a frame's PNG.
-pub fn frame_file_name(frame: usize) -> String {
-    format!("frame-{frame:05}.png")
 }
 
 /// A rendered frame on its way through the pipeline.
@@ -229,7 +215,7 @@ pub fn make_video(
     let size = renderer.size();
     let kinematics = Kinematics::new(request.skeleton);
     let head = request.skeleton.bone_index("head");
-    let partial = PartialFolder::create(&request.folder, is_frame_file_name, FRAME_FILES)?;
+    let partial = PartialFolder::create(&request.folder, is_frame_file, FRAME_FILES)?;
     let mp4_fps = mp4_frames_per_second(&request.frames, request.motion_fps);
 
     let (to_png, png_frames) = sync_channel::<(usize, Vec<u8>)>(QUEUE_DEPTH);
@@ -319,18 +305,11 @@ pub fn make_video(
 /// What a frame folder may hold, for messages.
 const FRAME_FILES: &str = "a frame PNG (frame-00000.png …)";
 
-/// Whether a file name is a frame PNG's, as [`frame_file_name`] writes it.
-fn is_frame_file_name(name: &str) -> bool {
-    name.strip_prefix("frame-")
-        .and_then(|rest| rest.strip_suffix(".png"))
-        .is_some_and(|digits| !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()))
-}
-
 /// Checks, before anything is rendered or written, that a video's outputs
 /// may be written: the frame folder is no input and holds only frame PNGs
 /// (it is replaced as a whole), and `<folder>.mp4` is no input.
 pub fn check_video_outputs(folder: &Path, write_mp4: bool) -> Result<(), OutputError> {
-    check_replaceable_folder(folder, is_frame_file_name, FRAME_FILES)?;
+    check_replaceable_folder(folder, is_frame_file, FRAME_FILES)?;
     if write_mp4 {
         check_file(&mp4_path(folder))?;
     }

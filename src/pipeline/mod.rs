@@ -1,0 +1,379 @@
+//! The `report` run: [`run`] makes everything a checked [`Spec`] declares,
+//! in stages, each writing its outputs under the output folder and
+//! returning the files it wrote ([`crate::stage`]): the graphs
+//! (`out/graphs/<name>.{png,svg,csv}`), the videos
+//! (`out/videos/<name>/frame-00000.png` …, `out/videos/<name>.mp4`), and
+//! the report (`out/report.html`, `out/report.md`, `out/summary.json`),
+//! which is built from what the stages returned. [`check_outputs`] checks
+//! every output of the chosen stages before any stage writes (the rules are
+//! [`crate::output`]'s). Each output is made only when [`crate::reuse`]
+//! finds no up-to-date one from an earlier run.
+//!
+//! ```no_run
+//! # fn main() -> anyhow::Result<()> {
+//! use mocap_interp::pipeline::{Quiet, RunOptions, run};
+//! use mocap_interp::spec::Spec;
+//!
+//! let spec = Spec::load("report.toml".as_ref(), None)?;
+//! let outcome = run(&spec, &RunOptions::new("out"), &mut Quiet)?;
+//! println!("{} files", outcome.files().len());
+//! # Ok(())
+//! # }
+//! ```
+
+mod check;
+pub mod graphs;
+mod interpolations;
+mod measure;
+mod studies;
+mod summary_charts;
+mod thumbnails;
+pub mod videos;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+
+use crate::headline::headlines;
+use crate::layout::thumbnail_folder;
+use crate::report::{Report, RunResults};
+use crate::reuse::Reuse;
+use crate::spec::{AnalysisCase, Spec};
+use crate::stage::{
+    GraphFiles, Made, Output, Stage, StageTime, StudyOutput, SummaryChart, ThumbnailFiles,
+    VideoFiles, timed,
+};
+
+pub use check::check_outputs;
+pub use graphs::{make_graphs, series_for, write_graph};
+pub use interpolations::{Interpolated, Interpolations};
+pub use measure::{TIMING_BUDGET, analyse, time_schemes};
+pub use studies::{run_studies, write_studies};
+pub use summary_charts::make_summary_charts;
+pub use thumbnails::make_thumbnails;
+pub use videos::{
+    VIDEO_SIZE, VideosOutput, asf_dof_costs, make_videos, video_frames, video_progress_bar,
+};
+
+/// How to run a report.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// The output folder.
+    pub out: PathBuf,
+    /// The stages to run; empty: every stage.
+    pub only: Vec<Stage>,
+    /// Render only every K-th frame of each video (on top of the spec's own
+    /// stride): a quick preview. 1: every frame.
+    pub preview_stride: usize,
+    /// Make every output anew, also those an earlier run left up to date.
+    pub force: bool,
+    /// Stages the caller ran before (reading the spec): the report lists
+    /// them first.
+    pub earlier_stages: Vec<StageTime>,
+}
+
+impl RunOptions {
+    /// Every stage into `out`, every frame, reusing what is up to date.
+    pub fn new(out: impl Into<PathBuf>) -> RunOptions {
+        RunOptions {
+            out: out.into(),
+            only: Vec::new(),
+            preview_stride: 1,
+            force: false,
+            earlier_stages: Vec::new(),
+        }
+    }
+
+    /// Whether the run runs `stage`.
+    pub fn runs(&self, stage: Stage) -> bool {
+        self.only.is_empty() || self.only.contains(&stage)
+    }
+
+    /// Whether the run renders the worst-frame thumbnails: it writes the
+    /// report and renders videos.
+    pub fn renders_thumbnails(&self, spec: &Spec) -> bool {
+        self.runs(Stage::Report) && self.runs(Stage::Videos) && !spec.videos.is_empty()
+    }
+}
+
+/// Where a run says what it did: a line per output or group of outputs,
+/// and a bar per video while it renders.
+pub trait Progress {
+    /// A line of what the run did ("  wrote out/report.md").
+    fn line(&mut self, line: &str);
+
+    /// A bar for rendering a video's frames (hidden unless a caller shows it).
+    fn video_bar(&mut self, name: &str, frames: usize) -> indicatif::ProgressBar {
+        let _ = (name, frames);
+        indicatif::ProgressBar::hidden()
+    }
+}
+
+/// A [`Progress`] that says nothing.
+pub struct Quiet;
+
+impl Progress for Quiet {
+    fn line(&mut self, _line: &str) {}
+}
+
+/// What a run made, and the files each stage returned. For a stage that
+/// did not run, the outputs an earlier run left ([`Made::Earlier`]) are
+/// listed when the report stage ran (the report shows them).
+#[derive(Default)]
+pub struct RunOutcome {
+    pub graphs: Vec<Output<GraphFiles>>,
+    pub studies: Vec<StudyOutput>,
+    /// The keyframe studies' figures.
+    pub study_figures: Vec<Output<GraphFiles>>,
+    pub videos: Vec<Output<VideoFiles>>,
+    /// The adapter the videos were rendered with, when any was rendered.
+    pub renderer: Option<String>,
+    pub charts: Vec<Output<SummaryChart>>,
+    pub thumbnails: Vec<Output<ThumbnailFiles>>,
+    /// `report.html`, `report.md`, `summary.json`, when written.
+    pub report: Vec<PathBuf>,
+    /// Each stage's time, those of [`RunOptions::earlier_stages`] first.
+    pub stages: Vec<StageTime>,
+}
+
+impl RunOutcome {
+    /// Every file the outcome names, whichever way it was made.
+    pub fn files(&self) -> Vec<PathBuf> {
+        let graphs = self.graphs.iter().chain(&self.study_figures);
+        let graphs = graphs.map(|graph| &graph.files);
+        let charts = self.charts.iter().map(|chart| &chart.files.files);
+        let mut files: Vec<PathBuf> = graphs
+            .chain(charts)
+            .flat_map(|files| files.paths().map(Path::to_path_buf))
+            .collect();
+        files.extend(self.videos.iter().flat_map(|video| video.files.paths()));
+        files.extend(self.thumbnails.iter().map(|thumb| thumb.files.png.clone()));
+        files.extend(self.report.iter().cloned());
+        files
+    }
+}
+
+/// Runs the chosen stages of `spec` into `options.out`, saying what it does
+/// to `progress`.
+pub fn run(spec: &Spec, options: &RunOptions, progress: &mut impl Progress) -> Result<RunOutcome> {
+    check_outputs(spec, options)?;
+    let reuse = Reuse::load(&options.out, options.force);
+    for note in reuse.notes() {
+        progress.line(&format!("  {note}"));
+    }
+    let mut times = options.earlier_stages.clone();
+    let cases = cases_for(spec, options);
+    let interpolations = timed("interpolate", &mut times, || {
+        Interpolations::for_cases(spec, &cases)
+    })?;
+    let mut outcome = RunOutcome::default();
+    let studies_run = options.runs(Stage::Graphs) || options.runs(Stage::Report);
+    if studies_run && !spec.studies.is_empty() {
+        outcome.studies = timed("keyframe studies", &mut times, || {
+            run_studies(spec, &reuse)
+        })?;
+    }
+    for study in outcome.studies.iter().filter(|study| study.reused) {
+        progress.line(&format!(
+            "  reused the results of keyframe study '{}'",
+            study.name
+        ));
+    }
+    let run = Stages {
+        spec,
+        options,
+        reuse: &reuse,
+        interpolations: &interpolations,
+    };
+    if options.runs(Stage::Graphs) {
+        run.graphs(&mut outcome, &mut times, progress)?;
+    }
+    if options.runs(Stage::Videos) && !spec.videos.is_empty() {
+        run.videos(&mut outcome, &mut times, progress)?;
+    }
+    if options.runs(Stage::Report) {
+        run.earlier_outputs(&mut outcome);
+        run.report(&mut outcome, &mut times, progress)?;
+    }
+    outcome.stages = times;
+    Ok(outcome)
+}
+
+/// The cases to interpolate: those the chosen stages show (the report
+/// measures all).
+fn cases_for(spec: &Spec, options: &RunOptions) -> Vec<AnalysisCase> {
+    if options.runs(Stage::Report) {
+        return spec.analysis_cases();
+    }
+    let mut cases = Vec::new();
+    if options.runs(Stage::Graphs) {
+        cases.extend(spec.graph_cases());
+    }
+    if options.runs(Stage::Videos) {
+        cases.extend(spec.video_cases());
+    }
+    cases
+}
+
+/// What every stage of a run reads.
+struct Stages<'a> {
+    spec: &'a Spec,
+    options: &'a RunOptions,
+    reuse: &'a Reuse,
+    interpolations: &'a Interpolations,
+}
+
+/// The verb of a line for an output made this way.
+fn verb(made: Made) -> &'static str {
+    match made {
+        Made::Now => "wrote",
+        Made::Reused => "reused",
+        Made::Unchanged | Made::Earlier => "kept",
+    }
+}
+
+impl Stages<'_> {
+    /// The graphs and the keyframe studies' figures.
+    fn graphs(
+        &self,
+        outcome: &mut RunOutcome,
+        times: &mut Vec<StageTime>,
+        progress: &mut impl Progress,
+    ) -> Result<()> {
+        let (spec, out, reuse) = (self.spec, self.options.out.as_path(), self.reuse);
+        outcome.graphs = timed("graphs", times, || {
+            make_graphs(spec, self.interpolations, out, reuse)
+        })?;
+        outcome.study_figures = write_studies(spec, &outcome.studies, out, reuse)?;
+        for graph in outcome.graphs.iter().chain(&outcome.study_figures) {
+            progress.line(&format!(
+                "  {} {} (and .svg, .csv)",
+                verb(graph.made),
+                graph.files.png.display()
+            ));
+        }
+        Ok(())
+    }
+
+    /// The videos, with a bar each while they render.
+    fn videos(
+        &self,
+        outcome: &mut RunOutcome,
+        times: &mut Vec<StageTime>,
+        progress: &mut impl Progress,
+    ) -> Result<()> {
+        let (spec, out, reuse) = (self.spec, self.options.out.as_path(), self.reuse);
+        let stride = self.options.preview_stride;
+        let rendered = timed("videos", times, || {
+            make_videos(spec, self.interpolations, out, stride, progress, reuse)
+        })?;
+        outcome.renderer = rendered.adapter;
+        for video in &rendered.videos {
+            progress.line(&videos::video_line(&video.files));
+        }
+        outcome.videos = rendered.videos;
+        Ok(())
+    }
+
+    /// The outputs of the stages that did not run, as an earlier run left
+    /// them: the report shows them.
+    fn earlier_outputs(&self, outcome: &mut RunOutcome) {
+        let (spec, out, reuse) = (self.spec, self.options.out.as_path(), self.reuse);
+        if !self.options.runs(Stage::Graphs) {
+            outcome.graphs = graphs::earlier_graphs(spec, out, reuse);
+            outcome.study_figures = studies::earlier_figures(spec, out, reuse);
+        }
+        if !self.options.runs(Stage::Videos) {
+            outcome.videos = videos::earlier_videos(spec, out, reuse);
+        }
+    }
+
+    /// Error figures, timings, the summary charts, the thumbnails and the
+    /// written report.
+    fn report(
+        &self,
+        outcome: &mut RunOutcome,
+        times: &mut Vec<StageTime>,
+        progress: &mut impl Progress,
+    ) -> Result<()> {
+        let (spec, out) = (self.spec, self.options.out.as_path());
+        let errors = timed("error figures", times, || {
+            Ok(analyse(spec, self.interpolations))
+        })?;
+        let timings = timed("timing", times, || time_schemes(spec))?;
+        let headlines = headlines(spec, &errors);
+        let force = self.options.force;
+        outcome.charts = timed("summary charts", times, || {
+            make_summary_charts(spec, &errors, &headlines, out, force)
+        })?;
+        for chart in &outcome.charts {
+            let png = chart.files.files.png.display();
+            match chart.made {
+                Made::Unchanged => progress.line(&format!("  kept {png} (and .svg, .csv): unchanged")),
+                _ => progress.line(&format!("  wrote {png} (and .svg, .csv)")),
+            }
+        }
+        outcome.thumbnails = self.thumbnails(&errors, &headlines, times, progress)?;
+        // The report lists the stages before it (its own time is printed below).
+        let stages = times.clone();
+        let report = Report::build(
+            spec,
+            RunResults {
+                out,
+                graphs: &outcome.graphs,
+                study_figures: &outcome.study_figures,
+                videos: &outcome.videos,
+                charts: &outcome.charts,
+                thumbnails: &outcome.thumbnails,
+                renderer: outcome.renderer.clone(),
+                errors,
+                timings,
+                studies: &outcome.studies,
+                stages: &stages,
+                asf_dof_costs: &asf_dof_costs(spec, self.interpolations),
+            },
+        );
+        outcome.report = timed("report", times, || report.write(out))?;
+        for path in &outcome.report {
+            progress.line(&format!("  wrote {}", path.display()));
+        }
+        Ok(())
+    }
+
+    /// Each candidate's worst frame: rendered when the run renders videos,
+    /// else an earlier run's.
+    fn thumbnails(
+        &self,
+        errors: &[crate::analysis::ErrorFigures],
+        headlines: &[crate::headline::Headline],
+        times: &mut Vec<StageTime>,
+        progress: &mut impl Progress,
+    ) -> Result<Vec<Output<ThumbnailFiles>>> {
+        let (spec, out, reuse) = (self.spec, self.options.out.as_path(), self.reuse);
+        if !self.options.renders_thumbnails(spec) {
+            return Ok(thumbnails::earlier_thumbnails(
+                spec, errors, headlines, out, reuse,
+            ));
+        }
+        let thumbnails = timed("thumbnails", times, || {
+            make_thumbnails(spec, self.interpolations, errors, headlines, out, reuse)
+        })?;
+        let made = thumbnails
+            .iter()
+            .filter(|thumbnail| thumbnail.made == Made::Now)
+            .count();
+        let folder = thumbnail_folder(out, "");
+        match thumbnails.len() - made {
+            0 if made > 0 => progress.line(&format!(
+                "  wrote {} ({made} worst frames)",
+                folder.display()
+            )),
+            0 => {}
+            kept => progress.line(&format!(
+                "  {}: {made} worst frame(s) rendered, {kept} reused",
+                folder.display()
+            )),
+        }
+        Ok(thumbnails)
+    }
+}
