@@ -9,11 +9,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::analysis::ErrorFigures;
+use crate::headline::{figures_label, figures_n};
 use crate::plot::{
     FONT, GRAPH_SIZE, LABEL_FONT_SIZE, PlotError, TICK_FONT_SIZE, TITLE_FONT_SIZE,
     candidate_colour, encode_png, plot_error, register_fonts,
 };
-use crate::headline::{figures_label, figures_n};
 
 /// How many bones the per-bone chart shows (those with the largest error).
 pub const BONES_SHOWN: usize = 12;

@@ -148,4 +148,3 @@ pub struct WorstMoment {
     pub bone: String,
     pub cm: f64,
 }
-

@@ -128,4 +128,3 @@ pub fn thumbnail_name(label: &str, scheme: Option<Scheme>) -> String {
         }
     }
 }
-

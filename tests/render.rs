@@ -12,10 +12,10 @@ use std::path::{Path, PathBuf};
 
 use common::*;
 use mocap_interp::kinematics::BonePlacement;
+use mocap_interp::layout::{frame_file_name, mp4_path};
 use mocap_interp::render::{
     INPUT_STYLE, INTERPOLATED_STYLE, PosedSkeleton, Renderer, SkeletonStyle,
 };
-use mocap_interp::layout::{frame_file_name, mp4_path};
 use mocap_interp::video::{Overlay, VideoRequest, make_video};
 use mocap_interp::{Keyframes, Kinematics, Motion, Scheme, Skeleton, interpolate};
 use mp4_common::read_video;

@@ -128,7 +128,11 @@ fn make_graph(
 pub fn earlier_graphs(spec: &Spec, out: &Path, reuse: &Reuse) -> Vec<Output<GraphFiles>> {
     spec.graphs
         .iter()
-        .filter(|graph| reuse.earlier_files(OutputKind::Graph, &graph.name).is_some())
+        .filter(|graph| {
+            reuse
+                .earlier_files(OutputKind::Graph, &graph.name)
+                .is_some()
+        })
         .map(|graph| Output {
             made: Made::Earlier,
             files: GraphFiles::of(out, &graph.name),

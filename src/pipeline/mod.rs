@@ -169,9 +169,7 @@ pub fn run(spec: &Spec, options: &RunOptions, progress: &mut impl Progress) -> R
     let mut outcome = RunOutcome::default();
     let studies_run = options.runs(Stage::Graphs) || options.runs(Stage::Report);
     if studies_run && !spec.studies.is_empty() {
-        outcome.studies = timed("keyframe studies", &mut times, || {
-            run_studies(spec, &reuse)
-        })?;
+        outcome.studies = timed("keyframe studies", &mut times, || run_studies(spec, &reuse))?;
     }
     for study in outcome.studies.iter().filter(|study| study.reused) {
         progress.line(&format!(
@@ -309,7 +307,9 @@ impl Stages<'_> {
         for chart in &outcome.charts {
             let png = chart.files.files.png.display();
             match chart.made {
-                Made::Unchanged => progress.line(&format!("  kept {png} (and .svg, .csv): unchanged")),
+                Made::Unchanged => {
+                    progress.line(&format!("  kept {png} (and .svg, .csv): unchanged"))
+                }
                 _ => progress.line(&format!("  wrote {png} (and .svg, .csv)")),
             }
         }

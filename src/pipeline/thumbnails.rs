@@ -31,12 +31,7 @@ struct Wanted {
 /// The thumbnails the report shows: each candidate's worst frame at a
 /// headline N (the registry's schemes first, then the motion files), where
 /// its case is one the report measures.
-fn wanted(
-    spec: &Spec,
-    errors: &[ErrorFigures],
-    headlines: &[Headline],
-    out: &Path,
-) -> Vec<Wanted> {
+fn wanted(spec: &Spec, errors: &[ErrorFigures], headlines: &[Headline], out: &Path) -> Vec<Wanted> {
     let cases = spec.analysis_cases();
     let mut candidates: Vec<Candidate> = Scheme::ALL.map(Candidate::Scheme).to_vec();
     for file in &spec.files {

@@ -5,8 +5,8 @@
 
 use super::document::{Block, FRAME_SIZE, Figure, GRAPH_SIZE, Inline, Section, Table, link, text};
 use super::review::SchemeReview;
-use crate::headline::{at_headline, figures_label, timing_at};
 use super::{ChartSummary, Report, fixed};
+use crate::headline::{at_headline, figures_label, timing_at};
 use crate::stage::ChartKind;
 
 /// "At a glance": the summary lines and the scheme × motion table.

@@ -22,6 +22,7 @@ use crate::analysis::{ErrorFigures, Measurement, Spread};
 use crate::candidate::Candidate;
 use crate::formats::DofLayout;
 
+use crate::headline::Headline;
 use crate::layout::{REPORT_FILES, frame_path, video_folder};
 use crate::schedule::Schedule;
 use crate::spec::{Spec, VideoSpec};
@@ -30,7 +31,6 @@ use crate::stage::{
     VideoFiles,
 };
 use crate::timing::{Machine, SchemeTiming};
-use crate::headline::Headline;
 use review::{ReviewInput, SchemeReview};
 
 /// Candidates in `summary.json`: by name (a scheme's, a file's label).
@@ -345,7 +345,10 @@ fn study_summaries(spec: &Spec, run: &RunResults<'_>) -> Vec<StudySummary> {
                 .iter()
                 .find(|figure| figure.files.name == study.name);
             let [png, svg, csv] = match figure {
-                Some(figure) => figure.files.paths().map(|path| Some(relative(run.out, path))),
+                Some(figure) => figure
+                    .files
+                    .paths()
+                    .map(|path| Some(relative(run.out, path))),
                 None => [None, None, None],
             };
             StudySummary {
@@ -442,15 +445,15 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         .min_by_key(|&&frame| (frame as i64 - centre as i64).abs())
         .map(|&frame| strip_frame(frame));
     let rendered = files.rendered.as_ref().map(|output| RenderStats {
-            frames: output.frames,
-            seconds: output.took.as_secs_f64(),
-            frames_per_second: output.frames_per_second(),
-            average_png_kib: output.png_bytes as f64 / output.frames.max(1) as f64 / 1024.0,
-            mp4_mib: output
-                .mp4
-                .as_ref()
-                .map(|_| output.mp4_bytes as f64 / (1024.0 * 1024.0)),
-        });
+        frames: output.frames,
+        seconds: output.took.as_secs_f64(),
+        frames_per_second: output.frames_per_second(),
+        average_png_kib: output.png_bytes as f64 / output.frames.max(1) as f64 / 1024.0,
+        mp4_mib: output
+            .mp4
+            .as_ref()
+            .map(|_| output.mp4_bytes as f64 / (1024.0 * 1024.0)),
+    });
     VideoSummary {
         name: video.name.clone(),
         motion: motion.name.clone(),
@@ -542,11 +545,7 @@ fn chart_summaries(out: &Path, charts: &[Output<SummaryChart>]) -> Vec<ChartSumm
 }
 
 /// Each review's worst-frame thumbnail, where the run returned it.
-fn add_thumbnails(
-    reviews: &mut [SchemeReview],
-    out: &Path,
-    thumbnails: &[Output<ThumbnailFiles>],
-) {
+fn add_thumbnails(reviews: &mut [SchemeReview], out: &Path, thumbnails: &[Output<ThumbnailFiles>]) {
     for review in reviews {
         let Some(worst) = &review.worst else { continue };
         let name = review::thumbnail_folder_name(review);

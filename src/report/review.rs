@@ -9,11 +9,10 @@ use crate::analysis::ErrorFigures;
 use crate::candidate::{Candidate, FileCandidate};
 use crate::headline::{
     Headline, WorstMoment, at_headline, figures_label, figures_n, n_of, scheme_in, timing_at,
-    timing_n,
-    worst_moment,
+    timing_n, worst_moment,
 };
-use crate::layout::thumbnail_name;
 use crate::interpolation::Scheme;
+use crate::layout::thumbnail_name;
 use crate::spec::Spec;
 use crate::timing::SchemeTiming;
 
