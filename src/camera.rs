@@ -1,4 +1,4 @@
-//! The course player's default camera (MOCAP.md): 640×480, 45° vertical
+//! The course player's default camera (docs/MOCAP.md): 640×480, 45° vertical
 //! field of view, near 0.01, far 200, view = translate(0, 0, −5) · Rx(+15°) ·
 //! Ry(−25°), world Y up, skeleton lengths scaled by 0.06. The renderer and
 //! the tests that check where joints land on screen share this one camera.

@@ -9,6 +9,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::analysis::ErrorFigures;
+use crate::csv_text::csv_text;
 use crate::headline::{figures_label, figures_n};
 use crate::plot::{
     FONT, GRAPH_SIZE, LABEL_FONT_SIZE, PlotError, TICK_FONT_SIZE, TITLE_FONT_SIZE,
@@ -93,19 +94,17 @@ impl<'a> ErrorGrowth<'a> {
 
     /// The points as CSV: scheme, N, RMS and largest joint-position error.
     pub fn csv(&self) -> String {
-        let mut csv = String::from("scheme,n,position_rms_cm,position_max_cm\n");
-        for (_, members) in &self.series {
-            for figures in members {
-                csv += &format!(
-                    "{},{},{},{}\n",
-                    figures_label(figures),
-                    n_of(figures),
-                    figures.joint_position_cm.rms,
-                    figures.joint_position_cm.max
-                );
-            }
-        }
-        csv
+        let header = ["scheme", "n", "position_rms_cm", "position_max_cm"];
+        let rows = self.series.iter().flat_map(|(_, members)| members.iter());
+        let rows = rows.map(|figures| {
+            vec![
+                figures_label(figures).to_string(),
+                n_of(figures).to_string(),
+                figures.joint_position_cm.rms.to_string(),
+                figures.joint_position_cm.max.to_string(),
+            ]
+        });
+        csv_text(&header, rows)
     }
 
     fn panel<DB: DrawingBackend>(
@@ -273,17 +272,13 @@ impl<'a> BoneErrors<'a> {
 
     /// The bars as CSV: bone, then each scheme's RMS joint-angle error.
     pub fn csv(&self) -> String {
-        let labels: Vec<&str> = self.group.iter().map(|f| figures_label(f)).collect();
-        let mut csv = format!("bone,{}\n", labels.join(","));
-        for bone in &self.bones {
-            let values: Vec<String> = self
-                .group
-                .iter()
-                .map(|f| self.value(f, bone).to_string())
-                .collect();
-            csv += &format!("{bone},{}\n", values.join(","));
-        }
-        csv
+        let mut header = vec!["bone"];
+        header.extend(self.group.iter().map(|f| figures_label(f)));
+        let rows = self.bones.iter().map(|bone| {
+            let values = self.group.iter().map(|f| self.value(f, bone).to_string());
+            std::iter::once(bone.to_string()).chain(values).collect()
+        });
+        csv_text(&header, rows)
     }
 }
 

@@ -4,7 +4,7 @@
 //! following the ASF dofs read as intended (`interpolate --dofs asf`).
 //!
 //! A bone's rotation is `Rz(rz) · Ry(ry) · Rx(rx)` with its missing axes at
-//! 0 (MOCAP.md), so a bone with dofs on axes A before B (in x, y, z order)
+//! 0 (docs/MOCAP.md), so a bone with dofs on axes A before B (in x, y, z order)
 //! turns by the quaternion `q_B(b) · q_A(a)`. Written with the half-angle
 //! pairs `u = (cos b/2, sin b/2)` and `v = (cos a/2, sin a/2)`, that product
 //! is `Σ u_i v_j E_ij` over the orthonormal quaternions `E = [[1, e_A],

@@ -2,10 +2,10 @@
 //! over a frame range and the same channel of each scheme's result, plus the
 //! keyframes in the range (each scheme's own: adaptive keys differ by scheme). Computing only; [`crate::plot`] draws it.
 
-use std::fmt::Write as _;
 use std::ops::RangeInclusive;
 
 use crate::candidate::Candidate;
+use crate::csv_text::csv_text;
 use crate::interpolation::Keyframes;
 use crate::motion::Motion;
 use crate::rotation::{Axis, nearest_equivalent_euler};
@@ -104,29 +104,15 @@ impl GraphSeries {
     /// The plotted series as CSV: `frame,input,<scheme>,<scheme>…`, one row a
     /// frame, numbers in shortest round-trip form.
     pub fn to_csv(&self) -> String {
-        let mut text = String::from("frame,input");
-        for series in &self.schemes {
-            text.push(',');
-            text.push_str(series.scheme.name());
-        }
-        text.push('\n');
-        for (row, frame) in self.frames.iter().enumerate() {
-            write!(
-                text,
-                "{frame},{}",
-                crate::formats::format_number(self.input[row])
-            )
-            .expect("String");
-            for series in &self.schemes {
-                write!(
-                    text,
-                    ",{}",
-                    crate::formats::format_number(series.values[row])
-                )
-                .expect("String");
-            }
-            text.push('\n');
-        }
-        text
+        let mut header = vec!["frame", "input"];
+        header.extend(self.schemes.iter().map(|series| series.scheme.name()));
+        let rows = self.frames.iter().enumerate().map(|(row, frame)| {
+            let values = self.schemes.iter().map(|series| series.values[row]);
+            let numbers = std::iter::once(self.input[row]).chain(values);
+            std::iter::once(frame.to_string())
+                .chain(numbers.map(crate::formats::format_number))
+                .collect()
+        });
+        csv_text(&header, rows)
     }
 }

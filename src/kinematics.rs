@@ -1,5 +1,5 @@
 //! Forward kinematics: the world rotation and end points of every bone for a
-//! pose (MOCAP.md): `G_b = G_p · C_b · M_b · C_b⁻¹`, `G_root = C_root · M_root · C_root⁻¹`;
+//! pose (docs/MOCAP.md): `G_b = G_p · C_b · M_b · C_b⁻¹`, `G_root = C_root · M_root · C_root⁻¹`;
 //! a bone starts where its parent ends and ends at `start + G_b · (direction · length)`;
 //! the root sits at the AMC root translation. Positions are in ASF/AMC length
 //! units; [`crate::skeleton::Units::centimetres_per_unit`] converts.

@@ -10,6 +10,7 @@ pub mod analysis;
 pub mod camera;
 pub mod candidate;
 pub mod charts;
+pub mod csv_text;
 pub mod dofs;
 pub mod formats;
 pub mod graphs;

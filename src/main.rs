@@ -7,14 +7,25 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// The long help's first lines, naming the schemes from the registry.
+fn long_about() -> String {
+    let titles: Vec<&str> = mocap_interp::Scheme::ALL
+        .map(|scheme| scheme.title())
+        .to_vec();
+    let (last, others) = titles.split_last().expect("the registry has schemes");
+    format!(
+        "Keeps every (N+1)-th frame of a motion as a keyframe and rebuilds the dropped frames \
+         with {} or {last} interpolation. With no command, runs `report report.toml`.",
+        others.join(", ")
+    )
+}
+
 #[derive(Parser)]
 #[command(
     name = "mocap-interp",
     version,
     about = "Motion-capture keyframe interpolation for CMU ASF/AMC files",
-    long_about = "Keeps every (N+1)-th frame of a motion as a keyframe and rebuilds the \
-                  dropped frames with linear Euler, Bezier Euler, SLERP or Bezier SLERP \
-                  interpolation. With no command, runs `report report.toml`."
+    long_about = long_about()
 )]
 struct Cli {
     #[command(subcommand)]

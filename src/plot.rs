@@ -9,6 +9,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::candidate::Candidate;
+use crate::csv_text::csv_text;
 use crate::graphs::GraphSeries;
 use crate::interpolation::Scheme;
 use crate::schedule::Schedule;
@@ -471,22 +472,28 @@ impl RateDistortion<'_> {
 
     /// The points as CSV, one row per scheme and key count.
     pub fn csv(&self) -> String {
-        let mut csv = String::from(
-            "scheme,adaptive_keys,adaptive_rms_cm,adaptive_max_cm,uniform_n,uniform_keys,uniform_rms_cm,uniform_max_cm\n",
-        );
-        for point in &self.study.points {
-            csv += &format!(
-                "{},{},{},{},{},{},{},{}\n",
-                point.scheme,
-                point.keys,
-                point.adaptive.rms_cm,
-                point.adaptive.max_cm,
-                point.uniform_n,
-                point.uniform_keys,
-                point.uniform.rms_cm,
-                point.uniform.max_cm
-            );
-        }
-        csv
+        let header = [
+            "scheme",
+            "adaptive_keys",
+            "adaptive_rms_cm",
+            "adaptive_max_cm",
+            "uniform_n",
+            "uniform_keys",
+            "uniform_rms_cm",
+            "uniform_max_cm",
+        ];
+        let rows = self.study.points.iter().map(|point| {
+            vec![
+                point.scheme.to_string(),
+                point.keys.to_string(),
+                point.adaptive.rms_cm.to_string(),
+                point.adaptive.max_cm.to_string(),
+                point.uniform_n.to_string(),
+                point.uniform_keys.to_string(),
+                point.uniform.rms_cm.to_string(),
+                point.uniform.max_cm.to_string(),
+            ]
+        });
+        csv_text(&header, rows)
     }
 }

@@ -2,12 +2,12 @@
 //! quaternions, the equivalent Euler triple nearest another, shorter-arc
 //! slerp, and the geodesic angle between two rotations.
 //!
-//! Conventions (MOCAP.md): an AMC triple `(rx, ry, rz)` is the matrix
+//! Conventions (docs/MOCAP.md): an AMC triple `(rx, ry, rz)` is the matrix
 //! `M = Rz(rz) · Ry(ry) · Rx(rx)` acting on column vectors (Rx applied first).
 
 use glam::{DMat3, DQuat, DVec3, DVec4};
 
-/// Below this `cos(ry)` (MOCAP.md: 16 machine epsilons) the matrix → Euler
+/// Below this `cos(ry)` (docs/MOCAP.md: 16 machine epsilons) the matrix → Euler
 /// conversion treats the rotation as gimbal-locked and sets `rz = 0`.
 pub const GIMBAL_LOCK_COS: f64 = 16.0 * f64::EPSILON;
 
@@ -116,7 +116,7 @@ pub fn euler_to_quat(euler_degrees: DVec3) -> DQuat {
 }
 
 /// The AMC triple (degrees, each in (−180°, 180°]) of a rotation matrix,
-/// by MOCAP.md's formula for `M = Rz · Ry · Rx`.
+/// by docs/MOCAP.md's formula for `M = Rz · Ry · Rx`.
 pub fn matrix_to_euler(m: DMat3) -> DVec3 {
     // glam is column-major: m.col(c)[r] is R(r, c).
     let r = |row: usize, col: usize| m.col(col)[row];

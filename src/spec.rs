@@ -826,8 +826,8 @@ impl FileCandidates<'_> {
     }
 }
 
-/// A file candidate's label: plain text that names a CSV column and table
-/// rows, and no scheme's name.
+/// A file candidate's label: printable text (a CSV column's name, quoted as
+/// CSV quotes it, and table rows'), and no scheme's name.
 fn check_label(
     locator: &Locator<'_>,
     value: &Spanned<toml::Value>,
@@ -837,14 +837,8 @@ fn check_label(
         Some("is empty".to_string())
     } else if label.chars().count() > 40 {
         Some("is longer than 40 characters".to_string())
-    } else if let Some(c) = label
-        .chars()
-        .find(|c| c.is_control() || matches!(c, ',' | '"'))
-    {
-        Some(format!(
-            "holds {}, which a CSV column name cannot",
-            c.escape_default()
-        ))
+    } else if let Some(c) = label.chars().find(|c| c.is_control()) {
+        Some(format!("holds {}, a control character", c.escape_default()))
     } else if label.parse::<Scheme>().is_ok()
         || Scheme::ALL
             .iter()

@@ -138,8 +138,8 @@ fn a_bad_motion_file_entry_is_an_error_at_its_place_in_the_spec() {
             "spec.toml:9:12: label 'Bezier SLERP' is taken by a built-in column or scheme",
         ),
         (
-            analysis("{ file = \"mine.amc\", label = \"a,b\" }"),
-            "spec.toml:9:12: label 'a,b' holds ,, which a CSV column name cannot",
+            analysis("{ file = \"mine.amc\", label = \"a\\tb\" }"),
+            "spec.toml:9:12: label 'a\tb' holds \\t, a control character",
         ),
         (
             analysis("{ file = \"mine.amc\", label = \"m\", n = 3 }"),
@@ -179,4 +179,44 @@ fn a_bad_motion_file_entry_is_an_error_at_its_place_in_the_spec() {
         })
         .collect();
     assert!(mismatches.is_empty(), "{}", mismatches.join("\n\n"));
+}
+
+#[test]
+fn a_label_with_a_comma_and_a_quote_is_quoted_in_every_csv() {
+    let data = data_with_a_candidate();
+    let label = r#"{ file = "mine.amc", label = "my \"best\", v2" }"#;
+    let spec = format!(
+        "{RUN}\n[[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\nframes = [0, 20]\nn = 10\nschemes = [\"slerp\", {label}]\n\n\
+         [[analysis]]\nmotion = \"run\"\nn = [10]\nschemes = [\"slerp\", {label}]\n"
+    );
+    let spec_path = data.path().join("spec.toml");
+    std::fs::write(&spec_path, spec).unwrap();
+    let out = data.path().join("out");
+    let output = mocap_interp(&[
+        "report",
+        &spec_path.display().to_string(),
+        "--data",
+        &data.path().display().to_string(),
+        "--out",
+        &out.display().to_string(),
+        "--only",
+        "graphs,report",
+    ]);
+    assert!(output.status.success(), "{output:?}");
+    let quoted = r#""my ""best"", v2""#;
+    let graph = std::fs::read_to_string(out.join("graphs/g.csv")).unwrap();
+    assert_eq!(
+        graph.lines().next(),
+        Some(format!("frame,input,slerp,{quoted}").as_str())
+    );
+    assert!(graph.lines().skip(1).all(|row| row.split(',').count() == 4));
+    let bones = std::fs::read_to_string(out.join("graphs/bone-error-run.csv")).unwrap();
+    assert!(
+        bones
+            .lines()
+            .next()
+            .unwrap()
+            .ends_with(&format!(",{quoted}")),
+        "{bones}"
+    );
 }

@@ -1,5 +1,5 @@
 //! Adaptive keyframes: choosing which frames to keep from the error they
-//! leave (MOCAP.md, "Adaptive keyframes"). The error is the joint-position
+//! leave (docs/MOCAP.md, "Adaptive keyframes"). The error is the joint-position
 //! error the report measures — every joint of every frame against the input,
 //! by forward kinematics, in centimetres — for the scheme that will
 //! interpolate. A budget of keys always keeps the first and the last frame,

@@ -136,37 +136,7 @@ pub fn parse_amc_in_pieces(
     skeleton: &Skeleton,
     pieces: usize,
 ) -> Result<Motion, FormatError> {
-    // Header: keywords up to the first frame number.
-    let mut forced_3dof = false;
-    let mut body_line = 1;
-    let mut body_offset = 0;
-    for line in content_lines(path, text) {
-        if !line.text.starts_with(':') {
-            body_line = line.number;
-            break;
-        }
-        let keyword = line.text.split_whitespace().next().unwrap_or("");
-        match keyword.to_ascii_uppercase().as_str() {
-            FORCE_3DOF => forced_3dof = true,
-            ":RADIANS" => {
-                return Err(
-                    line.error("angles in radians (:RADIANS) are not supported; expected :DEGREES")
-                );
-            }
-            _ => {}
-        }
-        body_line = line.number + 1;
-    }
-    // Byte offset of the body's first line.
-    for _ in 1..body_line {
-        match text[body_offset..].find('\n') {
-            Some(at) => body_offset += at + 1,
-            None => {
-                body_offset = text.len();
-                break;
-            }
-        }
-    }
+    let (forced_3dof, body_line, body_offset) = read_header(path, text)?;
 
     let layouts = bone_layouts(skeleton, forced_3dof);
     let slot_of = layouts
@@ -244,6 +214,43 @@ pub fn parse_amc_in_pieces(
         frame_count,
         channels,
     ))
+}
+
+/// An AMC file's header, the keywords up to the first frame number: whether
+/// it is `:FULLY-SPECIFIED` 3-dof, and the line and byte offset its body
+/// starts at.
+fn read_header(path: &Path, text: &str) -> Result<(bool, usize, usize), FormatError> {
+    let mut forced_3dof = false;
+    let mut body_line = 1;
+    let mut body_offset = 0;
+    for line in content_lines(path, text) {
+        if !line.text.starts_with(':') {
+            body_line = line.number;
+            break;
+        }
+        let keyword = line.text.split_whitespace().next().unwrap_or("");
+        match keyword.to_ascii_uppercase().as_str() {
+            FORCE_3DOF => forced_3dof = true,
+            ":RADIANS" => {
+                return Err(
+                    line.error("angles in radians (:RADIANS) are not supported; expected :DEGREES")
+                );
+            }
+            _ => {}
+        }
+        body_line = line.number + 1;
+    }
+    // Byte offset of the body's first line.
+    for _ in 1..body_line {
+        match text[body_offset..].find('\n') {
+            Some(at) => body_offset += at + 1,
+            None => {
+                body_offset = text.len();
+                break;
+            }
+        }
+    }
+    Ok((forced_3dof, body_line, body_offset))
 }
 
 /// Splits an AMC body into pieces that each begin with a frame-number line

@@ -420,29 +420,7 @@ impl Parser<'_> {
                 let angles = vector(line, &tokens[..4], LARGEST_ANGLE)?;
                 draft.axis = Some((angles, axis_order(line, values[3])?));
             }
-            "dof" => {
-                if tokens.len() == 1 {
-                    return Err(line.error("'dof' needs at least one of rx, ry, rz"));
-                }
-                let mut dofs = Vec::new();
-                for name in &tokens[1..] {
-                    let dof = match name.to_ascii_lowercase().as_str() {
-                        "rx" => Dof::Rx,
-                        "ry" => Dof::Ry,
-                        "rz" => Dof::Rz,
-                        _ => {
-                            return Err(line.error(format_args!(
-                                "dof '{name}' is not supported (expected rx, ry or rz)"
-                            )));
-                        }
-                    };
-                    if dofs.contains(&dof) {
-                        return Err(line.error(format_args!("dof '{name}' is listed twice")));
-                    }
-                    dofs.push(dof);
-                }
-                draft.dofs = dofs;
-            }
+            "dof" => draft.dofs = dof_list(line, &tokens)?,
             "limits" => {
                 draft.in_limits = true;
                 let rest = line.text["limits".len()..].trim_start();
@@ -614,6 +592,31 @@ impl Parser<'_> {
 
 /// Reads `(min max)` pairs from `text` (part of a `limits` line or a
 /// continuation line) into the draft.
+/// A bone's `dof` line: at least one of rx, ry, rz, none twice.
+fn dof_list(line: &SourceLine<'_>, tokens: &[&str]) -> Result<Vec<Dof>, FormatError> {
+    if tokens.len() == 1 {
+        return Err(line.error("'dof' needs at least one of rx, ry, rz"));
+    }
+    let mut dofs = Vec::new();
+    for name in &tokens[1..] {
+        let dof = match name.to_ascii_lowercase().as_str() {
+            "rx" => Dof::Rx,
+            "ry" => Dof::Ry,
+            "rz" => Dof::Rz,
+            _ => {
+                return Err(line.error(format_args!(
+                    "dof '{name}' is not supported (expected rx, ry or rz)"
+                )));
+            }
+        };
+        if dofs.contains(&dof) {
+            return Err(line.error(format_args!("dof '{name}' is listed twice")));
+        }
+        dofs.push(dof);
+    }
+    Ok(dofs)
+}
+
 fn limit_tokens(
     line: &SourceLine<'_>,
     text: &str,

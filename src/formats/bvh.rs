@@ -1,4 +1,4 @@
-//! BVH export (MOCAP.md "BVH export"): a skeleton and a motion as the
+//! BVH export (docs/MOCAP.md "BVH export"): a skeleton and a motion as the
 //! Biovision hierarchy that Blender, MotionBuilder and game engines import.
 //!
 //! - **Joints.** One joint per ASF bone, named after it, placed at the bone's

@@ -45,7 +45,7 @@ pub trait RotationCurve: Curve<Value = DQuat> + Sized {
 }
 
 /// The times of the keys, for curves whose control points must take uneven
-/// intervals into account (MOCAP.md, "Keyframes that are not uniform in
+/// intervals into account (docs/MOCAP.md, "Keyframes that are not uniform in
 /// time"). With `h_n = k_{n+1} − k_n`:
 ///
 /// - at an interior key n the tangent is stretched by

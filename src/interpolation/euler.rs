@@ -1,5 +1,5 @@
 //! Per-channel curves through scalar keys (Euler angles, root translation):
-//! linear, and the cubic Bezier of MOCAP.md with control points pulled to 1/3.
+//! linear, and the cubic Bezier of docs/MOCAP.md with control points pulled to 1/3.
 
 use super::curve::{ChannelCurve, Curve, KeySpacing};
 
@@ -43,7 +43,7 @@ pub fn de_casteljau(control: &BezierSegment, t: f64) -> f64 {
     lerp(left, right, t)
 }
 
-/// The piecewise cubic Bezier through scalar keys `p_0 … p_m` (MOCAP.md,
+/// The piecewise cubic Bezier through scalar keys `p_0 … p_m` (docs/MOCAP.md,
 /// scheme 2): interior control points from `ā_n = ((2p_n − p_{n−1}) + p_{n+1})/2`,
 /// `a_n = p_n + (ā_n − p_n)/3`, `b_n = p_n − (ā_n − p_n)/3`; the end keys
 /// reflect their neighbour; with two keys the segment is a straight line.
@@ -69,7 +69,7 @@ impl Curve for BezierCurve {
 }
 
 impl BezierCurve {
-    /// The curve through keys one time unit apart (MOCAP.md's formulas).
+    /// The curve through keys one time unit apart (docs/MOCAP.md's formulas).
     pub fn new(p: &[f64]) -> Self {
         BezierCurve::timed(p, &KeySpacing::uniform(p.len()))
     }

@@ -1,5 +1,5 @@
 //! Rotation curves through unit-quaternion keys: SLERP, Shoemake's Bezier
-//! SLERP with control points pulled to 1/3, and SQUAD (MOCAP.md, schemes
+//! SLERP with control points pulled to 1/3, and SQUAD (docs/MOCAP.md, schemes
 //! 3–5). SLERP and Bezier SLERP take the shorter arc everywhere; SQUAD's
 //! slerps are plain, on sign-consistent keys.
 
@@ -145,7 +145,7 @@ impl RotationCurve for BezierSlerpCurve {
 }
 
 /// Shoemake's spherical quadrangle interpolation (SIGGRAPH 1987 course
-/// notes; MOCAP.md scheme 5): on segment `n`,
+/// notes; docs/MOCAP.md scheme 5): on segment `n`,
 /// `Squad = Slerp(Slerp(q_n, q_{n+1}, t), Slerp(s_n, s_{n+1}, t), 2t(1−t))`
 /// with inner points `s_n = q_n · exp(−(log(q_n⁻¹q_{n+1}) + log(q_n⁻¹q_{n−1}))/4)`
 /// (`s_0 = q_0`, `s_m = q_m`). C¹ at interior keys; one frame costs three
