@@ -13,6 +13,9 @@ use crate::output::{write_bytes_atomically, write_bytes_if_changed};
 use crate::spec::Spec;
 use crate::stage::{ChartKind, GraphFiles, Made, Output, SummaryChart};
 
+/// A chart's PNG, SVG and CSV bytes.
+type ChartBytes = [Vec<u8>; 3];
+
 /// Writes the summary charts into `<out>/graphs/`: each motion's error
 /// against N, and its per-bone error at its headline N.
 /// A chart whose bytes did not change is left as it is
@@ -26,7 +29,7 @@ pub fn make_summary_charts(
 ) -> Result<Vec<Output<SummaryChart>>> {
     let mut written = Vec::new();
     for motion in &spec.motions {
-        let mut files: Vec<(ChartKind, Option<usize>, String, [Vec<u8>; 3])> = Vec::new();
+        let mut files: Vec<(ChartKind, Option<usize>, String, ChartBytes)> = Vec::new();
         if let Some(chart) = ErrorGrowth::of(&motion.name, errors) {
             let files_of = [
                 chart.png()?,
