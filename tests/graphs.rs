@@ -589,7 +589,7 @@ fn video_and_analysis_spec_errors() {
 
 #[test]
 fn keyframes_are_marked_once_when_shared_and_per_scheme_when_adaptive() {
-    use mocap_interp::graphs::{GraphSeries, SchemeSeries};
+    use mocap_interp::plot::series::{GraphSeries, SchemeSeries};
     use mocap_interp::plot::{GraphLabels, joint_angle_figure};
     let series = |keys: [Vec<usize>; 2]| GraphSeries {
         frames: (0..=10).collect(),

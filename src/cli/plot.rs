@@ -5,11 +5,11 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use mocap_interp::formats::{file_label, read_amc, read_asf};
-use mocap_interp::graphs::{SchemeResult, graph_series};
 use mocap_interp::layout::GRAPH_EXTENSIONS;
 use mocap_interp::output::{check_file, check_output_name, register_input};
 use mocap_interp::pipeline::write_graph;
 use mocap_interp::plot::GraphLabels;
+use mocap_interp::plot::series::{SchemeResult, graph_series};
 use mocap_interp::rotation::Axis;
 use mocap_interp::schedule::Schedule;
 use mocap_interp::skeleton::{Dof, ROOT};

@@ -9,9 +9,9 @@ use rayon::prelude::*;
 
 use super::Interpolations;
 use crate::formats::file_label;
-use crate::graphs::{GraphSeries, SchemeResult, graph_series};
 use crate::layout::graphs_folder;
 use crate::output::write_bytes_atomically;
+use crate::plot::series::{GraphSeries, SchemeResult, graph_series};
 use crate::plot::{GraphLabels, joint_angle_figure, line_chart_png, line_chart_svg};
 use crate::reuse::{OutputKind, Reuse};
 use crate::spec::{AnalysisCase, GraphSpec, Spec};

@@ -6,10 +6,10 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 use crate::analysis::ErrorFigures;
-use crate::charts::{BoneErrors, ErrorGrowth};
 use crate::headline::{Headline, at_headline};
 use crate::layout::{bone_error_chart_name, error_growth_chart_name};
 use crate::output::{write_bytes_atomically, write_bytes_if_changed};
+use crate::plot::charts::{BoneErrors, ErrorGrowth};
 use crate::spec::Spec;
 use crate::stage::{ChartKind, GraphFiles, Made, Output, SummaryChart};
 

@@ -110,7 +110,7 @@ fn chart_figure(chart: &ChartSummary) -> Block {
             format!("joint-angle error per bone, {}", chart.motion),
             format!(
                 ": RMS joint-angle error of the {} worst bones on {}{}, one bar per scheme: which bones fail.",
-                crate::charts::BONES_SHOWN,
+                crate::plot::charts::BONES_SHOWN,
                 chart.motion,
                 chart.n.map(|n| format!(" at N = {n}")).unwrap_or_default()
             ),

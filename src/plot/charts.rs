@@ -9,8 +9,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::analysis::ErrorFigures;
-use crate::csv_text::csv_text;
 use crate::headline::{figures_label, figures_n};
+use crate::plot::csv_text::csv_text;
 use crate::plot::{
     FONT, GRAPH_SIZE, LABEL_FONT_SIZE, PlotError, TICK_FONT_SIZE, TITLE_FONT_SIZE,
     candidate_colour, encode_png, plot_error, register_fonts,

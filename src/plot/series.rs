@@ -5,9 +5,9 @@
 use std::ops::RangeInclusive;
 
 use crate::candidate::Candidate;
-use crate::csv_text::csv_text;
 use crate::interpolation::Keyframes;
 use crate::motion::Motion;
+use crate::plot::csv_text::csv_text;
 use crate::rotation::{Axis, nearest_equivalent_euler};
 
 /// One curve's values, one per frame of the range.

@@ -1,7 +1,17 @@
 //! Drawing charts with plotters: PNG (encoded with the `image` crate) and
 //! SVG, with an embedded DejaVu font so no system font library is needed.
 //! Plot functions take where/how ([`FigureLayout`]) and what ([`LineChart`]);
-//! colours and sizes live here, in one place.
+//! colours and sizes live here, in one place. The plot layer:
+//!
+//! - [`series`]: a graph's series (the input's and each scheme's angles);
+//! - this module: the joint-angle figure, the keyframe study's figure, and
+//!   the PNG/SVG writers every chart draws through;
+//! - [`charts`]: the report's summary charts;
+//! - [`csv_text`]: the one CSV writer.
+
+pub mod charts;
+pub mod csv_text;
+pub mod series;
 
 use std::sync::Once;
 
@@ -9,10 +19,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::candidate::Candidate;
-use crate::csv_text::csv_text;
-use crate::graphs::GraphSeries;
 use crate::interpolation::Scheme;
 use crate::schedule::Schedule;
+use csv_text::csv_text;
+use series::GraphSeries;
 
 /// PNG size of a graph: reads well in a report and on a slide.
 pub const GRAPH_SIZE: (u32, u32) = (1600, 900);
