@@ -1,7 +1,17 @@
 //! Drawing charts with plotters: PNG (encoded with the `image` crate) and
 //! SVG, with an embedded DejaVu font so no system font library is needed.
 //! Plot functions take where/how ([`FigureLayout`]) and what ([`LineChart`]);
-//! colours and sizes live here, in one place.
+//! colours and sizes live here, in one place. The plot layer:
+//!
+//! - [`series`]: a graph's series (the input's and each scheme's angles);
+//! - this module: the joint-angle figure, the keyframe study's figure, and
+//!   the PNG/SVG writers every chart draws through;
+//! - [`charts`]: the report's summary charts;
+//! - [`csv_text`]: the one CSV writer.
+
+pub mod charts;
+pub mod csv_text;
+pub mod series;
 
 use std::sync::Once;
 
@@ -9,9 +19,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::candidate::Candidate;
-use crate::graphs::GraphSeries;
 use crate::interpolation::Scheme;
 use crate::schedule::Schedule;
+use csv_text::csv_text;
+use series::GraphSeries;
 
 /// PNG size of a graph: reads well in a report and on a slide.
 pub const GRAPH_SIZE: (u32, u32) = (1600, 900);
@@ -471,22 +482,28 @@ impl RateDistortion<'_> {
 
     /// The points as CSV, one row per scheme and key count.
     pub fn csv(&self) -> String {
-        let mut csv = String::from(
-            "scheme,adaptive_keys,adaptive_rms_cm,adaptive_max_cm,uniform_n,uniform_keys,uniform_rms_cm,uniform_max_cm\n",
-        );
-        for point in &self.study.points {
-            csv += &format!(
-                "{},{},{},{},{},{},{},{}\n",
-                point.scheme,
-                point.keys,
-                point.adaptive.rms_cm,
-                point.adaptive.max_cm,
-                point.uniform_n,
-                point.uniform_keys,
-                point.uniform.rms_cm,
-                point.uniform.max_cm
-            );
-        }
-        csv
+        let header = [
+            "scheme",
+            "adaptive_keys",
+            "adaptive_rms_cm",
+            "adaptive_max_cm",
+            "uniform_n",
+            "uniform_keys",
+            "uniform_rms_cm",
+            "uniform_max_cm",
+        ];
+        let rows = self.study.points.iter().map(|point| {
+            vec![
+                point.scheme.to_string(),
+                point.keys.to_string(),
+                point.adaptive.rms_cm.to_string(),
+                point.adaptive.max_cm.to_string(),
+                point.uniform_n.to_string(),
+                point.uniform_keys.to_string(),
+                point.uniform.rms_cm.to_string(),
+                point.uniform.max_cm.to_string(),
+            ]
+        });
+        csv_text(&header, rows)
     }
 }
