@@ -29,6 +29,7 @@ use anyhow::{Context, Result, anyhow};
 use crate::camera::{Camera, CameraMode, FOLLOW_SMOOTHING_FRAMES, follow_cameras, player_position};
 use crate::interpolation::Keyframes;
 use crate::kinematics::Kinematics;
+use crate::layout::{frame_file_name, is_frame_file, mp4_path};
 use crate::motion::Motion;
 use crate::output::{
     OutputError, PartialFolder, check_file, check_replaceable_folder, write_bytes_atomically,
@@ -107,21 +108,6 @@ impl VideoOutput {
     pub fn frames_per_second(&self) -> f64 {
         self.frames as f64 / self.took.as_secs_f64().max(1e-9)
     }
-}
-
-/// The MP4 path that goes with a frame folder: `out/videos/x` → `out/videos/x.mp4`.
-pub fn mp4_path(folder: &Path) -> PathBuf {
-    let mut name = folder
-        .file_name()
-        .map(|name| name.to_os_string())
-        .unwrap_or_default();
-    name.push(".mp4");
-    folder.with_file_name(name)
-}
-
-/// The file name of a frame's PNG.
-pub fn frame_file_name(frame: usize) -> String {
-    format!("frame-{frame:05}.png")
 }
 
 /// A rendered frame on its way through the pipeline.
@@ -395,7 +381,7 @@ pub fn make_videos_together(
     }
     let partials = requests
         .iter()
-        .map(|request| PartialFolder::create(&request.folder, is_frame_file_name, FRAME_FILES))
+        .map(|request| PartialFolder::create(&request.folder, is_frame_file, FRAME_FILES))
         .collect::<Result<Vec<_>, _>>()?;
     let (png_bytes, mp4s) = run_pipeline(renderer, requests, &partials, progress)?;
 
@@ -630,18 +616,11 @@ fn run_pipeline(
 /// What a frame folder may hold, for messages.
 const FRAME_FILES: &str = "a frame PNG (frame-00000.png …)";
 
-/// Whether a file name is a frame PNG's, as [`frame_file_name`] writes it.
-fn is_frame_file_name(name: &str) -> bool {
-    name.strip_prefix("frame-")
-        .and_then(|rest| rest.strip_suffix(".png"))
-        .is_some_and(|digits| !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()))
-}
-
 /// Checks, before anything is rendered or written, that a video's outputs
 /// may be written: the frame folder is no input and holds only frame PNGs
 /// (it is replaced as a whole), and `<folder>.mp4` is no input.
 pub fn check_video_outputs(folder: &Path, write_mp4: bool) -> Result<(), OutputError> {
-    check_replaceable_folder(folder, is_frame_file_name, FRAME_FILES)?;
+    check_replaceable_folder(folder, is_frame_file, FRAME_FILES)?;
     if write_mp4 {
         check_file(&mp4_path(folder))?;
     }

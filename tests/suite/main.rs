@@ -18,6 +18,8 @@ mod fresh_clone;
 mod graphs;
 mod incremental;
 mod interpolation;
+mod library_run;
+mod module_cycles;
 mod mp4_demux;
 mod mp4_encode;
 mod reference;
