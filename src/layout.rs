@@ -128,3 +128,9 @@ pub fn thumbnail_name(label: &str, scheme: Option<Scheme>) -> String {
         }
     }
 }
+
+/// The folder of a video's strip for the report: close-ups of the frames
+/// around its worst moment.
+pub fn strip_folder(out: &Path, video: &str) -> PathBuf {
+    out.join("strips").join(video)
+}

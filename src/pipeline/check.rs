@@ -10,7 +10,7 @@ use super::videos::video_frames;
 use crate::interpolation::Scheme;
 use crate::layout::{
     GRAPH_EXTENSIONS, REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path,
-    manifest_path, thumbnail_folder, video_amc_path, video_bvh_path, video_folder,
+    manifest_path, strip_folder, thumbnail_folder, video_amc_path, video_bvh_path, video_folder,
 };
 use crate::output::check_file;
 use crate::spec::Spec;
@@ -55,6 +55,10 @@ pub fn check_outputs(spec: &Spec, options: &RunOptions) -> Result<()> {
         check_summary_charts(spec, out)?;
     }
     if options.renders_thumbnails(spec) {
+        for video in &spec.videos {
+            check_video_outputs(&strip_folder(out, &video.name), false)
+                .with_context(|| format!("the strip of video '{}'", video.name))?;
+        }
         for scheme in Scheme::ALL {
             check_video_outputs(&thumbnail_folder(out, scheme.name()), false)
                 .with_context(|| format!("the thumbnail of {}", scheme.title()))?;

@@ -25,6 +25,7 @@ mod check;
 pub mod graphs;
 mod interpolations;
 mod measure;
+mod strips;
 mod studies;
 mod summary_charts;
 mod thumbnails;
@@ -35,7 +36,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 
 use crate::headline::headlines;
-use crate::layout::thumbnail_folder;
+use crate::layout::{strip_folder, thumbnail_folder};
 use crate::report::{Report, RunResults};
 use crate::reuse::Reuse;
 use crate::spec::{AnalysisCase, Spec};
@@ -48,6 +49,7 @@ pub use check::check_outputs;
 pub use graphs::{make_graphs, series_for, write_graph};
 pub use interpolations::{Interpolated, Interpolations};
 pub use measure::{TIMING_BUDGET, analyse, time_schemes};
+pub use strips::make_strips;
 pub use studies::{run_studies, write_studies};
 pub use summary_charts::make_summary_charts;
 pub use thumbnails::make_thumbnails;
@@ -341,7 +343,7 @@ impl Stages<'_> {
     }
 
     /// Each candidate's worst frame: rendered when the run renders videos,
-    /// else an earlier run's.
+    /// else an earlier run's; with them, each video's strip of close-ups.
     fn thumbnails(
         &self,
         errors: &[crate::analysis::ErrorFigures],
@@ -362,6 +364,17 @@ impl Stages<'_> {
             .iter()
             .filter(|thumbnail| thumbnail.made == Made::Now)
             .count();
+        let extra_stride = self.options.preview_stride;
+        let strips = timed("strips", times, || {
+            make_strips(spec, self.interpolations, errors, out, extra_stride, reuse)
+        })?;
+        if strips > 0 {
+            let folder = strip_folder(out, "");
+            progress.line(&format!(
+                "  wrote {} ({strips} strips of close-ups)",
+                folder.display()
+            ));
+        }
         let folder = thumbnail_folder(out, "");
         match thumbnails.len() - made {
             0 if made > 0 => progress.line(&format!(

@@ -1,19 +1,21 @@
 //! Each candidate's worst frame at a headline N, rendered as a thumbnail
-//! into `<out>/thumbnails/<name>/`.
+//! (a close-up of both skeletons) into `<out>/thumbnails/<name>/`.
 
 use std::path::Path;
 
 use anyhow::{Context, Result};
 
 use super::Interpolations;
+use super::strips::joint_points;
 use super::videos::VIDEO_SIZE;
 use crate::analysis::ErrorFigures;
+use crate::camera::{Camera, CameraMode};
 use crate::candidate::Candidate;
 use crate::formats::file_label;
 use crate::headline::{Headline, worst_moment};
 use crate::interpolation::Scheme;
 use crate::layout::{frame_path, thumbnail_folder, thumbnail_name};
-use crate::render::Renderer;
+use crate::render::{Renderer, close_up};
 use crate::reuse::{OutputKind, Reuse};
 use crate::schedule::Schedule;
 use crate::spec::{AnalysisCase, Spec};
@@ -127,6 +129,9 @@ fn render_thumbnail(
     let input_label = file_label(&motion.motion_path).unwrap_or_else(|| motion.name.clone());
     let interpolated = interpolations.get(&wanted.case);
     let setting = wanted.case.schedule.label();
+    let shown = [&motion.motion, &interpolated.motion];
+    let points = joint_points(&motion.skeleton, shown, &[wanted.frame]);
+    let camera = Camera::course_default(VIDEO_SIZE.0, VIDEO_SIZE.1);
     let request = VideoRequest {
         folder: thumbnail_folder(out, &wanted.files.name),
         skeleton: &motion.skeleton,
@@ -141,6 +146,8 @@ fn render_thumbnail(
         frames: vec![wanted.frame],
         motion_fps: crate::FRAMES_PER_SECOND,
         write_mp4: false,
+        camera: CameraMode::Course,
+        crop: Some(close_up(&camera, VIDEO_SIZE, points)),
     };
     make_video(renderer, &request, &indicatif::ProgressBar::hidden())?;
     Ok(())

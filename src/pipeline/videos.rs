@@ -1,6 +1,7 @@
 //! The videos stage: each overlay video of the spec rendered into
 //! `<out>/videos/<name>/`, with its MP4, BVH and AMC beside it, but for
-//! those an earlier run left up to date.
+//! those an earlier run left up to date. Videos of one motion with the same
+//! frames and camera are rendered together.
 
 use std::path::{Path, PathBuf};
 
@@ -16,7 +17,7 @@ use crate::render::Renderer;
 use crate::reuse::{OutputKind, Reuse};
 use crate::spec::{Spec, VideoSpec};
 use crate::stage::{Made, Output, VideoFiles};
-use crate::video::{Overlay, VideoOutput, VideoRequest, make_video};
+use crate::video::{Overlay, VideoOutput, VideoRequest, make_videos_together};
 
 /// Size of rendered video frames: the course player's window.
 pub const VIDEO_SIZE: (u32, u32) = (640, 480);
@@ -40,10 +41,15 @@ pub struct VideosOutput {
     pub adapter: Option<String>,
 }
 
+/// A video to render now: its index in the spec, its frames and reuse key.
+type PendingVideo = (usize, Vec<usize>, Option<crate::reuse::Key>);
+
 /// Renders every video of the spec into `<out>/videos/`, one progress bar
 /// each, but for those `reuse` finds up to date; `extra_stride` multiplies
-/// each video's stride (a quick preview). The manifest is saved after each
-/// video, so an interrupted run keeps the videos it finished.
+/// each video's stride (a quick preview). Videos of one motion with the same
+/// frames and camera are rendered together (each frame's input layer drawn
+/// once). The manifest is saved after each such group, so an interrupted
+/// run keeps the videos it finished.
 pub fn make_videos(
     spec: &Spec,
     interpolations: &Interpolations,
@@ -53,57 +59,72 @@ pub fn make_videos(
     reuse: &Reuse,
 ) -> Result<VideosOutput> {
     let mut renderer: Option<Renderer> = None;
-    let mut outputs = Vec::new();
-    for video in &spec.videos {
+    let mut outputs: Vec<Option<Output<VideoFiles>>> = spec.videos.iter().map(|_| None).collect();
+    let mut groups: Vec<Vec<PendingVideo>> = Vec::new();
+    for (index, video) in spec.videos.iter().enumerate() {
         let frames = video_frames(video, extra_stride)?;
-        let folder = video_folder(out, &video.name);
         let key = reuse.video_key(spec, video, &frames, VIDEO_SIZE);
         if reuse.reuse(OutputKind::Video, &video.name, key.as_ref()) {
             let files = reuse.reused_files(OutputKind::Video, &video.name);
-            outputs.push(Output {
+            outputs[index] = Some(Output {
                 made: Made::Reused,
                 files: video_files(out, video, &files.unwrap_or_default()),
             });
             continue;
         }
+        let together = groups.iter_mut().find(|group| {
+            let (first, first_frames, _) = &group[0];
+            let first = &spec.videos[*first];
+            first.motion == video.motion && *first_frames == frames && first.camera == video.camera
+        });
+        match together {
+            Some(group) => group.push((index, frames, key)),
+            None => groups.push(vec![(index, frames, key)]),
+        }
+    }
+    for group in groups {
         let renderer = match &mut renderer {
             Some(renderer) => renderer,
             None => renderer.insert(Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?),
         };
-        let bar = progress.video_bar(&video.name, frames.len());
-        let output = make_spec_video(spec, interpolations, video, &frames, out, renderer, bar)
-            .with_context(|| format!("video '{}'", video.name))?;
-        let files = VideoFiles {
-            name: video.name.clone(),
-            folder: folder.clone(),
-            frames,
-            mp4: output.mp4.clone(),
-            bvh: match video.bvh {
-                true => Some(write_video_bvh(spec, interpolations, video, out)?),
-                false => None,
-            },
-            amc: match video.amc {
-                Some(layout) => Some(write_video_amc(spec, interpolations, video, layout, out)?),
-                None => None,
-            },
-            rendered: Some(output),
-        };
-        reuse.record(
-            OutputKind::Video,
-            &video.name,
-            key,
-            &files.paths(),
-            &[&folder],
-            None,
-        );
+        let made = make_spec_videos(spec, interpolations, &group, out, renderer, progress)?;
+        for ((index, frames, key), output) in group.into_iter().zip(made) {
+            let video = &spec.videos[index];
+            let folder = video_folder(out, &video.name);
+            let files = VideoFiles {
+                name: video.name.clone(),
+                folder: folder.clone(),
+                frames,
+                mp4: output.mp4.clone(),
+                bvh: match video.bvh {
+                    true => Some(write_video_bvh(spec, interpolations, video, out)?),
+                    false => None,
+                },
+                amc: match video.amc {
+                    Some(layout) => {
+                        Some(write_video_amc(spec, interpolations, video, layout, out)?)
+                    }
+                    None => None,
+                },
+                rendered: Some(output),
+            };
+            reuse.record(
+                OutputKind::Video,
+                &video.name,
+                key,
+                &files.paths(),
+                &[&folder],
+                None,
+            );
+            outputs[index] = Some(Output {
+                made: Made::Now,
+                files,
+            });
+        }
         reuse.save()?;
-        outputs.push(Output {
-            made: Made::Now,
-            files,
-        });
     }
     Ok(VideosOutput {
-        videos: outputs,
+        videos: outputs.into_iter().flatten().collect(),
         adapter: renderer.map(|renderer| renderer.adapter().to_string()),
     })
 }
@@ -210,48 +231,105 @@ fn write_video_bvh(
     Ok(path)
 }
 
-/// Renders one video of the spec (these frames of it), with a progress bar.
-fn make_spec_video(
+/// What the caption of a video of the spec names: its input file and its
+/// key schedule.
+pub(super) struct VideoNames {
+    pub input_label: String,
+    pub setting: Option<String>,
+}
+
+impl VideoNames {
+    pub fn of(spec: &Spec, video: &VideoSpec) -> VideoNames {
+        let motion = &spec.motions[video.motion];
+        VideoNames {
+            input_label: motion
+                .motion_path
+                .file_name()
+                .map(|name| name.to_string_lossy().into_owned())
+                .unwrap_or_else(|| motion.name.clone()),
+            setting: video
+                .scheme
+                .as_ref()
+                .map(|overlay| overlay.schedule.label()),
+        }
+    }
+}
+
+/// Renders videos of the spec that share their motion, frames and camera
+/// (`(video index, frames, _)`), together, with a progress bar each.
+fn make_spec_videos(
     spec: &Spec,
     interpolations: &Interpolations,
-    video: &VideoSpec,
-    frames: &[usize],
+    group: &[PendingVideo],
     out: &Path,
     renderer: &mut Renderer,
-    bar: indicatif::ProgressBar,
-) -> Result<VideoOutput> {
+    progress: &mut impl Progress,
+) -> Result<Vec<VideoOutput>> {
+    let videos: Vec<&VideoSpec> = group
+        .iter()
+        .map(|(index, ..)| &spec.videos[*index])
+        .collect();
+    let names: Vec<VideoNames> = videos
+        .iter()
+        .map(|video| VideoNames::of(spec, video))
+        .collect();
+    let requests: Vec<VideoRequest<'_>> = videos
+        .iter()
+        .zip(&names)
+        .zip(group)
+        .map(|((video, names), (_, frames, _))| {
+            spec_video_request(spec, interpolations, video, names, frames.clone(), out)
+        })
+        .collect();
+    let bars: Vec<indicatif::ProgressBar> = videos
+        .iter()
+        .zip(&requests)
+        .map(|(video, request)| progress.video_bar(&video.name, request.frames.len()))
+        .collect();
+    let outputs = make_videos_together(renderer, &requests, &bars).with_context(|| {
+        let names: Vec<String> = videos
+            .iter()
+            .map(|video| format!("'{}'", video.name))
+            .collect();
+        format!("video {}", names.join(", "))
+    })?;
+    for (bar, output) in bars.iter().zip(&outputs) {
+        bar.finish_with_message(format!("{:.0} frames/s", output.frames_per_second()));
+    }
+    Ok(outputs)
+}
+
+/// The request for one video of the spec (these frames of it).
+pub(super) fn spec_video_request<'a>(
+    spec: &'a Spec,
+    interpolations: &'a Interpolations,
+    video: &'a VideoSpec,
+    names: &'a VideoNames,
+    frames: Vec<usize>,
+    out: &Path,
+) -> VideoRequest<'a> {
     let motion = &spec.motions[video.motion];
-    let setting = video
-        .scheme
-        .as_ref()
-        .map(|overlay| overlay.schedule.label());
     let overlay = video.scheme.as_ref().map(|overlay| {
         let interpolated = interpolations.get(&video.case(overlay));
         Overlay::Interpolated {
             motion: &interpolated.motion,
             title: overlay.scheme.title(),
-            setting: setting.as_deref().unwrap_or_default(),
+            setting: names.setting.as_deref().unwrap_or_default(),
             keys: &interpolated.keys,
         }
     });
-    let input_label = motion
-        .motion_path
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_else(|| motion.name.clone());
-    let request = VideoRequest {
+    VideoRequest {
         folder: video_folder(out, &video.name),
         skeleton: &motion.skeleton,
         input: &motion.motion,
-        input_label: &input_label,
+        input_label: &names.input_label,
         overlay,
-        frames: frames.to_vec(),
+        frames,
         motion_fps: crate::FRAMES_PER_SECOND,
         write_mp4: video.mp4,
-    };
-    let output = make_video(renderer, &request, &bar)?;
-    bar.finish_with_message(format!("{:.0} frames/s", output.frames_per_second()));
-    Ok(output)
+        camera: video.camera,
+        crop: None,
+    }
 }
 
 /// A progress bar for rendering a video's frames.

@@ -23,7 +23,7 @@ use crate::candidate::Candidate;
 use crate::formats::DofLayout;
 
 use crate::headline::Headline;
-use crate::layout::{REPORT_FILES, frame_path, video_folder};
+use crate::layout::{REPORT_FILES, frame_path, strip_folder, video_folder};
 use crate::schedule::Schedule;
 use crate::spec::{Spec, VideoSpec};
 use crate::stage::{
@@ -273,8 +273,8 @@ fn file_name(path: &Path) -> String {
 }
 
 /// Frames around `centre` from those available: the nearest, and two
-/// either side at about a tenth of a second apart.
-fn strip_around(available: &[usize], centre: usize) -> Vec<usize> {
+/// either side at about a tenth of a second apart (a video's strip).
+pub fn strip_frames(available: &[usize], centre: usize) -> Vec<usize> {
     const OFFSETS: [i64; 5] = [-24, -12, 0, 12, 24];
     let mut picked: Vec<usize> = Vec::new();
     for offset in OFFSETS {
@@ -436,9 +436,20 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         frame,
         png: relative(out, &frame_path(folder, frame)),
     };
-    let strip: Vec<StripFrame> = strip_around(&in_range, centre)
+    // The close-ups made for the strip where they are on disk, else the frames.
+    let close_ups = strip_folder(out, &video.name);
+    let strip: Vec<StripFrame> = strip_frames(&in_range, centre)
         .into_iter()
-        .map(strip_frame)
+        .map(|frame| {
+            let close_up = frame_path(&close_ups, frame);
+            match close_up.is_file() {
+                true => StripFrame {
+                    frame,
+                    png: relative(out, &close_up),
+                },
+                false => strip_frame(frame),
+            }
+        })
         .collect();
     let poster = in_range
         .iter()
