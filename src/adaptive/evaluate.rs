@@ -7,11 +7,14 @@
 
 use glam::{DMat3, DQuat, DVec3};
 
-use crate::interpolation::{KeySpacing, RotationRule, Scheme, SchemeInfo, SegmentPoint};
+use crate::interpolation::euler::LinearCurve;
+use crate::interpolation::{
+    ChannelCurve, KeySpacing, RotationRule, Scheme, SchemeInfo, SegmentPoint,
+};
 use crate::kinematics::{BonePlacement, Kinematics};
 use crate::motion::{Motion, TRANSLATION_CHANNELS, channel_of_rotation};
 use crate::rotation::{euler_to_matrix, euler_to_quat};
-use crate::skeleton::Skeleton;
+use crate::skeleton::{ROOT, Skeleton};
 
 /// A frame's joint-position error: every joint (each bone's end point, the
 /// root's being the root position) against the input's, in centimetres.
@@ -25,6 +28,7 @@ pub struct FrameError {
 
 /// What every segment evaluation reads: the input, posed once.
 pub struct Problem<'a> {
+    pub skeleton: &'a Skeleton,
     pub motion: &'a Motion,
     pub scheme: Scheme,
     info: &'static SchemeInfo,
@@ -40,7 +44,7 @@ pub struct Problem<'a> {
 }
 
 impl<'a> Problem<'a> {
-    pub fn new(skeleton: &Skeleton, motion: &'a Motion, scheme: Scheme) -> Problem<'a> {
+    pub fn new(skeleton: &'a Skeleton, motion: &'a Motion, scheme: Scheme) -> Problem<'a> {
         let kinematics = Kinematics::new(skeleton);
         let bones = motion.bone_count();
         let mut input_positions = Vec::with_capacity(motion.frame_count() * bones);
@@ -64,6 +68,7 @@ impl<'a> Problem<'a> {
             Vec::new()
         };
         Problem {
+            skeleton,
             motion,
             scheme,
             info: scheme.info(),
@@ -89,13 +94,43 @@ impl<'a> Problem<'a> {
         let reach = self.scheme.reach();
         let first = segment.saturating_sub(reach);
         let last = (segment + 1 + reach).min(keys.len() - 1);
-        let window = &keys[first..=last];
+        let frames: Vec<usize> = (start + 1..end).collect();
+        self.window_errors(&keys[first..=last], segment - first, &frames)
+    }
+
+    /// The errors of `frames` (strictly between `start` and `end`) when
+    /// `start` and `end` are consecutive keys and the scheme's segments depend
+    /// on their two keys alone (reach 0, see [`Scheme::reach`]): what exact
+    /// selection evaluates.
+    pub fn pair_errors(&self, start: usize, end: usize, frames: &[usize]) -> Vec<FrameError> {
+        debug_assert_eq!(self.scheme.reach(), 0);
+        self.window_errors(&[start, end], 0, frames)
+    }
+
+    /// The root point's position at `frame` in centimetres (the root is one
+    /// of the joints every frame's error measures).
+    pub fn root_point_cm(&self, frame: usize) -> DVec3 {
+        let bones = self.motion.bone_count();
+        self.input_positions[frame * bones + ROOT] * self.centimetres
+    }
+
+    /// Whether the root point is the root translation (a root of no length)
+    /// and that is interpolated linearly between keys.
+    pub fn linear_root(&self) -> bool {
+        self.info.translation.curve == LinearCurve::NAME && self.skeleton.bone(ROOT).length == 0.0
+    }
+
+    /// The errors of `frames` inside segment `segment` of the key `window`
+    /// (the segment's two keys and the scheme's reach either side).
+    fn window_errors(&self, window: &[usize], segment: usize, frames: &[usize]) -> Vec<FrameError> {
+        let (start, end) = (window[segment], window[segment + 1]);
         let spacing = KeySpacing::at_frames(window);
         let span = (end - start) as f64;
-        let points: Vec<SegmentPoint> = (start + 1..end)
-            .map(|frame| SegmentPoint {
+        let points: Vec<SegmentPoint> = frames
+            .iter()
+            .map(|&frame| SegmentPoint {
                 frame,
-                segment: segment - first,
+                segment,
                 t: (frame - start) as f64 / span,
             })
             .collect();

@@ -26,11 +26,13 @@
 //! changes are evaluated in parallel.
 
 mod evaluate;
+mod exact;
 mod study;
 
 use rayon::prelude::*;
 
 pub use evaluate::{FrameError, Problem};
+pub use exact::{Cap, RootBound, is_exact};
 pub use study::{BoundKeys, Error, KeyCountResult, StudyResult, keyframe_study, n_for_key_count};
 
 use crate::interpolation::{KeyframeError, Keyframes, Scheme};
@@ -47,10 +49,40 @@ pub enum Budget {
     MaxErrorCm(f64),
 }
 
+/// What is known of a selection's keys.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Proof {
+    /// No keys do better (see [`exact`]): the fewest within the bound, or
+    /// for K keys the least summed squared error among the placements whose
+    /// worst joint is no worse than the local search's.
+    Optimal,
+    /// As [`Proof::Optimal`], but only among placements with no gap between
+    /// keys longer than the cap (longer ones were not all ruled out).
+    OptimalWithinCap,
+    /// Found by local search: no proof that nothing does better.
+    Heuristic,
+}
+
+impl Proof {
+    /// The word reports use: "optimal", "optimal within the cap" or "heuristic".
+    pub fn word(self) -> &'static str {
+        match self {
+            Proof::Optimal => "optimal",
+            Proof::OptimalWithinCap => "optimal within the cap",
+            Proof::Heuristic => "heuristic",
+        }
+    }
+}
+
 /// The chosen keys and the error they leave (over all frames).
 #[derive(Clone, Debug)]
 pub struct Selection {
     pub keys: Keyframes,
+    /// Whether the keys are proven optimal.
+    pub proof: Proof,
+    /// For exact K-key selections, the longest gap between keys considered.
+    pub cap: Option<usize>,
     /// RMS joint-position error over every joint of every frame, cm.
     pub rms_cm: f64,
     /// The largest joint-position error of any joint in any frame, cm.
@@ -110,11 +142,46 @@ fn check_budget(frames: usize, budget: Budget) -> Result<(), SelectionError> {
 }
 
 impl Problem<'_> {
-    /// Chooses keys within `budget`, as [`select_keys`] does.
+    /// Chooses keys within `budget`, as [`select_keys`] does: exactly where
+    /// [`is_exact`] holds; for other schemes, the local search from both
+    /// today's start and the exact keys of their linear counterpart, the
+    /// better of the two.
     pub fn select(&self, budget: Budget) -> Result<Selection, SelectionError> {
+        check_budget(self.frame_count(), budget)?;
+        let local = self.local_search(budget, None);
+        if is_exact(self.scheme) {
+            return self.exact(budget, local);
+        }
+        let Some(linear) = self.scheme.linear_counterpart().filter(|&s| is_exact(s)) else {
+            return local.selection(Proof::Heuristic, None);
+        };
+        let seed = Problem::new(self.skeleton, self.motion, linear)
+            .select(budget)?
+            .keys
+            .frames()
+            .to_vec();
+        let seeded = self.local_search(budget, Some(seed));
+        let better = match budget {
+            Budget::Keys(_) => {
+                let ((squared, worst), (seeded_squared, seeded_worst)) =
+                    (local.score(), seeded.score());
+                seeded_squared <= squared && seeded_worst <= worst
+            }
+            Budget::MaxErrorCm(_) => {
+                let fewer = seeded.keys.len() < local.keys.len();
+                fewer || (seeded.keys.len() == local.keys.len() && seeded.score().0 < local.score().0)
+            }
+        };
+        let chosen = if better { seeded } else { local };
+        chosen.selection(Proof::Heuristic, None)
+    }
+
+    /// Today's local search (MOCAP.md, "Adaptive keyframes"), from the two
+    /// end frames or from `seed`.
+    fn local_search(&self, budget: Budget, seed: Option<Vec<usize>>) -> Schedule<'_> {
         let frames = self.frame_count();
-        check_budget(frames, budget)?;
-        let mut schedule = Schedule::new(self, vec![0, frames - 1]);
+        let seeded = seed.is_some();
+        let mut schedule = Schedule::new(self, seed.unwrap_or_else(|| vec![0, frames - 1]));
         match budget {
             Budget::Keys(count) => {
                 schedule.insert_until(|schedule| schedule.keys.len() >= count);
@@ -122,7 +189,7 @@ impl Problem<'_> {
                 // the greedy keys and evenly spread ones, the result is never
                 // worse than evenly spread keys.
                 let even = Schedule::new(self, evenly_spread(frames, count).frames().to_vec());
-                if even.score().0 < schedule.score().0 {
+                if !seeded && even.score().0 < schedule.score().0 {
                     schedule = even;
                 }
                 schedule.settle();
@@ -132,12 +199,41 @@ impl Problem<'_> {
                 while schedule.remove_pass(bound) {}
             }
         }
-        schedule.selection()
+        schedule
+    }
+
+    /// The exact selection (see [`exact`]), given the local search's result
+    /// `local` (its worst joint and summed squared error bound the K-key
+    /// search).
+    fn exact(&self, budget: Budget, local: Schedule<'_>) -> Result<Selection, SelectionError> {
+        match budget {
+            Budget::MaxErrorCm(bound) => {
+                let keys = exact::fewest_keys(self, bound);
+                Schedule::new(self, keys).selection(Proof::Optimal, None)
+            }
+            Budget::Keys(count) => {
+                let (squared, worst) = local.score();
+                let widest = local.keys.windows(2).map(|pair| pair[1] - pair[0]).max();
+                let cap = Cap::for_keys(self.frame_count(), count, widest.unwrap_or(1));
+                match exact::least_squared_error(self, count, worst.max(0.0), squared, cap) {
+                    Some(found) => {
+                        let proof = match found.proven_beyond_cap {
+                            true => Proof::Optimal,
+                            false => Proof::OptimalWithinCap,
+                        };
+                        Schedule::new(self, found.keys).selection(proof, Some(cap.0))
+                    }
+                    // Unreachable in exact arithmetic (the local search's keys
+                    // are one such placement); keep them rather than fail.
+                    None => local.selection(Proof::Heuristic, None),
+                }
+            }
+        }
     }
 
     /// The error `keys` leave, as [`schedule_error`] reports it.
     pub fn error_of(&self, keys: &Keyframes) -> Result<Selection, SelectionError> {
-        Schedule::new(self, keys.frames().to_vec()).selection()
+        Schedule::new(self, keys.frames().to_vec()).selection(Proof::Heuristic, None)
     }
 }
 
@@ -395,11 +491,13 @@ impl<'p> Schedule<'p> {
         removed
     }
 
-    fn selection(self) -> Result<Selection, SelectionError> {
+    fn selection(self, proof: Proof, cap: Option<usize>) -> Result<Selection, SelectionError> {
         let (squared, worst) = self.score();
         let joints = self.problem.frame_count() * self.problem.joints_per_frame();
         Ok(Selection {
             keys: Keyframes::explicit(self.problem.frame_count(), self.keys)?,
+            proof,
+            cap,
             rms_cm: (squared / joints as f64).sqrt(),
             max_cm: worst.max(0.0),
         })

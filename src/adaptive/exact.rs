@@ -1,0 +1,363 @@
+//! Exact key selection for the schemes whose segment depends only on its two
+//! end keys (a reach of 0 in the registry, [`Scheme::reach`]: linear Euler
+//! and SLERP today). Then a frame's error is a function of the two keys
+//! around it alone, and whole schedules are paths through segments
+//! (MOCAP.md, "Exact selection"):
+//!
+//! - *fewest keys within E cm*: a shortest path from frame 0 to the last
+//!   frame over the segments whose every frame and joint is within E (among
+//!   the shortest, the one with the least summed squared error);
+//! - *K keys*: the least summed squared error by dynamic programming over
+//!   (frame, keys used), among the placements whose worst joint is no worse
+//!   than the local search's ([`super::Problem::select`]), so that the
+//!   result never leaves a worse joint than before.
+//!
+//! Segments are evaluated once per selection, in parallel over their first
+//! key. A segment is ruled out as soon as one frame is over the limit (the
+//! middle frame first), and before any forward kinematics when the root
+//! point alone is over it: the root translation is linear between the keys,
+//! so the root point's error at the middle frame and its mean square over
+//! the segment are exact in O(1) from prefix sums ([`RootBound`]). Every
+//! segment of the motion is so either evaluated or ruled out: the bound case
+//! needs no cap on a segment's length. For K keys the segments evaluated are
+//! capped at [`Cap`] frames; the result is proven optimal when every longer
+//! segment is ruled out by the root bound against the result itself, and
+//! said to be optimal only among gaps up to the cap otherwise.
+
+use rayon::prelude::*;
+
+use super::{FrameError, Problem};
+use crate::interpolation::Scheme;
+
+/// Whether exact selection applies to `scheme`: its segments depend on their
+/// two end keys alone.
+pub fn is_exact(scheme: Scheme) -> bool {
+    scheme.reach() == 0
+}
+
+/// Rounding allowance when the root bound rules a segment out, cm (or cm²,
+/// relative): a segment is ruled out only when clearly over.
+const ROOT_MARGIN: f64 = 1e-9;
+
+/// O(1) lower bounds on a segment's joint-position error from the root
+/// point alone (which is one of the joints measured), for a root translation
+/// interpolated linearly between keys.
+pub struct RootBound {
+    /// The root point per frame, cm, relative to its mean (smaller sums).
+    points: Vec<[f64; 3]>,
+    /// Prefix sums over frames `0..f` of the point, of `f ·` point, and of
+    /// its squared length.
+    sum: Vec<[f64; 3]>,
+    weighted: Vec<[f64; 3]>,
+    squared: Vec<f64>,
+    /// Largest squared length of any point (for the rounding allowance).
+    scale: f64,
+}
+
+impl RootBound {
+    /// The bound for `problem`, or `None` when its root translation is not
+    /// linear between keys.
+    pub fn new(problem: &Problem<'_>) -> Option<RootBound> {
+        if !problem.linear_root() {
+            return None;
+        }
+        let frames = problem.frame_count();
+        let raw: Vec<[f64; 3]> = (0..frames)
+            .map(|frame| problem.root_point_cm(frame).to_array())
+            .collect();
+        let mut mean = [0.0; 3];
+        for point in &raw {
+            for axis in 0..3 {
+                mean[axis] += point[axis] / frames as f64;
+            }
+        }
+        let points: Vec<[f64; 3]> = raw
+            .iter()
+            .map(|p| [p[0] - mean[0], p[1] - mean[1], p[2] - mean[2]])
+            .collect();
+        let (mut sum, mut weighted, mut squared) = (vec![[0.0; 3]], vec![[0.0; 3]], vec![0.0]);
+        let mut scale = 0.0f64;
+        for (frame, point) in points.iter().enumerate() {
+            let (s, w) = (sum[frame], weighted[frame]);
+            sum.push([s[0] + point[0], s[1] + point[1], s[2] + point[2]]);
+            let f = frame as f64;
+            weighted.push([w[0] + f * point[0], w[1] + f * point[1], w[2] + f * point[2]]);
+            let length = dot(point, point);
+            squared.push(squared[frame] + length);
+            scale = scale.max(length);
+        }
+        Some(RootBound {
+            points,
+            sum,
+            weighted,
+            squared,
+            scale,
+        })
+    }
+
+    /// The root point's error at `frame` between keys `start` and `end`, cm.
+    fn error_at(&self, start: usize, end: usize, frame: usize) -> f64 {
+        let t = (frame - start) as f64 / (end - start) as f64;
+        let (a, b, p) = (self.points[start], self.points[end], self.points[frame]);
+        let e = [
+            a[0] + t * (b[0] - a[0]) - p[0],
+            a[1] + t * (b[1] - a[1]) - p[1],
+            a[2] + t * (b[2] - a[2]) - p[2],
+        ];
+        dot(&e, &e).sqrt()
+    }
+
+    /// A lower bound on the root point's summed squared error over the
+    /// frames strictly inside (`start`, `end`), cm² (exact but for a rounding
+    /// allowance taken off).
+    pub fn squared_sum(&self, start: usize, end: usize) -> f64 {
+        let m = (end - start - 1) as f64;
+        if m <= 0.0 {
+            return 0.0;
+        }
+        let h = (end - start) as f64;
+        let (a, b) = (self.points[start], self.points[end]);
+        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let range = |prefix: &[[f64; 3]]| {
+            let (high, low) = (prefix[end], prefix[start + 1]);
+            [high[0] - low[0], high[1] - low[1], high[2] - low[2]]
+        };
+        let (sum, weighted) = (range(&self.sum), range(&self.weighted));
+        let squared = self.squared[end] - self.squared[start + 1];
+        // Σ t² with t = u/h, u = 1..m; Σ t·(p_f − a) = (Σ f p_f − start Σ p_f − a Σ u)/h.
+        let t_squared = m * (m + 1.0) * (2.0 * m + 1.0) / (6.0 * h * h);
+        let u_sum = m * (m + 1.0) / 2.0;
+        let s = start as f64;
+        let mut cross = 0.0;
+        for axis in 0..3 {
+            let tp = (weighted[axis] - s * sum[axis] - a[axis] * u_sum) / h;
+            cross += d[axis] * tp;
+        }
+        let p_squared = squared - 2.0 * dot(&a, &sum) + m * dot(&a, &a);
+        let total = dot(&d, &d) * t_squared - 2.0 * cross + p_squared;
+        // Rounding: the prefix sums of f · point run to about end² · √scale,
+        // and their products with a point's coordinates to end² · scale.
+        let allowance = 1e-12 * (1.0 + self.scale) * (1.0 + end as f64).powi(2);
+        (total - allowance).max(0.0)
+    }
+
+    /// Whether the root point alone puts some frame of the segment over
+    /// `bound` cm: at the middle frame, or on average over the segment.
+    pub fn rules_out_max(&self, start: usize, end: usize, bound: f64) -> bool {
+        if end - start < 2 {
+            return false;
+        }
+        let middle = (start + end) / 2;
+        if self.error_at(start, end, middle) > bound + ROOT_MARGIN {
+            return true;
+        }
+        let frames = (end - start - 1) as f64;
+        self.squared_sum(start, end) > frames * bound * bound * (1.0 + ROOT_MARGIN)
+    }
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// A segment from `start` to `end`: its frames' summed squared error and
+/// worst joint.
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    start: usize,
+    squared: f64,
+}
+
+/// The limits a segment must keep to be of use: every joint within `worst`
+/// cm, and a summed squared error of at most `squared` cm².
+#[derive(Clone, Copy, Debug)]
+struct Limits {
+    worst: f64,
+    squared: f64,
+}
+
+/// The error of segment (`start`, `end`), or `None` as soon as one of its
+/// frames breaks `limits` (the middle frame is tried first).
+fn segment_within(
+    problem: &Problem<'_>,
+    root: Option<&RootBound>,
+    start: usize,
+    end: usize,
+    limits: Limits,
+) -> Option<FrameError> {
+    if end - start < 2 {
+        return Some(FrameError::default());
+    }
+    if root.is_some_and(|root| root.rules_out_max(start, end, limits.worst)) {
+        return None;
+    }
+    let middle = (start + end) / 2;
+    let first = problem.pair_errors(start, end, &[middle])[0];
+    if first.max > limits.worst || first.squared > limits.squared {
+        return None;
+    }
+    let others: Vec<usize> = (start + 1..end).filter(|&frame| frame != middle).collect();
+    let mut total = first;
+    for error in problem.pair_errors(start, end, &others) {
+        total.squared += error.squared;
+        total.max = total.max.max(error.max);
+        if total.max > limits.worst || total.squared > limits.squared {
+            return None;
+        }
+    }
+    Some(total)
+}
+
+/// For every end frame, the segments ending there that keep `limits` and
+/// are at most `cap` frames long (`None`: any length), with their errors.
+fn segments_within(problem: &Problem<'_>, limits: Limits, cap: Option<usize>) -> Vec<Vec<Segment>> {
+    let frames = problem.frame_count();
+    let root = RootBound::new(problem);
+    let by_start: Vec<Vec<(usize, Segment)>> = (0..frames - 1)
+        .into_par_iter()
+        .map(|start| {
+            let last = cap.map_or(frames - 1, |cap| (start + cap).min(frames - 1));
+            (start + 1..=last)
+                .filter_map(|end| {
+                    let error = segment_within(problem, root.as_ref(), start, end, limits)?;
+                    Some((
+                        end,
+                        Segment {
+                            start,
+                            squared: error.squared,
+                        },
+                    ))
+                })
+                .collect()
+        })
+        .collect();
+    let mut by_end = vec![Vec::new(); frames];
+    for (end, segment) in by_start.into_iter().flatten() {
+        by_end[end].push(segment);
+    }
+    by_end
+}
+
+/// The fewest keys that keep every joint of every frame within `bound` cm
+/// (among as few, the least summed squared error), for a scheme where
+/// [`is_exact`] holds.
+pub fn fewest_keys(problem: &Problem<'_>, bound: f64) -> Vec<usize> {
+    let limits = Limits {
+        worst: bound,
+        squared: f64::INFINITY,
+    };
+    let segments = segments_within(problem, limits, None);
+    // best[j]: (keys, summed squared error) of the best path from 0 to j.
+    let frames = problem.frame_count();
+    let mut best = vec![(usize::MAX, f64::INFINITY); frames];
+    let mut previous = vec![0usize; frames];
+    best[0] = (1, 0.0);
+    for end in 1..frames {
+        for segment in &segments[end] {
+            let (keys, squared) = best[segment.start];
+            let candidate = (keys + 1, squared + segment.squared);
+            if candidate.0 < best[end].0 || (candidate.0 == best[end].0 && candidate.1 < best[end].1)
+            {
+                best[end] = candidate;
+                previous[end] = segment.start;
+            }
+        }
+    }
+    path_to(&previous, frames - 1)
+}
+
+/// How far apart keys may be for [`least_squared_error`]; a placement with a
+/// longer gap is ruled out afterwards by the root bound, or not (then the
+/// result is optimal only among gaps up to the cap).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cap(pub usize);
+
+impl Cap {
+    /// The cap for `count` keys on `frames` frames when a known placement's
+    /// widest gap is `widest`: at least that, and twice the even spacing.
+    pub fn for_keys(frames: usize, count: usize, widest: usize) -> Cap {
+        let even = (frames - 1).div_ceil(count - 1);
+        Cap(widest.max(2 * even).min(frames - 1))
+    }
+}
+
+/// What the K-key search found.
+#[derive(Clone, Debug)]
+pub struct LeastSquares {
+    pub keys: Vec<usize>,
+    /// Whether every segment longer than the cap was ruled out by the root
+    /// bound (so `keys` are optimal with no cap at all).
+    pub proven_beyond_cap: bool,
+}
+
+/// `count` keys with the least summed squared error among those with no
+/// joint over `worst` cm and no gap over `cap`, given that such a placement
+/// exists with a summed squared error of `squared` cm² (the local search's:
+/// a segment worse than that alone cannot be part of a better placement).
+pub fn least_squared_error(
+    problem: &Problem<'_>,
+    count: usize,
+    worst: f64,
+    squared: f64,
+    cap: Cap,
+) -> Option<LeastSquares> {
+    let limits = Limits { worst, squared };
+    let segments = segments_within(problem, limits, Some(cap.0));
+    let frames = problem.frame_count();
+    // best[k][j]: least summed squared error from 0 to j with k + 1 keys.
+    let mut best = vec![vec![f64::INFINITY; frames]; count];
+    let mut previous = vec![vec![0u32; frames]; count];
+    best[0][0] = 0.0;
+    for keys in 1..count {
+        let (done, rest) = best.split_at_mut(keys);
+        let (before, now) = (&done[keys - 1], &mut rest[0]);
+        for end in 1..frames {
+            for segment in &segments[end] {
+                let candidate = before[segment.start] + segment.squared;
+                if candidate < now[end] {
+                    now[end] = candidate;
+                    previous[keys][end] = segment.start as u32;
+                }
+            }
+        }
+    }
+    let total = best[count - 1][frames - 1];
+    if !total.is_finite() {
+        return None;
+    }
+    let mut keys = vec![frames - 1];
+    for level in (1..count).rev() {
+        keys.push(previous[level][*keys.last()?] as usize);
+    }
+    keys.reverse();
+    Some(LeastSquares {
+        keys,
+        proven_beyond_cap: beyond_cap_ruled_out(problem, cap, Limits { worst, squared: total }),
+    })
+}
+
+/// Whether every segment longer than `cap` breaks `limits` by the root
+/// bound alone: then no placement using one keeps the limits.
+fn beyond_cap_ruled_out(problem: &Problem<'_>, cap: Cap, limits: Limits) -> bool {
+    let frames = problem.frame_count();
+    let Some(root) = RootBound::new(problem) else {
+        return cap.0 >= frames - 1;
+    };
+    (0..frames).into_par_iter().all(|start| {
+        (start + cap.0 + 1..frames).all(|end| {
+            root.rules_out_max(start, end, limits.worst)
+                || root.squared_sum(start, end) > limits.squared * (1.0 + ROOT_MARGIN)
+        })
+    })
+}
+
+/// The keys on the path ending at `last`, from `previous` links.
+fn path_to(previous: &[usize], last: usize) -> Vec<usize> {
+    let mut keys = vec![last];
+    while *keys.last().expect("not empty") != 0 {
+        let here = *keys.last().expect("not empty");
+        keys.push(previous[here]);
+    }
+    keys.reverse();
+    keys
+}
