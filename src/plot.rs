@@ -399,8 +399,14 @@ impl RateDistortion<'_> {
                 let points = || self.study.points.iter().filter(move |p| p.scheme == scheme);
                 let adaptive = |p: &KeyCountResult| (p.keys as f64, value(&p.adaptive));
                 let uniform = |p: &KeyCountResult| (p.uniform_keys as f64, value(&p.uniform));
+                // The exact curve where every point is proven optimal.
+                let optimal = points().all(|p| p.proof == crate::adaptive::Proof::Optimal);
+                let adaptive_kind = match optimal {
+                    true => "adaptive (optimal)",
+                    false => "adaptive (heuristic)",
+                };
                 for (kind, width, points) in [
-                    ("adaptive", 4, points().map(adaptive).collect::<Vec<_>>()),
+                    (adaptive_kind, 4, points().map(adaptive).collect::<Vec<_>>()),
                     ("uniform", 1, points().map(uniform).collect()),
                 ] {
                     curves.push(Curve {

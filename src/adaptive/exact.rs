@@ -22,7 +22,9 @@
 //! needs no cap on a segment's length. For K keys the segments evaluated are
 //! capped at [`Cap`] frames; the result is proven optimal when every longer
 //! segment is ruled out by the root bound against the result itself, and
-//! said to be optimal only among gaps up to the cap otherwise.
+//! said to be optimal only among gaps up to the cap otherwise. A K-key
+//! search whose cap would take more than [`WORK_LIMIT`] frame evaluations
+//! is not run: the local search's keys stand, labelled heuristic.
 
 use rayon::prelude::*;
 
@@ -105,6 +107,14 @@ impl RootBound {
             a[2] + t * (b[2] - a[2]) - p[2],
         ];
         dot(&e, &e).sqrt()
+    }
+
+    /// The root point's largest error over the frames strictly inside
+    /// (`start`, `end`), cm.
+    pub fn worst(&self, start: usize, end: usize) -> f64 {
+        (start + 1..end)
+            .map(|frame| self.error_at(start, end, frame))
+            .fold(0.0, f64::max)
     }
 
     /// A lower bound on the root point's summed squared error over the
@@ -191,21 +201,43 @@ fn segment_within(
     if root.is_some_and(|root| root.rules_out_max(start, end, limits.worst)) {
         return None;
     }
-    let middle = (start + end) / 2;
-    let first = problem.pair_errors(start, end, &[middle])[0];
-    if first.max > limits.worst || first.squared > limits.squared {
+    if root.is_some_and(|root| root.worst(start, end) > limits.worst + ROOT_MARGIN) {
         return None;
     }
-    let others: Vec<usize> = (start + 1..end).filter(|&frame| frame != middle).collect();
-    let mut total = first;
-    for error in problem.pair_errors(start, end, &others) {
-        total.squared += error.squared;
-        total.max = total.max.max(error.max);
+    // The frames in bisection order (middle, quarters, eighths, …), in
+    // batches of 1, 2, 4, … so that a segment over the limits stops early.
+    let order = bisection_order(start, end);
+    let mut total = FrameError::default();
+    let mut done = 0;
+    while done < order.len() {
+        let batch = &order[done..(2 * done + 1).min(order.len())];
+        for error in problem.pair_errors(start, end, batch) {
+            total.squared += error.squared;
+            total.max = total.max.max(error.max);
+        }
         if total.max > limits.worst || total.squared > limits.squared {
             return None;
         }
+        done += batch.len();
     }
     Some(total)
+}
+
+/// The frames strictly between `start` and `end`, middle first, then the
+/// middles of the two halves, and so on.
+fn bisection_order(start: usize, end: usize) -> Vec<usize> {
+    let mut order = Vec::with_capacity(end - start - 1);
+    let mut intervals = std::collections::VecDeque::from([(start, end)]);
+    while let Some((low, high)) = intervals.pop_front() {
+        if high - low < 2 {
+            continue;
+        }
+        let middle = (low + high) / 2;
+        order.push(middle);
+        intervals.push_back((low, middle));
+        intervals.push_back((middle, high));
+    }
+    order
 }
 
 /// For every end frame, the segments ending there that keep `limits` and
@@ -278,6 +310,19 @@ impl Cap {
     pub fn for_keys(frames: usize, count: usize, widest: usize) -> Cap {
         let even = (frames - 1).div_ceil(count - 1);
         Cap(widest.max(2 * even).min(frames - 1))
+    }
+}
+
+/// The most frames, summed over the segments within the cap, that a K-key
+/// search evaluates; a larger one keeps the local search's keys (labelled
+/// heuristic). About a second's work on two cores.
+pub const WORK_LIMIT: usize = 1_500_000;
+
+impl Cap {
+    /// The frames inside all segments of at most this length on `frames`
+    /// frames: the K-key search's work at most.
+    pub fn work(self, frames: usize) -> usize {
+        frames.saturating_mul(self.0).saturating_mul(self.0) / 2
     }
 }
 

@@ -50,7 +50,7 @@ pub enum Budget {
 }
 
 /// What is known of a selection's keys.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Proof {
     /// No keys do better (see [`exact`]): the fewest within the bound, or
@@ -61,6 +61,7 @@ pub enum Proof {
     /// keys longer than the cap (longer ones were not all ruled out).
     OptimalWithinCap,
     /// Found by local search: no proof that nothing does better.
+    #[default]
     Heuristic,
 }
 
@@ -87,6 +88,27 @@ pub struct Selection {
     pub rms_cm: f64,
     /// The largest joint-position error of any joint in any frame, cm.
     pub max_cm: f64,
+}
+
+impl Selection {
+    /// What is proven of the keys, in a sentence's words, e.g. "optimal: no
+    /// fewer keys keep every joint within 2 cm".
+    pub fn claim(&self, budget: Budget) -> String {
+        match (self.proof, budget) {
+            (Proof::Optimal, Budget::MaxErrorCm(bound)) => {
+                format!("optimal: no fewer keys keep every joint within {bound} cm")
+            }
+            (Proof::Optimal, Budget::Keys(count)) => format!(
+                "optimal: no {count} keys leave less summed squared error without a worse joint than the local search's"
+            ),
+            (Proof::OptimalWithinCap, Budget::Keys(count)) => format!(
+                "optimal among {count} keys at most {} frames apart",
+                self.cap.unwrap_or(0)
+            ),
+            (Proof::OptimalWithinCap, Budget::MaxErrorCm(_)) => Proof::OptimalWithinCap.word().to_string(),
+            (Proof::Heuristic, _) => "heuristic: local search, not proven optimal".to_string(),
+        }
+    }
 }
 
 /// A budget that cannot be met or makes no sense.
@@ -148,10 +170,10 @@ impl Problem<'_> {
     /// better of the two.
     pub fn select(&self, budget: Budget) -> Result<Selection, SelectionError> {
         check_budget(self.frame_count(), budget)?;
-        let local = self.local_search(budget, None);
         if is_exact(self.scheme) {
-            return self.exact(budget, local);
+            return self.exact(budget);
         }
+        let local = self.local_search(budget, None);
         let Some(linear) = self.scheme.linear_counterpart().filter(|&s| is_exact(s)) else {
             return local.selection(Proof::Heuristic, None);
         };
@@ -202,19 +224,22 @@ impl Problem<'_> {
         schedule
     }
 
-    /// The exact selection (see [`exact`]), given the local search's result
-    /// `local` (its worst joint and summed squared error bound the K-key
-    /// search).
-    fn exact(&self, budget: Budget, local: Schedule<'_>) -> Result<Selection, SelectionError> {
+    /// The exact selection (see [`exact`]); for K keys the local search's
+    /// worst joint and summed squared error bound the search.
+    fn exact(&self, budget: Budget) -> Result<Selection, SelectionError> {
         match budget {
             Budget::MaxErrorCm(bound) => {
                 let keys = exact::fewest_keys(self, bound);
                 Schedule::new(self, keys).selection(Proof::Optimal, None)
             }
             Budget::Keys(count) => {
+                let local = self.local_search(budget, None);
                 let (squared, worst) = local.score();
                 let widest = local.keys.windows(2).map(|pair| pair[1] - pair[0]).max();
                 let cap = Cap::for_keys(self.frame_count(), count, widest.unwrap_or(1));
+                if cap.work(self.frame_count()) > exact::WORK_LIMIT {
+                    return local.selection(Proof::Heuristic, None);
+                }
                 match exact::least_squared_error(self, count, worst.max(0.0), squared, cap) {
                     Some(found) => {
                         let proof = match found.proven_beyond_cap {

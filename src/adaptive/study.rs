@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Budget, Problem, SelectionError};
+use super::{Budget, Problem, Proof, SelectionError};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::skeleton::Skeleton;
@@ -25,6 +25,9 @@ pub struct KeyCountResult {
     /// The adaptive keys' count.
     pub keys: usize,
     pub adaptive: Error,
+    /// Whether the adaptive keys are proven optimal ("optimal") or not.
+    #[serde(default)]
+    pub proof: Proof,
     /// N of the uniform schedule and its key count (frames after its last
     /// key are copied).
     pub uniform_n: usize,
@@ -39,6 +42,9 @@ pub struct BoundKeys {
     pub bound_cm: f64,
     /// Adaptive keys ([`select_keys`] with the bound).
     pub adaptive: usize,
+    /// Whether that count is proven the fewest ("optimal") or not.
+    #[serde(default)]
+    pub proof: Proof,
     /// The fewest keys of a uniform schedule within the bound, and its N;
     /// `None` when not even N = 1 is.
     pub uniform: Option<(usize, usize)>,
@@ -100,6 +106,7 @@ pub fn keyframe_study(
                 scheme: problem.scheme,
                 bound_cm,
                 adaptive: adaptive.keys.len(),
+                proof: adaptive.proof,
                 uniform: uniform_within(problem, bound_cm)?,
             })
         })
@@ -121,6 +128,7 @@ fn key_count_result(problem: &Problem<'_>, count: usize) -> Result<KeyCountResul
             rms_cm: adaptive.rms_cm,
             max_cm: adaptive.max_cm,
         },
+        proof: adaptive.proof,
         uniform_n,
         uniform_keys: uniform_keys.len(),
         uniform: Error {

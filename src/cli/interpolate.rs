@@ -227,12 +227,13 @@ pub fn run(args: Args) -> Result<()> {
             let selection_started = Instant::now();
             let selection = select_keys(&skeleton, &motion, request.scheme, *budget)?;
             say!(
-                "chose {} keyframes ({:.1}% of the frames) in {:.0} ms: joint-position error {:.3} cm RMS, {:.2} cm at worst",
+                "chose {} keyframes ({:.1}% of the frames) in {:.0} ms: joint-position error {:.3} cm RMS, {:.2} cm at worst; {}",
                 selection.keys.len(),
                 100.0 * selection.keys.len() as f64 / motion.frame_count() as f64,
                 millis(selection_started.elapsed()),
                 selection.rms_cm,
-                selection.max_cm
+                selection.max_cm,
+                selection.claim(*budget)
             );
             let setting = match budget {
                 Budget::Keys(count) => format!("{count} adaptive keys"),

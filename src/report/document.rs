@@ -257,6 +257,7 @@ fn study_blocks(study: &StudySummary) -> Vec<Block> {
             ("keys", false),
             ("adaptive RMS cm", false),
             ("adaptive max cm", false),
+            ("adaptive keys are", true),
             ("uniform N (keys)", false),
             ("uniform RMS cm", false),
             ("uniform max cm", false),
@@ -271,6 +272,7 @@ fn study_blocks(study: &StudySummary) -> Vec<Block> {
                     point.keys.to_string(),
                     fixed(point.adaptive.rms_cm, 2),
                     fixed(point.adaptive.max_cm, 1),
+                    point.proof.word().to_string(),
                     format!("{} ({})", point.uniform_n, point.uniform_keys),
                     fixed(point.uniform.rms_cm, 2),
                     fixed(point.uniform.max_cm, 1),
@@ -283,6 +285,7 @@ fn study_blocks(study: &StudySummary) -> Vec<Block> {
             ("scheme", true),
             ("every joint within", false),
             ("adaptive keys", false),
+            ("the count is", true),
             ("of the frames", false),
             ("uniform keys (N)", true),
         ],
@@ -295,6 +298,7 @@ fn study_blocks(study: &StudySummary) -> Vec<Block> {
                     row.scheme.name().to_string(),
                     format!("{} cm", row.bound_cm),
                     row.adaptive.to_string(),
+                    row.proof.word().to_string(),
                     format!("{:.1}%", 100.0 * row.adaptive as f64 / study.frames as f64),
                     row.uniform
                         .map(|(keys, n)| format!("{keys} (N = {n})"))
