@@ -10,7 +10,7 @@ use std::path::Path;
 
 use common::*;
 use glam::{DMat3, DVec3};
-use mocap_interp::adaptive::{Budget, SelectionError, evenly_spread, select_keys};
+use mocap_interp::adaptive::{Budget, Problem, Proof, SelectionError, evenly_spread, select_keys};
 use mocap_interp::formats::read_amc;
 use mocap_interp::{Keyframes, Motion, Scheme, Skeleton, interpolate};
 use proptest::prelude::*;
@@ -393,5 +393,247 @@ fn a_studys_uniform_schedule_has_the_closest_key_count() {
                 "{frames} {keys}"
             );
         }
+    }
+}
+
+// ---- Exact selection (issue 21): brute force, never worse than the local
+// search, and the bound checked by the independent Python forward kinematics.
+
+/// Every key subset with both end frames, as sorted frame lists.
+fn every_key_subset(frame_count: usize) -> Vec<Vec<usize>> {
+    let inner = frame_count - 2;
+    (0..1u32 << inner)
+        .map(|mask| {
+            let mut keys = vec![0];
+            keys.extend(
+                (0..inner)
+                    .filter(|bit| mask >> bit & 1 == 1)
+                    .map(|bit| bit + 1),
+            );
+            keys.push(frame_count - 1);
+            keys
+        })
+        .collect()
+}
+
+/// Summed squared and largest joint-position error of `keys`, by this
+/// file's forward kinematics on the interpolated motion.
+fn brute_error(skeleton: &Skeleton, motion: &Motion, scheme: Scheme, keys: &[usize]) -> (f64, f64) {
+    let keys = Keyframes::explicit(motion.frame_count(), keys.to_vec()).unwrap();
+    let result = interpolate(motion, &keys, scheme);
+    let (rms, max) = position_error(skeleton, motion, &result);
+    let joints = motion.frame_count() * skeleton.bone_count();
+    (rms * rms * joints as f64, max)
+}
+
+/// A deterministic wiggly motion of `frames` frames (angles up to ±80°,
+/// root moving a little), different per `seed`.
+fn wiggly_motion(frames: usize, seed: u64) -> Motion {
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut values: Vec<[f64; 11]> = Vec::new();
+    let mut current = [0.0f64; 11];
+    for _ in 0..frames {
+        for (slot, value) in current.iter_mut().enumerate() {
+            let step = if slot < 3 { 0.4 } else { 25.0 };
+            *value = (*value + step * next()).clamp(-80.0, 80.0);
+        }
+        values.push(current);
+    }
+    tiny_motion(&random_frames(values))
+}
+
+const EXACT_SCHEMES: [Scheme; 2] = [Scheme::LinearEuler, Scheme::Slerp];
+
+#[test]
+fn exact_selection_applies_to_the_schemes_of_reach_zero_only() {
+    for scheme in Scheme::ALL {
+        assert_eq!(
+            mocap_interp::adaptive::is_exact(scheme),
+            EXACT_SCHEMES.contains(&scheme),
+            "{scheme}"
+        );
+    }
+}
+
+#[test]
+fn fewest_keys_within_a_bound_equal_brute_force_over_every_key_subset() {
+    let skeleton = tiny_skeleton();
+    for (seed, frames) in [(1, 9), (2, 12), (3, 14), (4, 14)] {
+        let motion = wiggly_motion(frames, seed);
+        let subsets = every_key_subset(frames);
+        for scheme in EXACT_SCHEMES {
+            let errors: Vec<(usize, f64)> = subsets
+                .iter()
+                .map(|keys| (keys.len(), brute_error(&skeleton, &motion, scheme, keys).1))
+                .collect();
+            for bound in [0.5, 2.0, 5.0, 20.0] {
+                let fewest = errors
+                    .iter()
+                    .filter(|(_, max)| *max <= bound)
+                    .map(|(count, _)| *count)
+                    .min()
+                    .unwrap();
+                let selection =
+                    select_keys(&skeleton, &motion, scheme, Budget::MaxErrorCm(bound)).unwrap();
+                assert_eq!(selection.proof, Proof::Optimal, "{scheme}");
+                assert_eq!(
+                    selection.keys.len(),
+                    fewest,
+                    "{scheme}, {frames} frames, within {bound} cm"
+                );
+                assert!(
+                    selection.max_cm <= bound,
+                    "{scheme} {bound}: {}",
+                    selection.max_cm
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn least_squared_error_for_k_keys_equals_brute_force_over_every_key_subset() {
+    let skeleton = tiny_skeleton();
+    for (seed, frames) in [(5, 10), (6, 13), (7, 14)] {
+        let motion = wiggly_motion(frames, seed);
+        let subsets = every_key_subset(frames);
+        for scheme in EXACT_SCHEMES {
+            let problem = Problem::new(&skeleton, &motion, scheme);
+            let errors: Vec<(usize, f64, f64)> = subsets
+                .iter()
+                .map(|keys| {
+                    let (squared, max) = brute_error(&skeleton, &motion, scheme, keys);
+                    (keys.len(), squared, max)
+                })
+                .collect();
+            for count in [2, 3, 4, 6, frames - 1] {
+                // The objective: least summed squared error among the
+                // placements whose worst joint is within the local search's.
+                let local = problem.select_by_local_search(Budget::Keys(count)).unwrap();
+                let least = errors
+                    .iter()
+                    .filter(|(keys, _, max)| *keys == count && *max <= local.max_cm + 1e-9)
+                    .map(|(_, squared, _)| *squared)
+                    .fold(f64::INFINITY, f64::min);
+                let selection = problem.select(Budget::Keys(count)).unwrap();
+                assert_eq!(selection.proof, Proof::Optimal, "{scheme} K={count}");
+                let (squared, max) =
+                    brute_error(&skeleton, &motion, scheme, selection.keys.frames());
+                assert!(
+                    (squared - least).abs() <= 1e-9 * (1.0 + least),
+                    "{scheme}, {frames} frames, K={count}: {squared} against brute force {least}"
+                );
+                assert!(max <= local.max_cm + 1e-9);
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(if std::env::var("CI").as_deref() == Ok("true") { 120 } else { 32 }))]
+
+    /// On random short motions the exact answer is never worse than the
+    /// local search's: no more keys within a bound; for K keys no more
+    /// summed squared error and no worse joint.
+    #[test]
+    fn exact_selection_is_never_worse_than_the_local_search(
+        values in prop::collection::vec(prop::array::uniform11(-90.0f64..90.0), 4..40),
+        fraction in 0.0f64..1.0,
+        bound in 0.5f64..30.0,
+        quaternions in any::<bool>(),
+    ) {
+        let scheme = if quaternions { Scheme::Slerp } else { Scheme::LinearEuler };
+        let motion = tiny_motion(&random_frames(values));
+        let skeleton = tiny_skeleton();
+        let problem = Problem::new(&skeleton, &motion, scheme);
+        let within = Budget::MaxErrorCm(bound);
+        let (exact, local) = (problem.select(within).unwrap(), problem.select_by_local_search(within).unwrap());
+        prop_assert!(exact.keys.len() <= local.keys.len(), "{} keys against {}", exact.keys.len(), local.keys.len());
+        prop_assert!(exact.max_cm <= bound);
+        let count = 2 + ((motion.frame_count() - 2) as f64 * fraction) as usize;
+        let (exact, local) = (problem.select(Budget::Keys(count)).unwrap(), problem.select_by_local_search(Budget::Keys(count)).unwrap());
+        prop_assert!(exact.rms_cm <= local.rms_cm + 1e-9, "K={count}: RMS {} against {}", exact.rms_cm, local.rms_cm);
+        prop_assert!(exact.max_cm <= local.max_cm + 1e-9, "K={count}: max {} against {}", exact.max_cm, local.max_cm);
+    }
+}
+
+/// Every joint's position per frame from `tests/reference/asf_fk.py` (an
+/// independent reader and forward kinematics), cm, frame-major.
+fn python_joint_positions(asf: &Path, amc: &Path) -> Vec<Vec<[f64; 3]>> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/asf_fk.py");
+    let output = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(asf)
+        .arg(amc)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        output.status.success(),
+        "asf_fk.py failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let mut frames: Vec<Vec<[f64; 3]>> = Vec::new();
+    for line in String::from_utf8(output.stdout).unwrap().lines().skip(1) {
+        let fields: Vec<&str> = line.split(',').collect();
+        let frame: usize = fields[0].parse().unwrap();
+        if frames.len() <= frame {
+            frames.push(Vec::new());
+        }
+        let value = |index: usize| fields[index].parse::<f64>().unwrap();
+        frames[frame].push([value(2), value(3), value(4)]);
+    }
+    frames
+}
+
+#[test]
+fn exact_keys_keep_every_joint_within_the_bound_by_the_python_forward_kinematics() {
+    let dir = tempfile::tempdir().unwrap();
+    let (asf, amc) = (data_file("07-walk.asf.gz"), data_file("07_05-walk.amc.gz"));
+    let input = python_joint_positions(&asf, &amc);
+    let path = |p: &Path| p.to_str().unwrap().to_string();
+    for scheme in ["linear-euler", "slerp"] {
+        let output_file = dir.path().join(format!("{scheme}.amc"));
+        let output = mocap_interp(&[
+            "interpolate",
+            &path(&asf),
+            &path(&amc),
+            "-m",
+            scheme,
+            "--max-error",
+            "2",
+            "-o",
+            &path(&output_file),
+        ]);
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        assert!(
+            stdout.contains("optimal: no fewer keys keep every joint within 2 cm"),
+            "{stdout}"
+        );
+        let result = python_joint_positions(&asf, &output_file);
+        assert_eq!(result.len(), input.len());
+        let mut worst = 0.0f64;
+        for (a, b) in input.iter().zip(&result) {
+            for (p, q) in a.iter().zip(b) {
+                let distance =
+                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+                worst = worst.max(distance);
+            }
+        }
+        // The AMC is written with 6 decimals: allow what rounding the angles costs.
+        assert!(worst <= 2.0 + 1e-3, "{scheme}: {worst} cm");
+        assert!(worst > 1.0, "{scheme}: the bound is used ({worst} cm)");
     }
 }

@@ -83,7 +83,11 @@ impl RootBound {
             let (s, w) = (sum[frame], weighted[frame]);
             sum.push([s[0] + point[0], s[1] + point[1], s[2] + point[2]]);
             let f = frame as f64;
-            weighted.push([w[0] + f * point[0], w[1] + f * point[1], w[2] + f * point[2]]);
+            weighted.push([
+                w[0] + f * point[0],
+                w[1] + f * point[1],
+                w[2] + f * point[2],
+            ]);
             let length = dot(point, point);
             squared.push(squared[frame] + length);
             scale = scale.max(length);
@@ -288,7 +292,8 @@ pub fn fewest_keys(problem: &Problem<'_>, bound: f64) -> Vec<usize> {
         for segment in &segments[end] {
             let (keys, squared) = best[segment.start];
             let candidate = (keys + 1, squared + segment.squared);
-            if candidate.0 < best[end].0 || (candidate.0 == best[end].0 && candidate.1 < best[end].1)
+            if candidate.0 < best[end].0
+                || (candidate.0 == best[end].0 && candidate.1 < best[end].1)
             {
                 best[end] = candidate;
                 previous[end] = segment.start;
@@ -307,7 +312,12 @@ pub struct Cap(pub usize);
 impl Cap {
     /// The cap for `count` keys on `frames` frames when a known placement's
     /// widest gap is `widest`: at least that, and twice the even spacing.
+    /// On a motion short enough that every segment fits in the work limit,
+    /// no cap at all.
     pub fn for_keys(frames: usize, count: usize, widest: usize) -> Cap {
+        if Cap(frames - 1).work(frames) <= WORK_LIMIT {
+            return Cap(frames - 1);
+        }
         let even = (frames - 1).div_ceil(count - 1);
         Cap(widest.max(2 * even).min(frames - 1))
     }
@@ -346,7 +356,12 @@ pub fn least_squared_error(
     squared: f64,
     cap: Cap,
 ) -> Option<LeastSquares> {
-    let limits = Limits { worst, squared };
+    // Sums in another order round differently: a segment of the known
+    // placement must not fall to that.
+    let limits = Limits {
+        worst,
+        squared: squared * (1.0 + 1e-9),
+    };
     let segments = segments_within(problem, limits, Some(cap.0));
     let frames = problem.frame_count();
     // best[k][j]: least summed squared error from 0 to j with k + 1 keys.
@@ -377,7 +392,14 @@ pub fn least_squared_error(
     keys.reverse();
     Some(LeastSquares {
         keys,
-        proven_beyond_cap: beyond_cap_ruled_out(problem, cap, Limits { worst, squared: total }),
+        proven_beyond_cap: beyond_cap_ruled_out(
+            problem,
+            cap,
+            Limits {
+                worst,
+                squared: total,
+            },
+        ),
     })
 }
 

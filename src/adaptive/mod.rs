@@ -105,7 +105,9 @@ impl Selection {
                 "optimal among {count} keys at most {} frames apart",
                 self.cap.unwrap_or(0)
             ),
-            (Proof::OptimalWithinCap, Budget::MaxErrorCm(_)) => Proof::OptimalWithinCap.word().to_string(),
+            (Proof::OptimalWithinCap, Budget::MaxErrorCm(_)) => {
+                Proof::OptimalWithinCap.word().to_string()
+            }
             (Proof::Heuristic, _) => "heuristic: local search, not proven optimal".to_string(),
         }
     }
@@ -191,11 +193,20 @@ impl Problem<'_> {
             }
             Budget::MaxErrorCm(_) => {
                 let fewer = seeded.keys.len() < local.keys.len();
-                fewer || (seeded.keys.len() == local.keys.len() && seeded.score().0 < local.score().0)
+                fewer
+                    || (seeded.keys.len() == local.keys.len() && seeded.score().0 < local.score().0)
             }
         };
         let chosen = if better { seeded } else { local };
         chosen.selection(Proof::Heuristic, None)
+    }
+
+    /// The local search alone, from the two end frames (no exact selection,
+    /// no seed): what the exact selection is held against.
+    pub fn select_by_local_search(&self, budget: Budget) -> Result<Selection, SelectionError> {
+        check_budget(self.frame_count(), budget)?;
+        self.local_search(budget, None)
+            .selection(Proof::Heuristic, None)
     }
 
     /// Today's local search (MOCAP.md, "Adaptive keyframes"), from the two
