@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 
-use crate::adaptive::{StudyResult, keyframe_study};
+use crate::adaptive::{StudyResult, keyframe_study_with_progress, stage_bar};
 use crate::analysis::{ErrorFigures, Measurement, error_figures, measure};
 use crate::candidate::Candidate;
 use crate::charts::{BoneErrors, ErrorGrowth};
@@ -270,14 +270,18 @@ pub fn run_studies(spec: &Spec, reuse: &Reuse) -> Result<Vec<StudyOutput>> {
             continue;
         }
         let motion = &spec.motions[study.motion];
-        let result = keyframe_study(
+        let progress = stage_bar(&format!("study {}", study.name), 0);
+        let result = keyframe_study_with_progress(
             &motion.skeleton,
             &motion.motion,
             &study.schemes,
             &study.key_counts,
             &study.bounds_cm,
+            &progress,
         )
-        .with_context(|| format!("keyframe study '{}'", study.name))?;
+        .with_context(|| format!("keyframe study '{}'", study.name));
+        progress.finish_and_clear();
+        let result = result?;
         let kept = serde_json::to_value(&result).ok();
         reuse.record(kind, &study.name, key, &[], &[], kept);
         outputs.push(output(result, false));

@@ -41,6 +41,8 @@ pub struct Problem<'a> {
     /// Input rotations as quaternions, frame-major over `moving` (quaternion
     /// schemes only).
     input_rotations: Vec<DQuat>,
+    /// Where the exact search counts the first keys it has done, if anywhere.
+    pub progress: Option<indicatif::ProgressBar>,
 }
 
 impl<'a> Problem<'a> {
@@ -77,6 +79,7 @@ impl<'a> Problem<'a> {
             moving,
             input_positions,
             input_rotations,
+            progress: None,
         }
     }
 

@@ -249,9 +249,17 @@ fn bisection_order(start: usize, end: usize) -> Vec<usize> {
 fn segments_within(problem: &Problem<'_>, limits: Limits, cap: Option<usize>) -> Vec<Vec<Segment>> {
     let frames = problem.frame_count();
     let root = RootBound::new(problem);
+    if let Some(progress) = &problem.progress {
+        progress.set_length(frames as u64 - 1);
+        progress.set_position(0);
+        progress.set_message(format!("first keys, {}", problem.scheme));
+    }
     let by_start: Vec<Vec<(usize, Segment)>> = (0..frames - 1)
         .into_par_iter()
         .map(|start| {
+            if let Some(progress) = &problem.progress {
+                progress.inc(1);
+            }
             let last = cap.map_or(frames - 1, |cap| (start + cap).min(frames - 1));
             (start + 1..=last)
                 .filter_map(|end| {

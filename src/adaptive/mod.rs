@@ -27,13 +27,18 @@
 
 mod evaluate;
 mod exact;
+mod progress;
 mod study;
 
 use rayon::prelude::*;
 
 pub use evaluate::{FrameError, Problem};
 pub use exact::{Cap, RootBound, is_exact};
-pub use study::{BoundKeys, Error, KeyCountResult, StudyResult, keyframe_study, n_for_key_count};
+pub use progress::stage_bar;
+pub use study::{
+    BoundKeys, Error, KeyCountResult, StudyResult, keyframe_study, keyframe_study_with_progress,
+    n_for_key_count,
+};
 
 use crate::interpolation::{KeyframeError, Keyframes, Scheme};
 use crate::motion::Motion;
@@ -144,6 +149,20 @@ pub fn select_keys(
     Problem::new(skeleton, motion, scheme).select(budget)
 }
 
+/// [`select_keys`], counting the exact search's first keys on `progress`
+/// (its length is set to the frames searched; see [`stage_bar`]).
+pub fn select_keys_with_progress(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    scheme: Scheme,
+    budget: Budget,
+    progress: &indicatif::ProgressBar,
+) -> Result<Selection, SelectionError> {
+    let mut problem = Problem::new(skeleton, motion, scheme);
+    problem.progress = Some(progress.clone());
+    problem.select(budget)
+}
+
 /// A budget that the motion's frame count allows.
 fn check_budget(frames: usize, budget: Budget) -> Result<(), SelectionError> {
     if frames < 2 {
@@ -179,11 +198,9 @@ impl Problem<'_> {
         let Some(linear) = self.scheme.linear_counterpart().filter(|&s| is_exact(s)) else {
             return local.selection(Proof::Heuristic, None);
         };
-        let seed = Problem::new(self.skeleton, self.motion, linear)
-            .select(budget)?
-            .keys
-            .frames()
-            .to_vec();
+        let mut linear_problem = Problem::new(self.skeleton, self.motion, linear);
+        linear_problem.progress = self.progress.clone();
+        let seed = linear_problem.select(budget)?.keys.frames().to_vec();
         let seeded = self.local_search(budget, Some(seed));
         let better = match budget {
             Budget::Keys(_) => {

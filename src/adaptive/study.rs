@@ -81,6 +81,22 @@ pub fn keyframe_study(
     key_counts: &[usize],
     bounds_cm: &[f64],
 ) -> Result<StudyResult, SelectionError> {
+    let hidden = indicatif::ProgressBar::hidden();
+    keyframe_study_with_progress(skeleton, motion, schemes, key_counts, bounds_cm, &hidden)
+}
+
+/// [`keyframe_study`], counting the cases done (one per scheme and key
+/// count or bound) on `progress`, whose length it sets.
+pub fn keyframe_study_with_progress(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    schemes: &[Scheme],
+    key_counts: &[usize],
+    bounds_cm: &[f64],
+    progress: &indicatif::ProgressBar,
+) -> Result<StudyResult, SelectionError> {
+    progress.set_length((schemes.len() * (key_counts.len() + bounds_cm.len())) as u64);
+    progress.set_message("cases");
     // The input is posed once per scheme and shared by all its selections.
     let problems: Vec<Problem<'_>> = schemes
         .par_iter()
@@ -92,7 +108,11 @@ pub fn keyframe_study(
         .collect();
     let points = jobs
         .par_iter()
-        .map(|&(problem, count)| key_count_result(problem, count))
+        .map(|&(problem, count)| {
+            let result = key_count_result(problem, count);
+            progress.inc(1);
+            result
+        })
         .collect::<Result<_, SelectionError>>()?;
     let bound_jobs: Vec<(&Problem<'_>, f64)> = problems
         .iter()
@@ -102,6 +122,7 @@ pub fn keyframe_study(
         .par_iter()
         .map(|&(problem, bound_cm)| {
             let adaptive = problem.select(Budget::MaxErrorCm(bound_cm))?;
+            progress.inc(1);
             Ok(BoundKeys {
                 scheme: problem.scheme,
                 bound_cm,

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use mocap_interp::adaptive::{Budget, select_keys};
+use mocap_interp::adaptive::{Budget, select_keys_with_progress, stage_bar};
 use mocap_interp::analysis::measure;
 use mocap_interp::dofs::restrict_to_asf_dofs;
 use mocap_interp::formats::{DofLayout, read_amc, read_asf, write_motion_file};
@@ -225,7 +225,11 @@ pub fn run(args: Args) -> Result<()> {
         ),
         Schedule::Adaptive(budget) => {
             let selection_started = Instant::now();
-            let selection = select_keys(&skeleton, &motion, request.scheme, *budget)?;
+            let progress = stage_bar("adaptive keys", 0);
+            let selection =
+                select_keys_with_progress(&skeleton, &motion, request.scheme, *budget, &progress);
+            progress.finish_and_clear();
+            let selection = selection?;
             say!(
                 "chose {} keyframes ({:.1}% of the frames) in {:.0} ms: joint-position error {:.3} cm RMS, {:.2} cm at worst; {}",
                 selection.keys.len(),

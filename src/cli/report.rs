@@ -116,8 +116,16 @@ pub fn run(args: Args) -> Result<()> {
     } else {
         Vec::new()
     };
-    for study in studies.iter().filter(|study| study.reused) {
-        say!("  reused the results of keyframe study '{}'", study.name);
+    for study in &studies {
+        match study.reused {
+            true => say!("  reused the results of keyframe study '{}'", study.name),
+            false => say!(
+                "  keyframe study '{}': {} key counts and {} bounds selected",
+                study.name,
+                study.result.points.len(),
+                study.result.bounds.len()
+            ),
+        }
     }
     if wants(Stage::Graphs) {
         let graphs = timed("graphs", &mut times, || {
