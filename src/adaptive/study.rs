@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Budget, Problem, SelectionError};
+use super::{Budget, Problem, Proof, SelectionError};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::skeleton::Skeleton;
@@ -25,6 +25,9 @@ pub struct KeyCountResult {
     /// The adaptive keys' count.
     pub keys: usize,
     pub adaptive: Error,
+    /// Whether the adaptive keys are proven optimal ("optimal") or not.
+    #[serde(default)]
+    pub proof: Proof,
     /// N of the uniform schedule and its key count (frames after its last
     /// key are copied).
     pub uniform_n: usize,
@@ -39,6 +42,9 @@ pub struct BoundKeys {
     pub bound_cm: f64,
     /// Adaptive keys ([`select_keys`] with the bound).
     pub adaptive: usize,
+    /// Whether that count is proven the fewest ("optimal") or not.
+    #[serde(default)]
+    pub proof: Proof,
     /// The fewest keys of a uniform schedule within the bound, and its N;
     /// `None` when not even N = 1 is.
     pub uniform: Option<(usize, usize)>,
@@ -75,6 +81,22 @@ pub fn keyframe_study(
     key_counts: &[usize],
     bounds_cm: &[f64],
 ) -> Result<StudyResult, SelectionError> {
+    let hidden = indicatif::ProgressBar::hidden();
+    keyframe_study_with_progress(skeleton, motion, schemes, key_counts, bounds_cm, &hidden)
+}
+
+/// [`keyframe_study`], counting the cases done (one per scheme and key
+/// count or bound) on `progress`, whose length it sets.
+pub fn keyframe_study_with_progress(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    schemes: &[Scheme],
+    key_counts: &[usize],
+    bounds_cm: &[f64],
+    progress: &indicatif::ProgressBar,
+) -> Result<StudyResult, SelectionError> {
+    progress.set_length((schemes.len() * (key_counts.len() + bounds_cm.len())) as u64);
+    progress.set_message("cases");
     // The input is posed once per scheme and shared by all its selections.
     let problems: Vec<Problem<'_>> = schemes
         .par_iter()
@@ -86,7 +108,11 @@ pub fn keyframe_study(
         .collect();
     let points = jobs
         .par_iter()
-        .map(|&(problem, count)| key_count_result(problem, count))
+        .map(|&(problem, count)| {
+            let result = key_count_result(problem, count);
+            progress.inc(1);
+            result
+        })
         .collect::<Result<_, SelectionError>>()?;
     let bound_jobs: Vec<(&Problem<'_>, f64)> = problems
         .iter()
@@ -96,10 +122,12 @@ pub fn keyframe_study(
         .par_iter()
         .map(|&(problem, bound_cm)| {
             let adaptive = problem.select(Budget::MaxErrorCm(bound_cm))?;
+            progress.inc(1);
             Ok(BoundKeys {
                 scheme: problem.scheme,
                 bound_cm,
                 adaptive: adaptive.keys.len(),
+                proof: adaptive.proof,
                 uniform: uniform_within(problem, bound_cm)?,
             })
         })
@@ -121,6 +149,7 @@ fn key_count_result(problem: &Problem<'_>, count: usize) -> Result<KeyCountResul
             rms_cm: adaptive.rms_cm,
             max_cm: adaptive.max_cm,
         },
+        proof: adaptive.proof,
         uniform_n,
         uniform_keys: uniform_keys.len(),
         uniform: Error {

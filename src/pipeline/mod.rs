@@ -173,11 +173,16 @@ pub fn run(spec: &Spec, options: &RunOptions, progress: &mut impl Progress) -> R
     if studies_run && !spec.studies.is_empty() {
         outcome.studies = timed("keyframe studies", &mut times, || run_studies(spec, &reuse))?;
     }
-    for study in outcome.studies.iter().filter(|study| study.reused) {
-        progress.line(&format!(
-            "  reused the results of keyframe study '{}'",
-            study.name
-        ));
+    for study in &outcome.studies {
+        progress.line(&match study.reused {
+            true => format!("  reused the results of keyframe study '{}'", study.name),
+            false => format!(
+                "  keyframe study '{}': {} key counts and {} bounds selected",
+                study.name,
+                study.result.points.len(),
+                study.result.bounds.len()
+            ),
+        });
     }
     let run = Stages {
         spec,

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use crate::adaptive::{StudyResult, keyframe_study};
+use crate::adaptive::{StudyResult, keyframe_study_with_progress, stage_bar};
 use crate::output::write_bytes_atomically;
 use crate::plot::RateDistortion;
 use crate::reuse::{OutputKind, Reuse};
@@ -31,14 +31,19 @@ pub fn run_studies(spec: &Spec, reuse: &Reuse) -> Result<Vec<StudyOutput>> {
             continue;
         }
         let motion = &spec.motions[study.motion];
-        let result = keyframe_study(
+        // A bar on a terminal only (see adaptive::stage_bar).
+        let progress = stage_bar(&format!("study {}", study.name), 0);
+        let result = keyframe_study_with_progress(
             &motion.skeleton,
             &motion.motion,
             &study.schemes,
             &study.key_counts,
             &study.bounds_cm,
+            &progress,
         )
-        .with_context(|| format!("keyframe study '{}'", study.name))?;
+        .with_context(|| format!("keyframe study '{}'", study.name));
+        progress.finish_and_clear();
+        let result = result?;
         let kept = serde_json::to_value(&result).ok();
         reuse.record(kind, &study.name, key, &[], &[], kept);
         outputs.push(output(result, false));
