@@ -16,6 +16,7 @@ pub mod graphs;
 pub mod interpolation;
 pub mod kinematics;
 pub mod layout;
+pub mod lock;
 pub mod motion;
 pub mod output;
 pub mod pipeline;

@@ -19,6 +19,24 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// The most an input file may hold once decompressed (e.g. 4GiB, 500M;
+    /// default 2GiB, or MOCAP_INTERP_MAX_INPUT_SIZE): a larger one is an error.
+    #[arg(long, global = true, value_name = "SIZE", value_parser = mocap_interp::formats::input::parse_size)]
+    max_input_size: Option<u64>,
+}
+
+/// Sets the input size cap from `--max-input-size`, else checks the
+/// environment variable's value before anything is read.
+fn set_max_input_size(option: Option<u64>) -> anyhow::Result<()> {
+    use mocap_interp::formats::input::{MAX_INPUT_SIZE_VARIABLE, parse_size, set_max_input_size};
+    let bytes = match (option, std::env::var(MAX_INPUT_SIZE_VARIABLE)) {
+        (Some(bytes), _) => bytes,
+        (None, Ok(text)) => parse_size(&text)
+            .map_err(|problem| anyhow::anyhow!("{MAX_INPUT_SIZE_VARIABLE}: {problem}"))?,
+        (None, Err(_)) => return Ok(()),
+    };
+    set_max_input_size(bytes);
+    Ok(())
 }
 
 #[derive(Subcommand)]
@@ -56,7 +74,7 @@ fn main() -> ExitCode {
             "warning: cannot watch for Ctrl-C ({error}); an interrupted run may leave temporary files"
         );
     }
-    let result = match cli.command {
+    let result = set_max_input_size(cli.max_input_size).and_then(|()| match cli.command {
         Some(Command::Interpolate(args)) => cli::interpolate::run(args),
         Some(Command::Convert(args)) => cli::convert::run(args),
         Some(Command::Info(args)) => cli::info::run(args),
@@ -65,7 +83,7 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cli::render::run(args),
         Some(Command::Compare(args)) => cli::compare::run(args),
         None => cli::report::run(cli::report::Args::default()),
-    };
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {

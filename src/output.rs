@@ -19,6 +19,12 @@
 //!   folder only if that holds nothing but files the tool itself names there
 //!   (frame PNGs): mocap-interp replaces exactly the paths it names as
 //!   outputs and never deletes or changes any other file.
+//! - **Hashes of what is written.** With [`record_written_hashes`] on (a
+//!   `report` run), each file's size and SHA-256 are taken from its
+//!   temporary file, complete, before it is renamed into place (a folder's
+//!   files before the folder is swapped in), so the reuse manifest
+//!   ([`crate::reuse`]) records what this run wrote, never what is on disk
+//!   later ([`written_hash`]).
 //! - **Temporary names** are `.mocap-interp-<pid>-<6 letters>.tmp` (files)
 //!   and `.mocap-interp-<pid>-<6 letters>.partial` (folders): a fixed length
 //!   whatever the output's name, so a name that fits the file system fits
@@ -26,10 +32,11 @@
 //!   ([`remove_temporaries_on_signals`]), and those of a killed run (their
 //!   process is gone) by the next run that writes into the same folder.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::fs::{File, Metadata, OpenOptions, Permissions};
 use std::io::{BufWriter, Write};
 use std::path::{Component, Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, MutexGuard, OnceLock};
 
 /// The longest file name (in bytes) the file systems we write to accept.
@@ -146,6 +153,70 @@ fn input_at(resolved: &Path, existing: Option<&Metadata>, inside: bool) -> Optio
                 || (identity.is_some() && input.identity == identity)
         })
         .map(|input| input.given.clone())
+}
+
+// ------------------------------------------------- hashes of what is written
+
+/// Whether files written are hashed before they are committed.
+static RECORD_WRITTEN: AtomicBool = AtomicBool::new(false);
+
+/// Size and SHA-256 (hex) of a written file.
+pub type WrittenHash = (u64, String);
+
+/// Files written this run (by where their bytes physically went), hashed.
+fn written() -> MutexGuard<'static, HashMap<PathBuf, WrittenHash>> {
+    static WRITTEN: OnceLock<Mutex<HashMap<PathBuf, WrittenHash>>> = OnceLock::new();
+    WRITTEN
+        .get_or_init(Mutex::default)
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Turns on hashing of every file written, before it is committed.
+pub fn record_written_hashes() {
+    RECORD_WRITTEN.store(true, Ordering::Relaxed);
+}
+
+/// The size and SHA-256 of `path` as this run wrote it (hashed before it was
+/// committed), if it did with hashing on.
+pub fn written_hash(path: &Path) -> Option<WrittenHash> {
+    let resolved = resolve(path).ok()?;
+    written().get(&resolved).cloned()
+}
+
+/// Hashes a complete temporary file, to be recorded under `destination`.
+fn hash_before_commit(temporary: &Path) -> std::io::Result<WrittenHash> {
+    use sha2::{Digest, Sha256};
+    use std::io::Read;
+    let mut file = File::open(temporary)?;
+    let mut hasher = Sha256::new();
+    let mut buffer = vec![0u8; 1 << 16];
+    let mut bytes = 0u64;
+    loop {
+        let read = file.read(&mut buffer)?;
+        if read == 0 {
+            break;
+        }
+        hasher.update(&buffer[..read]);
+        bytes += read as u64;
+    }
+    Ok((bytes, format!("{:x}", hasher.finalize())))
+}
+
+/// Moves the hashes of files written under `from` to the same names
+/// under `to` (a folder swapped in).
+fn move_written_hashes(from: &Path, to: &Path) {
+    let mut written = written();
+    let moved: Vec<PathBuf> = written
+        .keys()
+        .filter(|path| path.starts_with(from))
+        .cloned()
+        .collect();
+    for path in moved {
+        let hash = written.remove(&path).expect("listed above");
+        let name = path.strip_prefix(from).expect("listed under it");
+        written.insert(to.join(name), hash);
+    }
 }
 
 // ------------------------------------------------------------ resolving
@@ -316,18 +387,29 @@ impl Destination {
             .unwrap_or(Path::new("/"))
             .to_path_buf();
         let mut temporary = self.temporary_file(&folder)?;
-        let filled = fill_and_flush(temporary.as_file_mut(), fill);
+        let filled = fill_and_flush(temporary.as_file_mut(), fill).and_then(|()| {
+            match RECORD_WRITTEN.load(Ordering::Relaxed) {
+                true => hash_before_commit(temporary.path()).map(Some),
+                false => Ok(None),
+            }
+        });
         // Under the lock, so that a signal finds the file either registered
         // or gone (removed here, or renamed into place complete).
         let mut live = live();
         live.files.remove(temporary.path());
-        if let Err(error) = filled {
-            drop(temporary);
-            return Err(io_error(&self.requested)(error));
-        }
+        let hash = match filled {
+            Ok(hash) => hash,
+            Err(error) => {
+                drop(temporary);
+                return Err(io_error(&self.requested)(error));
+            }
+        };
         temporary
             .persist(&self.resolved)
             .map_err(|error| io_error(&self.requested)(error.error))?;
+        if let Some(hash) = hash {
+            written().insert(self.resolved.clone(), hash);
+        }
         Ok(())
     }
 
@@ -522,6 +604,7 @@ impl PartialFolder {
             old = Some(moved);
         }
         std::fs::rename(&self.path, &self.destination).map_err(io_error(&self.destination))?;
+        move_written_hashes(&self.path, &self.destination);
         live.folders.remove(&self.path);
         self.committed = true;
         drop(live);

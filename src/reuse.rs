@@ -150,6 +150,7 @@ impl Reuse {
     /// the entries of outputs this run does not make. Never fails: what
     /// cannot be read is said in [`Reuse::notes`] and everything is made.
     pub fn load(out: &Path, force: bool) -> Reuse {
+        crate::output::record_written_hashes();
         let path = manifest_path(out);
         let mut notes = Vec::new();
         let earlier = read_manifest(&path).unwrap_or_else(|problem| {
@@ -223,12 +224,23 @@ impl Reuse {
         Some(Key(format!("{:x}", hasher.finalize())))
     }
 
+    /// The SHA-256 of an input: of the bytes the run read and parsed
+    /// ([`crate::formats::input::input_hash`]); a regular file the run has
+    /// not read is hashed now, anything else (a FIFO) has none.
     fn input_hash(&self, path: &Path) -> Option<String> {
+        if let Some(hash) = crate::formats::input::input_hash(path) {
+            return Some(hash);
+        }
         let mut state = self.state();
         state
             .inputs
             .entry(path.to_path_buf())
-            .or_insert_with(|| hash_file(path).ok().map(|(_, hash)| hash))
+            .or_insert_with(|| {
+                let regular = std::fs::metadata(path).is_ok_and(|meta| meta.is_file());
+                regular
+                    .then(|| hash_file(path).ok().map(|(_, hash)| hash))
+                    .flatten()
+            })
             .clone()
     }
 
@@ -282,10 +294,10 @@ impl Reuse {
         Some(results)
     }
 
-    /// Records an output just made: its key, its files (hashed now, as they
-    /// are on disk), the folders they fill exactly, and results to keep.
-    /// Without a key, or with a file that cannot be read back, the output
-    /// is recorded as not reusable.
+    /// Records an output just made: its key, its files (as hashed before
+    /// they were committed, [`crate::output::written_hash`]), the folders
+    /// they fill exactly, and results to keep. Without a key, or with a file
+    /// this run did not write, the output is recorded as not reusable.
     pub fn record(
         &self,
         kind: OutputKind,
@@ -318,7 +330,7 @@ impl Reuse {
     }
 
     fn file_record(&self, path: &Path) -> Option<FileRecord> {
-        let (bytes, sha256) = hash_file(path).ok()?;
+        let (bytes, sha256) = crate::output::written_hash(path)?;
         Some(FileRecord {
             path: relative(&self.out, path)?,
             bytes,

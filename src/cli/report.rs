@@ -66,7 +66,16 @@ impl Default for Args {
     }
 }
 
+/// Runs the report with the output folder locked for the whole run.
 pub fn run(args: Args) -> Result<()> {
+    let lock = mocap_interp::lock::OutputLock::acquire(&args.out)?;
+    mocap_interp::formats::input::record_input_hashes();
+    let result = run_locked(args);
+    lock.release(result.is_ok());
+    result
+}
+
+fn run_locked(args: Args) -> Result<()> {
     let started = Instant::now();
     let wants = |stage: Stage| args.only.is_empty() || args.only.contains(&stage);
     let mut times: Vec<StageTime> = Vec::new();

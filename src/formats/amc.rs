@@ -15,7 +15,8 @@ use flate2::Compression;
 use flate2::write::GzEncoder;
 use rayon::prelude::*;
 
-use super::{FormatError, SourceLine, content_lines, content_lines_from, read_text};
+use super::input::content_lines_from;
+use super::{FormatError, LineReader, SourceLine, quote};
 use crate::motion::{Motion, channel_of_rotation};
 use crate::output::write_atomically;
 use crate::skeleton::{Dof, ROOT, Skeleton};
@@ -40,11 +41,15 @@ pub enum DofLayout {
     Asf,
 }
 
-/// Reads and parses an AMC file against a skeleton.
+/// Reads and parses an AMC file against a skeleton, streaming: the text is
+/// read a batch of frames at a time ([`BATCH_BYTES`]), so memory holds the
+/// motion and two batches, never the whole file.
 pub fn read_amc(path: impl AsRef<Path>, skeleton: &Skeleton) -> Result<Motion, FormatError> {
-    let path = path.as_ref();
-    let text = read_text(path)?;
-    parse_amc(path, &text, skeleton)
+    let mut lines = LineReader::open(path.as_ref())?;
+    let motion = read_amc_lines(&mut lines, skeleton, Split::default())
+        .map_err(|error| lines.explain(error))?;
+    lines.finish();
+    Ok(motion)
 }
 
 /// Where one value of a bone line goes in a frame's channels.
@@ -117,18 +122,42 @@ struct Piece {
 /// Pieces smaller than this are not worth a thread of their own.
 const MIN_PIECE_BYTES: usize = 256 * 1024;
 
+/// The text read (and then parsed in parallel pieces) at a time.
+pub const BATCH_BYTES: usize = 8 << 20;
+
+/// How the body is cut: batches of about `batch_bytes`, each parsed in
+/// `pieces` pieces (`None`: as many as are worth a thread).
+#[derive(Clone, Copy)]
+struct Split {
+    batch_bytes: usize,
+    pieces: Option<usize>,
+}
+
+impl Default for Split {
+    fn default() -> Self {
+        Split {
+            batch_bytes: BATCH_BYTES,
+            pieces: None,
+        }
+    }
+}
+
 /// Parses AMC text against a skeleton; `path` is used in error messages only.
 ///
 /// Large bodies are split at frame-number lines and the pieces parsed in
 /// parallel; errors are the same as a single pass would give (the first in
 /// file order wins).
 pub fn parse_amc(path: &Path, text: &str, skeleton: &Skeleton) -> Result<Motion, FormatError> {
-    let pieces = (text.len() / MIN_PIECE_BYTES).clamp(1, 2 * rayon::current_num_threads());
-    parse_amc_in_pieces(path, text, skeleton, pieces)
+    read_amc_lines(
+        &mut LineReader::from_text(path, text),
+        skeleton,
+        Split::default(),
+    )
 }
 
-/// [`parse_amc`] with the body split into (at most) `pieces` pieces; any
-/// number of pieces gives the same motion or the same error.
+/// [`parse_amc`] with the body cut into (at most) `pieces` batches, each
+/// parsed in (at most) `pieces` pieces; any number gives the same motion or
+/// the same error.
 #[doc(hidden)]
 pub fn parse_amc_in_pieces(
     path: &Path,
@@ -136,14 +165,67 @@ pub fn parse_amc_in_pieces(
     skeleton: &Skeleton,
     pieces: usize,
 ) -> Result<Motion, FormatError> {
-    // Header: keywords up to the first frame number.
+    let split = Split {
+        batch_bytes: (text.len() / pieces.max(1)).max(1),
+        pieces: Some(pieces),
+    };
+    read_amc_lines(&mut LineReader::from_text(path, text), skeleton, split)
+}
+
+/// A stretch of the body's text, beginning with a frame-number line (but
+/// the first), and the number of its first line.
+struct Batch {
+    text: String,
+    first_line: usize,
+    /// A read error after the batch's text: it comes after the batch's own
+    /// errors, as in one pass.
+    error: Option<FormatError>,
+    /// The line that begins the next batch (a frame number), if any.
+    next: Option<(String, usize)>,
+}
+
+/// Whether a (trimmed) line is a frame number where the body may be cut.
+fn is_cut_line(line: &str) -> bool {
+    (1..=18).contains(&line.len()) && line.bytes().all(|byte| byte.is_ascii_digit())
+}
+
+/// Reads the next batch: `first` (carried over) and the lines after it,
+/// until about `batch_bytes` are read and a frame-number line comes.
+fn read_batch(lines: &mut LineReader<'_>, first: (String, usize), batch_bytes: usize) -> Batch {
+    let (mut text, first_line) = first;
+    text.push('\n');
+    let mut batch = Batch {
+        text,
+        first_line,
+        error: None,
+        next: None,
+    };
+    loop {
+        match lines.next_line() {
+            Ok(None) => return batch,
+            Err(error) => {
+                batch.error = Some(error);
+                return batch;
+            }
+            Ok(Some(line)) => {
+                if batch.text.len() >= batch_bytes && is_cut_line(line.text.trim()) {
+                    batch.next = Some((line.text.to_string(), line.number));
+                    return batch;
+                }
+                batch.text.push_str(line.text);
+                batch.text.push('\n');
+            }
+        }
+    }
+}
+
+/// Reads the AMC header: whether the file is in the forced-3-dof layout,
+/// and the body's first line (with its number), if there is one.
+fn read_header(lines: &mut LineReader<'_>) -> Result<(bool, Option<(String, usize)>), FormatError> {
     let mut forced_3dof = false;
-    let mut body_line = 1;
-    let mut body_offset = 0;
-    for line in content_lines(path, text) {
+    while let Some(line) = lines.next_content_line()? {
         if !line.text.starts_with(':') {
-            body_line = line.number;
-            break;
+            return Ok((forced_3dof, Some((line.text.to_string(), line.number))));
         }
         let keyword = line.text.split_whitespace().next().unwrap_or("");
         match keyword.to_ascii_uppercase().as_str() {
@@ -155,19 +237,19 @@ pub fn parse_amc_in_pieces(
             }
             _ => {}
         }
-        body_line = line.number + 1;
     }
-    // Byte offset of the body's first line.
-    for _ in 1..body_line {
-        match text[body_offset..].find('\n') {
-            Some(at) => body_offset += at + 1,
-            None => {
-                body_offset = text.len();
-                break;
-            }
-        }
-    }
+    Ok((forced_3dof, None))
+}
 
+/// Parses the AMC text `lines` give: the header, then the body a batch at
+/// a time, each batch parsed while the next is read.
+fn read_amc_lines(
+    lines: &mut LineReader<'_>,
+    skeleton: &Skeleton,
+    split: Split,
+) -> Result<Motion, FormatError> {
+    let path = &lines.path().to_path_buf();
+    let (forced_3dof, body) = read_header(lines)?;
     let layouts = bone_layouts(skeleton, forced_3dof);
     let slot_of = layouts
         .iter()
@@ -180,70 +262,128 @@ pub fn parse_amc_in_pieces(
         slot_of,
         channels_per_frame: 3 + 3 * skeleton.bone_count(),
     };
-    let pieces = split_at_frames(&text[body_offset..], body_line, pieces);
-    let parsed: Vec<Result<Piece, FormatError>> = pieces
-        .par_iter()
-        .map(|&(piece, first_line)| parse_piece(path, piece, first_line, &bones))
-        .collect();
+    let mut assembly = Assembly::new(path, &bones);
+    let mut batch = body.map(|first| read_batch(lines, first, split.batch_bytes));
+    while let Some(current) = batch.take() {
+        let (parsed, next) = rayon::join(
+            || assembly.add(&current.text, current.first_line, split.pieces),
+            || match (&current.error, current.next.clone()) {
+                (None, Some(first)) => Some(read_batch(lines, first, split.batch_bytes)),
+                _ => None,
+            },
+        );
+        parsed?;
+        if let Some(error) = current.error {
+            return Err(error);
+        }
+        batch = next;
+    }
+    assembly.finish()
+}
 
-    let mut channels = Vec::new();
-    let mut frame_count = 0;
-    // The last frame so far, its piece's seen-in-frame slots and its index there.
-    let mut open: Option<(OpenFrame, Vec<usize>, usize)> = None;
-    let mut last_line = body_line.saturating_sub(1).max(1);
-    for (result, &(piece_text, piece_line)) in parsed.into_iter().zip(&pieces) {
-        // A piece after the first begins with its frame-number line, so the
-        // checks where it meets the previous piece come before its own lines.
-        if let Some((previous, seen, index)) = &open {
-            let number: i64 = piece_text
-                .lines()
-                .next()
-                .unwrap_or("")
-                .trim()
-                .parse()
-                .unwrap_or(i64::MIN);
-            let at = SourceLine {
-                path,
-                number: piece_line,
-                text: "next frame",
-            };
-            check_complete(&at, previous, seen, *index, &bones)?;
-            if number != previous.number + 1 {
-                return Err(at.error(format_args!(
-                    "frame numbers must be consecutive: expected {}, found {number}",
-                    previous.number + 1
-                )));
-            }
-        }
-        let piece = result?;
-        if channels.is_empty() {
-            channels = piece.channels;
-        } else {
-            channels.extend_from_slice(&piece.channels);
-        }
-        frame_count += piece.frame_count;
-        last_line = last_line.max(piece.last_line);
-        if let Some(last) = piece.last {
-            open = Some((last, piece.seen_in_frame, piece.frame_count - 1));
+/// The motion being put together from parsed pieces, in file order.
+struct Assembly<'b, 's> {
+    path: &'b Path,
+    bones: &'b BoneLines<'s>,
+    channels: Vec<f64>,
+    frame_count: usize,
+    /// The last frame so far, its piece's seen-in-frame slots and its index there.
+    open: Option<(OpenFrame, Vec<usize>, usize)>,
+    last_line: usize,
+}
+
+impl<'b, 's> Assembly<'b, 's> {
+    fn new(path: &'b Path, bones: &'b BoneLines<'s>) -> Self {
+        Assembly {
+            path,
+            bones,
+            channels: Vec::new(),
+            frame_count: 0,
+            open: None,
+            last_line: 1,
         }
     }
-    let Some((last, seen, index)) = open else {
-        return Err(FormatError::File {
-            path: path.to_path_buf(),
-            message: "no frames (expected a frame number after the header)".to_string(),
+
+    /// Parses a batch of the body (in parallel pieces) and adds its frames.
+    fn add(
+        &mut self,
+        text: &str,
+        first_line: usize,
+        pieces: Option<usize>,
+    ) -> Result<(), FormatError> {
+        let pieces = pieces.unwrap_or_else(|| {
+            (text.len() / MIN_PIECE_BYTES).clamp(1, 2 * rayon::current_num_threads())
         });
-    };
-    let end = SourceLine {
-        path,
-        number: last_line,
-        text: "",
-    };
-    check_complete(&end, &last, &seen, index, &bones)?;
-    Ok(Motion::from_channels(
-        skeleton.bone_count(),
-        frame_count,
-        channels,
-    ))
+        let pieces = split_at_frames(text, first_line, pieces);
+        let (path, bones) = (self.path, self.bones);
+        let parsed: Vec<Result<Piece, FormatError>> = pieces
+            .par_iter()
+            .map(|&(piece, first_line)| parse_piece(path, piece, first_line, bones))
+            .collect();
+        for (result, &(piece_text, piece_line)) in parsed.into_iter().zip(&pieces) {
+            self.check_seam(piece_text, piece_line)?;
+            let piece = result?;
+            if self.channels.is_empty() {
+                self.channels = piece.channels;
+            } else {
+                self.channels.extend_from_slice(&piece.channels);
+            }
+            self.frame_count += piece.frame_count;
+            self.last_line = self.last_line.max(piece.last_line);
+            if let Some(last) = piece.last {
+                self.open = Some((last, piece.seen_in_frame, piece.frame_count - 1));
+            }
+        }
+        Ok(())
+    }
+
+    /// A piece after the first begins with its frame-number line, so the
+    /// checks where it meets the previous piece come before its own lines.
+    fn check_seam(&self, piece_text: &str, piece_line: usize) -> Result<(), FormatError> {
+        let Some((previous, seen, index)) = &self.open else {
+            return Ok(());
+        };
+        let number: i64 = piece_text
+            .lines()
+            .next()
+            .unwrap_or("")
+            .trim()
+            .parse()
+            .unwrap_or(i64::MIN);
+        let at = SourceLine {
+            path: self.path,
+            number: piece_line,
+            text: "next frame",
+        };
+        check_complete(&at, previous, seen, *index, self.bones)?;
+        if number != previous.number + 1 {
+            return Err(at.error(format_args!(
+                "frame numbers must be consecutive: expected {}, found {number}",
+                previous.number + 1
+            )));
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> Result<Motion, FormatError> {
+        let Some((last, seen, index)) = &self.open else {
+            return Err(FormatError::File {
+                path: self.path.to_path_buf(),
+                message: "no frames (expected a frame number after the header)".to_string(),
+            });
+        };
+        let end = SourceLine {
+            path: self.path,
+            number: self.last_line,
+            text: "",
+        };
+        check_complete(&end, last, seen, *index, self.bones)?;
+        Ok(Motion::from_channels(
+            self.bones.skeleton.bone_count(),
+            self.frame_count,
+            self.channels,
+        ))
+    }
 }
 
 /// Splits an AMC body into pieces that each begin with a frame-number line
@@ -273,8 +413,7 @@ fn split_at_frames(body: &str, first_line: usize, wanted: usize) -> Vec<(&str, u
             let end = body[at..]
                 .find('\n')
                 .map_or(body.len(), |offset| at + offset);
-            let line = body[at..end].trim();
-            if (1..=18).contains(&line.len()) && line.bytes().all(|byte| byte.is_ascii_digit()) {
+            if is_cut_line(body[at..end].trim()) {
                 break Some(at);
             }
             at = end + 1;
@@ -308,17 +447,22 @@ fn parse_piece(
         let name = tokens.next().expect("content lines are not empty");
         if name.starts_with(':') {
             return Err(line.error(format_args!(
-                "header keyword '{name}' after the frames began"
+                "header keyword '{}' after the frames began",
+                quote(name)
             )));
         }
         if name.as_bytes()[0].is_ascii_digit() || name.starts_with('-') {
             // A frame number line.
-            let number = name
-                .parse::<i64>()
-                .map_err(|_| line.error(format_args!("expected a frame number, found '{name}'")))?;
+            let number = name.parse::<i64>().map_err(|_| {
+                line.error(format_args!(
+                    "expected a frame number, found '{}'",
+                    quote(name)
+                ))
+            })?;
             if let Some(extra) = tokens.next() {
                 return Err(line.error(format_args!(
-                    "a frame number stands alone on its line; found '{extra}' after {number}"
+                    "a frame number stands alone on its line; found '{}' after {number}",
+                    quote(extra)
                 )));
             }
             if let Some(open) = &frame {
@@ -341,7 +485,8 @@ fn parse_piece(
         }
         let Some(open) = frame.as_mut() else {
             return Err(line.error(format_args!(
-                "expected a frame number before the first bone line, found '{name}'"
+                "expected a frame number before the first bone line, found '{}'",
+                quote(name)
             )));
         };
         let Some(&slot) = bones.slot_of.get(name) else {
@@ -397,7 +542,8 @@ fn unknown_bone(line: &SourceLine<'_>, name: &str, skeleton: &Skeleton) -> Forma
         None => {
             let names: Vec<&str> = skeleton.bone_names().collect();
             line.error(format_args!(
-                "unknown bone '{name}' (the skeleton has: {})",
+                "unknown bone '{}' (the skeleton has: {})",
+                quote(name),
                 names.join(", ")
             ))
         }

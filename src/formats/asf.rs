@@ -5,15 +5,16 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{FormatError, SourceLine, content_lines, read_text};
+use super::{FormatError, LineReader, SourceLine, quote};
 use crate::rotation::AxisOrder;
 use crate::skeleton::{Bone, Dof, ROOT, Root, RootChannel, Skeleton, Units};
 
 /// Reads and parses an ASF file.
 pub fn read_asf(path: impl AsRef<Path>) -> Result<Skeleton, FormatError> {
-    let path = path.as_ref();
-    let text = read_text(path)?;
-    parse_asf(path, &text)
+    let mut lines = LineReader::open(path.as_ref())?;
+    let skeleton = read_asf_lines(&mut lines).map_err(|error| lines.explain(error))?;
+    lines.finish();
+    Ok(skeleton)
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -79,10 +80,19 @@ struct Parser<'a> {
     draft: Option<BoneDraft>,
     hierarchy_open: Option<bool>,
     seen_hierarchy: bool,
+    /// Sections and the keys of `:units` and `:root` given so far, with
+    /// their lines: each may be given once.
+    given: Vec<(String, usize)>,
 }
 
 /// Parses ASF text; `path` is used in error messages only.
 pub fn parse_asf(path: &Path, text: &str) -> Result<Skeleton, FormatError> {
+    read_asf_lines(&mut LineReader::from_text(path, text))
+}
+
+/// Parses the ASF text `lines` give, one line at a time.
+pub fn read_asf_lines(lines: &mut LineReader<'_>) -> Result<Skeleton, FormatError> {
+    let path = &lines.path().to_path_buf();
     let mut parser = Parser {
         path,
         name: None,
@@ -93,10 +103,11 @@ pub fn parse_asf(path: &Path, text: &str) -> Result<Skeleton, FormatError> {
         draft: None,
         hierarchy_open: None,
         seen_hierarchy: false,
+        given: Vec::new(),
     };
     let mut section = Section::Preamble;
     let mut last_line = 0;
-    for line in content_lines(path, text) {
+    while let Some(line) = lines.next_content_line()? {
         last_line = line.number;
         if line.text.starts_with(':') {
             parser.close_section(section, &line)?;
@@ -107,7 +118,7 @@ pub fn parse_asf(path: &Path, text: &str) -> Result<Skeleton, FormatError> {
             Section::Preamble | Section::SingleLine => {
                 return Err(line.error(format_args!(
                     "expected a section keyword ({SECTIONS}), found '{}'",
-                    line.text
+                    quote(line.text)
                 )));
             }
             Section::Documentation => {}
@@ -200,9 +211,41 @@ fn axis_order(line: &SourceLine<'_>, token: &str) -> Result<AxisOrder, FormatErr
 }
 
 impl Parser<'_> {
+    /// Notes that `key` (a section, or a key of `section`) is given on
+    /// `line`; an error naming both lines if it was given before.
+    fn give(&mut self, key: &str, section: &str, line: &SourceLine<'_>) -> Result<(), FormatError> {
+        let full = format!("{section} {key}");
+        if let Some((_, first)) = self.given.iter().find(|(given, _)| *given == full) {
+            let place = match section {
+                "" => String::new(),
+                _ => format!(" in {section}"),
+            };
+            return Err(line.error(format_args!(
+                "'{}' is given twice{place}: on line {first} and on line {}",
+                quote(key),
+                line.number
+            )));
+        }
+        self.given.push((full, line.number));
+        Ok(())
+    }
+
     fn open_section(&mut self, line: &SourceLine<'_>) -> Result<Section, FormatError> {
         let mut tokens = line.text.split_whitespace();
         let keyword = tokens.next().unwrap_or("");
+        let known = [
+            ":version",
+            ":name",
+            ":units",
+            ":documentation",
+            ":root",
+            ":bonedata",
+            ":hierarchy",
+        ];
+        let lower = keyword.to_ascii_lowercase();
+        if known.contains(&lower.as_str()) {
+            self.give(&lower, "", line)?;
+        }
         let rest: Vec<&str> = tokens.collect();
         let section = match keyword.to_ascii_lowercase().as_str() {
             ":version" => Section::SingleLine,
@@ -223,14 +266,15 @@ impl Parser<'_> {
             }
             _ => {
                 return Err(line.error(format_args!(
-                    "unknown section '{keyword}' (expected {SECTIONS})"
+                    "unknown section '{}' (expected {SECTIONS})",
+                    quote(keyword)
                 )));
             }
         };
         if section != Section::SingleLine && section != Section::Documentation && !rest.is_empty() {
             return Err(line.error(format_args!(
                 "'{keyword}' takes nothing on its line, found '{}'",
-                rest.join(" ")
+                quote(&rest.join(" "))
             )));
         }
         Ok(section)
@@ -267,6 +311,9 @@ impl Parser<'_> {
 
     fn units_line(&mut self, line: &SourceLine<'_>) -> Result<(), FormatError> {
         let tokens: Vec<&str> = line.text.split_whitespace().collect();
+        if matches!(tokens[0], "mass" | "length" | "angle") {
+            self.give(tokens[0], ":units", line)?;
+        }
         match tokens[0] {
             "mass" | "length" => {
                 let value = expect_values(line, &tokens, 1, "number")?;
@@ -301,7 +348,8 @@ impl Parser<'_> {
             }
             other => {
                 return Err(line.error(format_args!(
-                    "unknown unit '{other}' (expected mass, length or angle)"
+                    "unknown unit '{}' (expected mass, length or angle)",
+                    quote(other)
                 )));
             }
         }
@@ -310,6 +358,9 @@ impl Parser<'_> {
 
     fn root_line(&mut self, line: &SourceLine<'_>) -> Result<(), FormatError> {
         let tokens: Vec<&str> = line.text.split_whitespace().collect();
+        if matches!(tokens[0], "order" | "axis" | "position" | "orientation") {
+            self.give(tokens[0], ":root", line)?;
+        }
         match tokens[0] {
             "order" => {
                 let names = expect_values(line, &tokens, 6, "channels")?;
@@ -324,7 +375,8 @@ impl Parser<'_> {
                         "RZ" => RootChannel::Rz,
                         _ => {
                             return Err(line.error(format_args!(
-                                "root order lists TX, TY, TZ, RX, RY, RZ; found '{name}'"
+                                "root order lists TX, TY, TZ, RX, RY, RZ; found '{}'",
+                                quote(name)
                             )));
                         }
                     };
@@ -346,7 +398,8 @@ impl Parser<'_> {
             "orientation" => self.root.orientation = vector(line, &tokens, LARGEST_ANGLE)?,
             other => {
                 return Err(line.error(format_args!(
-                    "unknown root field '{other}' (expected order, axis, position or orientation)"
+                    "unknown root field '{}' (expected order, axis, position or orientation)",
+                    quote(other)
                 )));
             }
         }
@@ -365,7 +418,7 @@ impl Parser<'_> {
             }
             return Err(line.error(format_args!(
                 "expected 'begin' to start a bone, found '{}'",
-                line.text
+                quote(line.text)
             )));
         };
         if draft.in_limits && line.text.starts_with('(') {
@@ -432,7 +485,8 @@ impl Parser<'_> {
                         "rz" => Dof::Rz,
                         _ => {
                             return Err(line.error(format_args!(
-                                "dof '{name}' is not supported (expected rx, ry or rz)"
+                                "dof '{}' is not supported (expected rx, ry or rz)",
+                                quote(name)
                             )));
                         }
                     };
@@ -460,7 +514,8 @@ impl Parser<'_> {
             }
             other => {
                 return Err(line.error(format_args!(
-                    "unknown bone field '{other}' (expected {BONE_FIELDS})"
+                    "unknown bone field '{}' (expected {BONE_FIELDS})",
+                    quote(other)
                 )));
             }
         }
@@ -518,7 +573,7 @@ impl Parser<'_> {
             (None, _) => {
                 return Err(line.error(format_args!(
                     "expected 'begin' to open :hierarchy, found '{}'",
-                    line.text
+                    quote(line.text)
                 )));
             }
             (Some(true), "end") => {
@@ -528,7 +583,7 @@ impl Parser<'_> {
             (Some(false), _) => {
                 return Err(line.error(format_args!(
                     "expected a section keyword after the hierarchy's 'end', found '{}'",
-                    line.text
+                    quote(line.text)
                 )));
             }
             (Some(true), _) => {}
@@ -569,7 +624,8 @@ impl Parser<'_> {
             .position(|bone| bone.name == name)
             .ok_or_else(|| {
                 line.error(format_args!(
-                    "unknown bone '{name}' in :hierarchy (not declared in :bonedata)"
+                    "unknown bone '{}' in :hierarchy (not declared in :bonedata)",
+                    quote(name)
                 ))
             })
     }
@@ -645,7 +701,8 @@ fn limit_tokens(
             }
             other => {
                 return Err(line.error(format_args!(
-                    "limits must be written as (min max) pairs, found '{other}'"
+                    "limits must be written as (min max) pairs, found '{}'",
+                    quote(other)
                 )));
             }
         }

@@ -3,15 +3,14 @@
 //! This module owns reading text into typed values ([`crate::Skeleton`],
 //! [`crate::Motion`]) and writing motions back (AMC, or BVH for other tools),
 //! and the error type that says which file, which line and what was expected.
+//! Every reader takes its text line by line from [`input`], which bounds
+//! what a file can make the tool hold (a line, a decompressed size).
 
 pub mod amc;
 pub mod asf;
 pub mod bvh;
+pub mod input;
 
-use std::fmt;
-use std::io::{BufReader, Read};
-
-use flate2::bufread::MultiGzDecoder;
 use std::path::{Path, PathBuf};
 
 pub use amc::{
@@ -20,6 +19,7 @@ pub use amc::{
 };
 pub use asf::{parse_asf, read_asf};
 pub use bvh::{bvh_text, names_bvh, write_bvh};
+pub use input::{LineReader, SourceLine, quote, read_file};
 
 /// Writes a motion in the format its file name asks for: BVH for a name
 /// ending in `.bvh` or `.bvh.gz`, AMC (the course's 3-dof layout) for any
@@ -85,43 +85,6 @@ impl FormatError {
     }
 }
 
-/// The first two bytes of every gzip stream (RFC 1952).
-const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
-
-/// Reads a whole text file, turning invalid UTF-8 into an error on its line.
-/// Gzip data (recognised by its magic bytes, whatever the file is called) is
-/// decompressed as it is read; line numbers are those of the decompressed text.
-pub(crate) fn read_text(path: &Path) -> Result<String, FormatError> {
-    text_from_bytes(path, read_file(path)?)
-}
-
-/// Reads a file's bytes, decompressing gzip data while it streams in.
-pub fn read_file(path: &Path) -> Result<Vec<u8>, FormatError> {
-    let io_error = |source| FormatError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let mut file = std::fs::File::open(path).map_err(io_error)?;
-    crate::output::register_input(path);
-    let size_hint = file.metadata().map(|m| m.len() as usize).unwrap_or(0);
-    let mut head = [0u8; GZIP_MAGIC.len()];
-    let head_len = read_up_to(&mut file, &mut head).map_err(io_error)?;
-    let stream = (&head[..head_len]).chain(file);
-    if head[..head_len] != GZIP_MAGIC {
-        let mut bytes = Vec::with_capacity(size_hint);
-        BufReader::with_capacity(1 << 16, stream)
-            .read_to_end(&mut bytes)
-            .map_err(io_error)?;
-        return Ok(bytes);
-    }
-    // Text motion data compresses about 3:1; start with room for that.
-    let mut bytes = Vec::with_capacity(size_hint.saturating_mul(4));
-    MultiGzDecoder::new(BufReader::with_capacity(1 << 16, stream))
-        .read_to_end(&mut bytes)
-        .map_err(|error| gzip_error(path, error))?;
-    Ok(bytes)
-}
-
 /// A data file's name without its folder, `.gz` and extension, for titles
 /// and default names: `data/131_04-dance.amc.gz` gives `131_04-dance`.
 pub fn file_label(path: &Path) -> Option<String> {
@@ -140,43 +103,6 @@ pub fn names_gzip(path: &Path) -> bool {
         .is_some_and(|extension| extension.eq_ignore_ascii_case("gz"))
 }
 
-/// Reads until `buffer` is full or the stream ends (a pipe may deliver one
-/// byte at a time); returns how many bytes were read.
-fn read_up_to(reader: &mut impl Read, buffer: &mut [u8]) -> std::io::Result<usize> {
-    let mut filled = 0;
-    while filled < buffer.len() {
-        match reader.read(&mut buffer[filled..]) {
-            Ok(0) => break,
-            Ok(read) => filled += read,
-            Err(error) if error.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(error) => return Err(error),
-        }
-    }
-    Ok(filled)
-}
-
-/// A failed decompression: corrupt and truncated data get their own words.
-fn gzip_error(path: &Path, error: std::io::Error) -> FormatError {
-    let message = match error.kind() {
-        std::io::ErrorKind::UnexpectedEof => {
-            "the gzip data ends early (the file is truncated)".to_string()
-        }
-        std::io::ErrorKind::InvalidData | std::io::ErrorKind::InvalidInput => {
-            format!("the gzip data is corrupt ({error})")
-        }
-        _ => {
-            return FormatError::Io {
-                path: path.to_path_buf(),
-                source: error,
-            };
-        }
-    };
-    FormatError::File {
-        path: path.to_path_buf(),
-        message,
-    }
-}
-
 /// Turns file bytes into text, or an error on the line of the first invalid
 /// UTF-8 byte.
 pub fn text_from_bytes(path: &Path, mut bytes: Vec<u8>) -> Result<String, FormatError> {
@@ -193,64 +119,5 @@ pub fn text_from_bytes(path: &Path, mut bytes: Vec<u8>) -> Result<String, Format
             line,
             message: "the file is not text (invalid UTF-8 byte)".to_string(),
         }
-    })
-}
-
-/// A line of a text file with its 1-based number, and the path for errors.
-#[derive(Clone, Copy)]
-pub(crate) struct SourceLine<'a> {
-    pub path: &'a Path,
-    pub number: usize,
-    pub text: &'a str,
-}
-
-impl<'a> SourceLine<'a> {
-    /// An error pointing at this line.
-    pub fn error(&self, message: impl fmt::Display) -> FormatError {
-        FormatError::Line {
-            path: self.path.to_path_buf(),
-            line: self.number,
-            message: message.to_string(),
-        }
-    }
-
-    /// Parses one number token of this line; `what` names it in the error.
-    pub fn number(&self, token: &str, what: impl fmt::Display) -> Result<f64, FormatError> {
-        match token.parse::<f64>() {
-            Ok(value) if value.is_finite() => Ok(value),
-            Ok(_) => Err(self.error(format_args!(
-                "{what} must be a finite number, found '{token}'"
-            ))),
-            Err(_) => Err(self.error(format_args!("{what} must be a number, found '{token}'"))),
-        }
-    }
-}
-
-/// Splits a text into numbered lines with `#` comments and surrounding white
-/// space removed, skipping lines that are then empty.
-pub(crate) fn content_lines<'a>(
-    path: &'a Path,
-    text: &'a str,
-) -> impl Iterator<Item = SourceLine<'a>> + 'a {
-    content_lines_from(path, text, 1)
-}
-
-/// [`content_lines`] for a piece of a file whose first line is `first_line`.
-pub(crate) fn content_lines_from<'a>(
-    path: &'a Path,
-    text: &'a str,
-    first_line: usize,
-) -> impl Iterator<Item = SourceLine<'a>> + 'a {
-    text.lines().enumerate().filter_map(move |(index, raw)| {
-        let without_comment = match raw.find('#') {
-            Some(at) => &raw[..at],
-            None => raw,
-        };
-        let trimmed = without_comment.trim();
-        (!trimmed.is_empty()).then_some(SourceLine {
-            path,
-            number: first_line + index,
-            text: trimmed,
-        })
     })
 }
