@@ -525,10 +525,23 @@ pub fn check_replaceable_folder(
     if !metadata.is_dir() {
         return Err(refuse("exists and is not a folder".to_string()));
     }
+    if std::fs::symlink_metadata(folder).is_ok_and(|meta| meta.file_type().is_symlink()) {
+        return Err(refuse(format!(
+            "is a symbolic link (to {}); mocap-interp replaces this folder as a whole and never \
+             deletes through a link, so remove the link or choose another output folder",
+            resolved.display()
+        )));
+    }
     for entry in std::fs::read_dir(&resolved).map_err(io_error(folder))? {
         let entry = entry.map_err(io_error(folder))?;
         let name = entry.file_name().to_string_lossy().into_owned();
         let kind = entry.file_type().map_err(io_error(folder))?;
+        if kind.is_symlink() {
+            return Err(refuse(format!(
+                "holds '{name}', a symbolic link; mocap-interp replaces this folder as a whole \
+                 and never deletes through a link, so choose another output folder or move it"
+            )));
+        }
         if !(kind.is_file() && is_own(&name)) {
             return Err(refuse(format!(
                 "holds '{name}', which is not {own_file}; mocap-interp replaces this folder \

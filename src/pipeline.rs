@@ -565,6 +565,14 @@ pub fn check_outputs(spec: &Spec, out: &Path, writing: Writing, extra_stride: us
             check_video_outputs(&thumbnail_folder(out, scheme.name()), false)
                 .with_context(|| format!("the thumbnail of {}", scheme.title()))?;
         }
+        for file in &spec.files {
+            let label = &file.candidate.label;
+            check_video_outputs(
+                &thumbnail_folder(out, &thumbnail_name_for(label, None)),
+                false,
+            )
+            .with_context(|| format!("the thumbnail of {label}"))?;
+        }
     }
     Ok(())
 }

@@ -153,6 +153,11 @@ impl Reuse {
         crate::output::record_written_hashes();
         let path = manifest_path(out);
         let mut notes = Vec::new();
+        // A manifest path that is not a file (a FIFO) is neither read nor
+        // written (writing would wait for a reader).
+        let writable = std::fs::metadata(&path)
+            .map(|meta| meta.is_file())
+            .unwrap_or(true);
         let earlier = read_manifest(&path).unwrap_or_else(|problem| {
             notes.extend(problem);
             BTreeMap::new()
@@ -166,9 +171,15 @@ impl Reuse {
                 None
             }
         };
+        if !writable {
+            notes.push(format!(
+                "{}: is not a regular file, so nothing is recorded for reuse in this run",
+                path.display()
+            ));
+        }
         Reuse {
             out: out.to_path_buf(),
-            manifest: Some(path),
+            manifest: writable.then_some(path),
             version,
             force,
             earlier,
@@ -449,7 +460,7 @@ fn read_manifest(path: &Path) -> Result<BTreeMap<String, Entry>, Option<String>>
             path.display()
         ))
     };
-    let bytes = match std::fs::read(path) {
+    let bytes = match read_regular_file(path) {
         Ok(bytes) => bytes,
         Err(error) if error.kind() == std::io::ErrorKind::NotFound => return Err(None),
         Err(error) => return Err(ignored(format!("cannot be read ({error})"))),
@@ -463,6 +474,27 @@ fn read_manifest(path: &Path) -> Result<BTreeMap<String, Entry>, Option<String>>
         )));
     }
     Ok(file.outputs)
+}
+
+/// A regular file's bytes; anything else (a FIFO, a device) is an error at
+/// once: the file is opened without blocking and checked before it is read.
+fn read_regular_file(path: &Path) -> std::io::Result<Vec<u8>> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let mut file = options.open(path)?;
+    if !file.metadata()?.is_file() {
+        return Err(std::io::Error::other(
+            "not a regular file (a FIFO or device), which is never read as a manifest",
+        ));
+    }
+    let mut bytes = Vec::new();
+    file.read_to_end(&mut bytes)?;
+    Ok(bytes)
 }
 
 /// A file's size and SHA-256 (hex).

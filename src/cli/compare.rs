@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use mocap_interp::Keyframes;
 use mocap_interp::analysis::{ErrorFigures, Measurement, Spread, measure};
 use mocap_interp::candidate::{Candidate, FileCandidate};
@@ -146,6 +146,13 @@ pub fn run(args: Args) -> Result<()> {
             args.input.display()
         )
     })?;
+    if measured.frames == 0 {
+        bail!(nothing_measured(
+            &frames,
+            input.frame_count(),
+            keys.as_ref()
+        ));
+    }
     let label = args
         .label
         .clone()
@@ -186,6 +193,48 @@ pub fn run(args: Args) -> Result<()> {
         say!("joint-position RMS {rms:.3} cm is within --max-rms-cm {bound}");
     }
     Ok(())
+}
+
+/// Why no frame was measured: which frames the schedule leaves, and why
+/// none of them is interpolated.
+fn nothing_measured(frames: &Frames, frame_count: usize, keys: Option<&Keyframes>) -> String {
+    let keys = keys.map(Keyframes::frames).unwrap_or_default();
+    let listed = match keys {
+        [first, second, third, .., last] if keys.len() > 4 => {
+            format!("{first}, {second}, {third}, …, {last}")
+        }
+        _ => keys
+            .iter()
+            .map(|frame| frame.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+    };
+    let range = |from: usize, to: usize| match from == to {
+        true => format!("frame {from}"),
+        false => format!("frames {from}–{to}"),
+    };
+    let mut left = vec![format!("keyframe(s) {listed} are kept as they are")];
+    if let (Some(&first), Some(&last)) = (keys.first(), keys.last()) {
+        if first > 0 {
+            left.push(format!(
+                "{} come before the first keyframe",
+                range(0, first - 1)
+            ));
+        }
+        if last + 1 < frame_count {
+            left.push(format!(
+                "{} come after the last keyframe",
+                range(last + 1, frame_count - 1)
+            ));
+        }
+    }
+    format!(
+        "no frame to measure: {} on the {frame_count}-frame motion are none ({}; frames outside \
+         the keyframes are copied, not interpolated); a grade over no frame would pass anything, \
+         so choose a smaller N or other keyframes",
+        frames.describe(),
+        left.join("; ")
+    )
 }
 
 fn print_figures(args: &Args, frames: &Frames, frame_count: usize, measured: &Measurement) {

@@ -9,6 +9,7 @@ use mocap_interp::adaptive::{Budget, select_keys};
 use mocap_interp::analysis::measure;
 use mocap_interp::dofs::restrict_to_asf_dofs;
 use mocap_interp::formats::{DofLayout, read_amc, read_asf, write_motion_file};
+use mocap_interp::output::check_file;
 use mocap_interp::{Keyframes, Motion, Scheme, Skeleton, interpolate};
 
 use super::{millis, say};
@@ -183,6 +184,39 @@ fn kept_to_asf_dofs(skeleton: &Skeleton, result: &Motion) -> Result<Motion> {
     Ok(restricted)
 }
 
+/// Refuses `--keyframes-out` where it is the output file under another (or
+/// the same) spelling: one would overwrite the other. A character device or
+/// FIFO (`/dev/null`) may take both.
+fn ensure_distinct_outputs(output: &Path, keyframes_out: &Path) -> Result<()> {
+    let (first, second) = (check_file(output)?, check_file(keyframes_out)?);
+    let metadata = |path: &Path| std::fs::metadata(path).ok();
+    let (a, b) = (metadata(first.resolved()), metadata(second.resolved()));
+    let special = a.as_ref().is_some_and(|meta| !meta.is_file());
+    let same_file = match (&a, &b) {
+        (Some(a), Some(b)) => same_identity(a, b),
+        _ => false,
+    };
+    if !special && (first.resolved() == second.resolved() || same_file) {
+        bail!(
+            "--keyframes-out {} is the output file {}; give each its own name",
+            keyframes_out.display(),
+            output.display()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(unix)]
+fn same_identity(a: &std::fs::Metadata, b: &std::fs::Metadata) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    (a.dev(), a.ino()) == (b.dev(), b.ino())
+}
+
+#[cfg(not(unix))]
+fn same_identity(_: &std::fs::Metadata, _: &std::fs::Metadata) -> bool {
+    false
+}
+
 /// Writes the keyframes as one comma-separated line, as `--keyframes` takes them.
 fn write_keyframes(path: &Path, keys: &Keyframes) -> Result<()> {
     let line: Vec<String> = keys
@@ -190,8 +224,8 @@ fn write_keyframes(path: &Path, keys: &Keyframes) -> Result<()> {
         .iter()
         .map(|frame| frame.to_string())
         .collect();
-    mocap_interp::output::write_bytes_atomically(path, format!("{}\n", line.join(",")).as_bytes())
-        .with_context(|| format!("writing {}", path.display()))?;
+    // The error names the path.
+    mocap_interp::output::write_bytes_atomically(path, format!("{}\n", line.join(",")).as_bytes())?;
     say!("wrote the {} keyframes to {}", keys.len(), path.display());
     Ok(())
 }
@@ -199,6 +233,10 @@ fn write_keyframes(path: &Path, keys: &Keyframes) -> Result<()> {
 pub fn run(args: Args) -> Result<()> {
     let request = request(&args)?;
     ensure_not_an_input(&request.output, &[&args.skeleton, &args.motion])?;
+    if let Some(path) = &args.keyframes_out {
+        ensure_not_an_input(path, &[&args.skeleton, &args.motion])?;
+        ensure_distinct_outputs(&request.output, path)?;
+    }
 
     let started = Instant::now();
     let skeleton = read_asf(&args.skeleton)?;

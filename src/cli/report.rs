@@ -190,6 +190,7 @@ fn run_locked(args: Args) -> Result<()> {
                 .count();
             let folder = thumbnail_folder(&args.out, "");
             match thumbnails.len() - made {
+                0 if made == 1 => say!("  wrote {} (1 worst frame)", folder.display()),
                 0 if made > 0 => say!("  wrote {} ({made} worst frames)", folder.display()),
                 0 => {}
                 kept => say!(

@@ -112,6 +112,7 @@ pub struct VideoSummary {
     /// position error), if the video has a scheme.
     pub worst_frame: Option<usize>,
     /// Measurements of this run's rendering (absent if not rendered now).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rendered: Option<RenderStats>,
     /// Whether this run reused the frames and MP4 an earlier run made.
     pub reused: bool,

@@ -142,18 +142,28 @@ pub fn thumbnail_name(review: &SchemeReview) -> String {
 }
 
 /// The thumbnail folder name of a scheme, or (`None`) a file labelled `label`.
+///
+/// A motion file's folder is `file-<label>` with the label folded to
+/// lower-case ASCII letters, digits and `-`; where folding changed the label
+/// (`Mine`, `a b`, `日本`), the first 8 hex digits of the label's SHA-256
+/// follow (`file-mine-1b2c3d4e`), so two labels never share a folder.
 pub fn thumbnail_name_for(label: &str, scheme: Option<Scheme>) -> String {
     match scheme {
         Some(scheme) => scheme.name().to_string(),
         None => {
-            let label: String = label
+            let folded: String = label
                 .chars()
                 .map(|c| match c.is_ascii_alphanumeric() {
                     true => c.to_ascii_lowercase(),
                     false => '-',
                 })
                 .collect();
-            format!("file-{label}")
+            if folded == label {
+                return format!("file-{folded}");
+            }
+            use sha2::Digest;
+            let hash = format!("{:x}", sha2::Sha256::digest(label.as_bytes()));
+            format!("file-{folded}-{}", &hash[..8])
         }
     }
 }
