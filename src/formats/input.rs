@@ -471,14 +471,17 @@ impl<'a> LineReader<'a> {
     }
 
     fn line_too_long(&self) -> FormatError {
-        let start = String::from_utf8_lossy(&self.line[..self.line.len().min(256)]).into_owned();
+        let start = &self.line[..self.line.len().min(256)];
+        let begins = match start.iter().all(|&byte| byte == 0) {
+            true => "it holds zero bytes: this is not a text file".to_string(),
+            false => format!("it begins '{}'", quote(&String::from_utf8_lossy(start))),
+        };
         FormatError::Line {
             path: self.path.clone(),
             line: self.number + 1,
             message: format!(
-                "the line is longer than {}, which no skeleton or motion file has (it begins '{}')",
+                "the line is longer than {}, which no skeleton or motion file has ({begins})",
                 describe_size(MAX_LINE_BYTES as u64),
-                quote(&start)
             ),
         }
     }
