@@ -618,6 +618,27 @@ mod tests {
     }
 
     #[test]
+    fn outputs_are_recorded_as_written_before_commit_not_as_found_later() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path();
+        let reuse = Reuse::load(out, false);
+        let key = reuse.key(OutputKind::Graph, &[], &[&1]);
+        assert!(key.is_some());
+        let ours = out.join("graphs/a.png");
+        write_bytes_atomically(&ours, b"run A").unwrap();
+        // Another writer, after this run committed its file.
+        std::fs::write(&ours, b"run B").unwrap();
+        let foreign = out.join("graphs/b.png");
+        std::fs::write(&foreign, b"never written by this run").unwrap();
+        reuse.record(OutputKind::Graph, "a", key.clone(), &[ours], &[], None);
+        reuse.record(OutputKind::Graph, "b", key, &[foreign], &[], None);
+        let state = reuse.state();
+        let recorded = state.now["graph:a"].as_ref().expect("recorded");
+        assert_eq!(recorded.files[0].sha256, record("a", b"run A").sha256);
+        assert!(state.now["graph:b"].is_none(), "not this run's file");
+    }
+
+    #[test]
     fn a_corrupt_manifest_is_ignored_with_a_note() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path();

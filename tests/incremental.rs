@@ -292,8 +292,8 @@ fn adding_an_analysis_or_a_graph_renders_no_video_and_leaves_every_frame() {
     let summary = project.summary();
     assert!(reused(&summary, "videos", "walk-bezier") && reused(&summary, "videos", "run-slerp"));
     assert!(
-        summary["videos"][0]["rendered"].is_null(),
-        "not rendered now"
+        summary["videos"][0].get("rendered").is_none(),
+        "not rendered now: the key is absent, as the README says"
     );
     assert!(summary["renderer"].is_null(), "no renderer was started");
     // The report reflects the whole spec: the new analysis is measured.

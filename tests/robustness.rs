@@ -1,5 +1,12 @@
 //! No input panics: random byte mutations and truncations of real ASF and
-//! AMC files either parse or give an error that names the file.
+//! AMC files, of a spec and of a reuse manifest either parse or give an
+//! error that names the file (the manifest: a note, and everything is made).
+//!
+//! One property per reader. Cases per property: 400 locally, 10,000 under
+//! `CI=true`; `MOCAP_FUZZ_CASES=N` sets any other count for a longer run
+//! (`MOCAP_FUZZ_CASES=200000 cargo test --release --test robustness`).
+//! A new reader (BVH) adds its property here, mutating a shipped file as
+//! `mutated_motions_never_panic` does.
 
 mod common;
 
@@ -96,13 +103,45 @@ fn apply(original: &[u8], mutations: &[Mutation]) -> Vec<u8> {
     bytes
 }
 
-/// Cases per property: 400 locally, 1,000 under `CI=true` (5,000 in all).
+/// Cases per property: `MOCAP_FUZZ_CASES`, else 10,000 under `CI=true`,
+/// else 400.
 fn cases() -> u32 {
+    if let Some(cases) = std::env::var("MOCAP_FUZZ_CASES")
+        .ok()
+        .and_then(|text| text.parse().ok())
+    {
+        return cases;
+    }
     match std::env::var("CI").as_deref() {
-        Ok("true") => 1000,
+        Ok("true") => 10_000,
         _ => 400,
     }
 }
+
+/// A manifest as a run writes it: two outputs, one with a folder and
+/// results.
+const MANIFEST: &str = r#"{
+  "format": 1,
+  "tool": "mocap-interp 0.1.0 (executable sha256 00)",
+  "outputs": {
+    "graph:g": {
+      "key": "5d41402abc4b2a76b9719d911017c592",
+      "files": [
+        { "path": "graphs/g.png", "bytes": 12, "sha256": "2cf24dba5fb0a30e26e83b2ac5b9e29e" }
+      ]
+    },
+    "video:v": {
+      "key": "7d793037a0760186574b0282f2f435e7",
+      "files": [
+        { "path": "videos/v/frame-00000.png", "bytes": 3, "sha256": "ab" },
+        { "path": "videos/v.mp4", "bytes": 9, "sha256": "cd" }
+      ],
+      "folders": ["videos/v"],
+      "results": { "n": [1, 2.5, null] }
+    }
+  }
+}
+"#;
 
 /// A spec over the run clip, whose text the spec test mutates.
 const SPEC: &str = "data = \"data\"\n\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
@@ -122,6 +161,21 @@ proptest! {
             let message = error.to_string();
             prop_assert!(message.starts_with(&format!("{}:", path.display())), "{message}");
         }
+    }
+
+    #[test]
+    fn mutated_manifests_never_panic(mutations in prop::collection::vec(mutation(), 1..4)) {
+        let bytes = apply(MANIFEST.as_bytes(), &mutations);
+        let out = tempfile::tempdir().unwrap();
+        let path = mocap_interp::layout::manifest_path(out.path());
+        std::fs::write(&path, bytes).unwrap();
+        let reuse = mocap_interp::reuse::Reuse::load(out.path(), false);
+        for note in reuse.notes() {
+            prop_assert!(note.starts_with(&path.display().to_string()), "{note}");
+            prop_assert!(note.contains("is ignored"), "{note}");
+        }
+        // Nothing recorded there exists: nothing is reused.
+        prop_assert!(!reuse.reuse(mocap_interp::reuse::OutputKind::Graph, "g", None));
     }
 
     #[test]

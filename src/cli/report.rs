@@ -189,14 +189,8 @@ fn run_locked(args: Args) -> Result<()> {
                 .filter(|made| matches!(made, Made::Now(_)))
                 .count();
             let folder = thumbnail_folder(&args.out, "");
-            match thumbnails.len() - made {
-                0 if made == 1 => say!("  wrote {} (1 worst frame)", folder.display()),
-                0 if made > 0 => say!("  wrote {} ({made} worst frames)", folder.display()),
-                0 => {}
-                kept => say!(
-                    "  {}: {made} worst frame(s) rendered, {kept} reused",
-                    folder.display()
-                ),
+            if let Some(line) = thumbnails_line(&folder, made, thumbnails.len() - made) {
+                say!("  {line}");
             }
         }
         // The report lists the stages before it (its own time is printed below).
@@ -265,4 +259,44 @@ fn say_rendered(video: &VideoOutput) {
             .unwrap_or_default(),
         video.frames_per_second()
     );
+}
+
+/// What the thumbnail stage did, in words (nothing when it made nothing).
+fn thumbnails_line(folder: &std::path::Path, made: usize, kept: usize) -> Option<String> {
+    let frames = |count: usize| match count {
+        1 => "1 worst frame".to_string(),
+        _ => format!("{count} worst frames"),
+    };
+    match (made, kept) {
+        (0, 0) => None,
+        (_, 0) => Some(format!("wrote {} ({})", folder.display(), frames(made))),
+        _ => Some(format!(
+            "{}: {} rendered, {kept} reused",
+            folder.display(),
+            frames(made)
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_thumbnail_line_counts_in_words() {
+        let folder = std::path::Path::new("out/thumbnails");
+        assert_eq!(
+            thumbnails_line(folder, 1, 0).as_deref(),
+            Some("wrote out/thumbnails (1 worst frame)")
+        );
+        assert_eq!(
+            thumbnails_line(folder, 5, 0).as_deref(),
+            Some("wrote out/thumbnails (5 worst frames)")
+        );
+        assert_eq!(
+            thumbnails_line(folder, 1, 4).as_deref(),
+            Some("out/thumbnails: 1 worst frame rendered, 4 reused")
+        );
+        assert_eq!(thumbnails_line(folder, 0, 0), None);
+    }
 }
