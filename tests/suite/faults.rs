@@ -307,7 +307,7 @@ fn report_md_escapes_markdown_and_html_in_user_strings() {
 
 #[test]
 fn labels_that_fold_alike_get_their_own_thumbnail_folders() {
-    use mocap_interp::report::review::thumbnail_name_for;
+    use mocap_interp::layout::thumbnail_name as thumbnail_name_for;
     for (a, b) in [("Mine", "mine"), ("a b", "a-b"), ("日本", "中文")] {
         let (first, second) = (thumbnail_name_for(a, None), thumbnail_name_for(b, None));
         assert_ne!(first, second, "{a} and {b}");
@@ -357,12 +357,8 @@ fn a_candidates_thumbnail_folder_is_checked_before_anything_is_written() {
     let folder = out.join("thumbnails/file-mine");
     std::fs::create_dir_all(&folder).unwrap();
     std::fs::write(folder.join("notes.txt"), "mine").unwrap();
-    let writing = mocap_interp::pipeline::Writing {
-        graphs: true,
-        videos: true,
-        report: true,
-    };
-    let error = mocap_interp::pipeline::check_outputs(&spec, &out, writing, 1)
+    let options = mocap_interp::pipeline::RunOptions::new(&out);
+    let error = mocap_interp::pipeline::check_outputs(&spec, &options)
         .map(|()| "(no error)".to_string())
         .unwrap_or_else(|error| format!("{error:#}"));
     assert!(error.contains("the thumbnail of mine"), "{error}");
