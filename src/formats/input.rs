@@ -618,3 +618,54 @@ fn read_error(path: &Path, error: std::io::Error, gzip: bool) -> FormatError {
         message,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_read_and_print_in_powers_of_1024() {
+        assert_eq!(parse_size("2GiB"), Ok(2 << 30));
+        assert_eq!(parse_size("500m"), Ok(500 << 20));
+        assert_eq!(parse_size("1000000"), Ok(1_000_000));
+        assert!(parse_size("0").is_err() && parse_size("2 GB!").is_err());
+        assert!(parse_size("99999999999T").is_err());
+        assert_eq!(describe_size(DEFAULT_MAX_INPUT_SIZE), "2 GiB");
+        assert_eq!(describe_size(1000), "1000 bytes");
+    }
+
+    #[test]
+    fn a_quote_keeps_sixty_characters() {
+        assert_eq!(quote("short"), "short");
+        let long = "é".repeat(100);
+        assert_eq!(quote(&long), format!("{}…", "é".repeat(QUOTED_CHARACTERS)));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_read_once_and_a_second_read_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("pipe.amc");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(made.success());
+        let writer = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || {
+                use std::io::Write;
+                let mut pipe = std::fs::OpenOptions::new().write(true).open(fifo).unwrap();
+                pipe.write_all(b"line one\nline two\n").unwrap();
+            })
+        };
+        let mut lines = LineReader::open(&fifo).unwrap();
+        assert_eq!(lines.next_line().unwrap().unwrap().text, "line one");
+        assert_eq!(lines.next_line().unwrap().unwrap().text, "line two");
+        assert!(lines.next_line().unwrap().is_none());
+        lines.finish();
+        writer.join().unwrap();
+        let error = LineReader::open(&fifo).err().expect("refused").to_string();
+        assert!(error.contains("is not a regular file"), "{error}");
+    }
+}
