@@ -112,19 +112,26 @@ pub fn thumbnail_folder(out: &Path, name: &str) -> PathBuf {
 
 /// The thumbnail folder name (under [`thumbnail_folder`]) of a scheme: its
 /// name; or (`None`) of a motion file labelled `label`: `file-` and the label
-/// in lower-case letters, digits and `-`.
+/// folded to lower-case ASCII letters, digits and `-`. Where folding changed
+/// the label (`Mine`, `a b`, `日本`), the first 8 hex digits of the label's
+/// SHA-256 follow (`file-mine-1b2c3d4e`), so two labels never share a folder.
 pub fn thumbnail_name(label: &str, scheme: Option<Scheme>) -> String {
     match scheme {
         Some(scheme) => scheme.name().to_string(),
         None => {
-            let label: String = label
+            let folded: String = label
                 .chars()
                 .map(|c| match c.is_ascii_alphanumeric() {
                     true => c.to_ascii_lowercase(),
                     false => '-',
                 })
                 .collect();
-            format!("file-{label}")
+            if folded == label {
+                return format!("file-{folded}");
+            }
+            use sha2::Digest;
+            let hash = format!("{:x}", sha2::Sha256::digest(label.as_bytes()));
+            format!("file-{folded}-{}", &hash[..8])
         }
     }
 }

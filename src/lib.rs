@@ -15,6 +15,7 @@ pub mod headline;
 pub mod interpolation;
 pub mod kinematics;
 pub mod layout;
+pub mod lock;
 pub mod motion;
 pub mod output;
 pub mod pipeline;

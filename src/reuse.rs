@@ -153,8 +153,14 @@ impl Reuse {
     /// the entries of outputs this run does not make. Never fails: what
     /// cannot be read is said in [`Reuse::notes`] and everything is made.
     pub fn load(out: &Path, force: bool) -> Reuse {
+        crate::output::record_written_hashes();
         let path = manifest_path(out);
         let mut notes = Vec::new();
+        // A manifest path that is not a file (a FIFO) is neither read nor
+        // written (writing would wait for a reader).
+        let writable = std::fs::metadata(&path)
+            .map(|meta| meta.is_file())
+            .unwrap_or(true);
         let earlier = read_manifest(&path).unwrap_or_else(|problem| {
             notes.extend(problem);
             BTreeMap::new()
@@ -168,9 +174,15 @@ impl Reuse {
                 None
             }
         };
+        if !writable {
+            notes.push(format!(
+                "{}: is not a regular file, so nothing is recorded for reuse in this run",
+                path.display()
+            ));
+        }
         Reuse {
             out: out.to_path_buf(),
-            manifest: Some(path),
+            manifest: writable.then_some(path),
             version,
             force,
             earlier,
@@ -226,12 +238,23 @@ impl Reuse {
         Some(Key(format!("{:x}", hasher.finalize())))
     }
 
+    /// The SHA-256 of an input: of the bytes the run read and parsed
+    /// ([`crate::formats::input::input_hash`]); a regular file the run has
+    /// not read is hashed now, anything else (a FIFO) has none.
     fn input_hash(&self, path: &Path) -> Option<String> {
+        if let Some(hash) = crate::formats::input::input_hash(path) {
+            return Some(hash);
+        }
         let mut state = self.state();
         state
             .inputs
             .entry(path.to_path_buf())
-            .or_insert_with(|| hash_file(path).ok().map(|(_, hash)| hash))
+            .or_insert_with(|| {
+                let regular = std::fs::metadata(path).is_ok_and(|meta| meta.is_file());
+                regular
+                    .then(|| hash_file(path).ok().map(|(_, hash)| hash))
+                    .flatten()
+            })
             .clone()
     }
 
@@ -320,10 +343,10 @@ impl Reuse {
         Some(results)
     }
 
-    /// Records an output just made: its key, its files (hashed now, as they
-    /// are on disk), the folders they fill exactly, and results to keep.
-    /// Without a key, or with a file that cannot be read back, the output
-    /// is recorded as not reusable.
+    /// Records an output just made: its key, its files (as hashed before
+    /// they were committed, [`crate::output::written_hash`]), the folders
+    /// they fill exactly, and results to keep. Without a key, or with a file
+    /// this run did not write, the output is recorded as not reusable.
     pub fn record(
         &self,
         kind: OutputKind,
@@ -356,7 +379,7 @@ impl Reuse {
     }
 
     fn file_record(&self, path: &Path) -> Option<FileRecord> {
-        let (bytes, sha256) = hash_file(path).ok()?;
+        let (bytes, sha256) = crate::output::written_hash(path)?;
         Some(FileRecord {
             path: relative(&self.out, path)?,
             bytes,
@@ -491,7 +514,7 @@ fn read_manifest(path: &Path) -> Result<BTreeMap<String, Entry>, Option<String>>
             path.display()
         ))
     };
-    let bytes = match std::fs::read(path) {
+    let bytes = match read_regular_file(path) {
         Ok(bytes) => bytes,
         Err(error) if error.kind() == std::io::ErrorKind::NotFound => return Err(None),
         Err(error) => return Err(ignored(format!("cannot be read ({error})"))),
@@ -505,6 +528,27 @@ fn read_manifest(path: &Path) -> Result<BTreeMap<String, Entry>, Option<String>>
         )));
     }
     Ok(file.outputs)
+}
+
+/// A regular file's bytes; anything else (a FIFO, a device) is an error at
+/// once: the file is opened without blocking and checked before it is read.
+fn read_regular_file(path: &Path) -> std::io::Result<Vec<u8>> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let mut file = options.open(path)?;
+    if !file.metadata()?.is_file() {
+        return Err(std::io::Error::other(
+            "not a regular file (a FIFO or device), which is never read as a manifest",
+        ));
+    }
+    let mut bytes = Vec::new();
+    file.read_to_end(&mut bytes)?;
+    Ok(bytes)
 }
 
 /// A file's size and SHA-256 (hex).
@@ -625,6 +669,27 @@ mod tests {
         std::fs::write(dir.path().join("v/frame-00001.png"), b"1").unwrap();
         assert!(!folder_holds_only(dir.path(), "v", &files));
         assert!(!folder_holds_only(dir.path(), "w", &files));
+    }
+
+    #[test]
+    fn outputs_are_recorded_as_written_before_commit_not_as_found_later() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path();
+        let reuse = Reuse::load(out, false);
+        let key = reuse.key(OutputKind::Graph, &[], &[&1]);
+        assert!(key.is_some());
+        let ours = out.join("graphs/a.png");
+        write_bytes_atomically(&ours, b"run A").unwrap();
+        // Another writer, after this run committed its file.
+        std::fs::write(&ours, b"run B").unwrap();
+        let foreign = out.join("graphs/b.png");
+        std::fs::write(&foreign, b"never written by this run").unwrap();
+        reuse.record(OutputKind::Graph, "a", key.clone(), &[ours], &[], None);
+        reuse.record(OutputKind::Graph, "b", key, &[foreign], &[], None);
+        let state = reuse.state();
+        let recorded = state.now["graph:a"].as_ref().expect("recorded");
+        assert_eq!(recorded.files[0].sha256, record("a", b"run A").sha256);
+        assert!(state.now["graph:b"].is_none(), "not this run's file");
     }
 
     #[test]

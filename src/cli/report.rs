@@ -50,6 +50,8 @@ impl Default for Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    // Reuse keys hash the bytes each input gave as it was read.
+    mocap_interp::formats::input::record_input_hashes();
     let started = Instant::now();
     let mut earlier_stages = Vec::new();
     let spec = timed("read spec and data", &mut earlier_stages, || {

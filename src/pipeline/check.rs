@@ -63,6 +63,12 @@ pub fn check_outputs(spec: &Spec, options: &RunOptions) -> Result<()> {
             check_video_outputs(&thumbnail_folder(out, scheme.name()), false)
                 .with_context(|| format!("the thumbnail of {}", scheme.title()))?;
         }
+        for file in &spec.files {
+            let label = &file.candidate.label;
+            let folder = thumbnail_folder(out, &crate::layout::thumbnail_name(label, None));
+            check_video_outputs(&folder, false)
+                .with_context(|| format!("the thumbnail of {label}"))?;
+        }
     }
     Ok(())
 }

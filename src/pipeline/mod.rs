@@ -158,6 +158,18 @@ impl RunOutcome {
 /// Runs the chosen stages of `spec` into `options.out`, saying what it does
 /// to `progress`.
 pub fn run(spec: &Spec, options: &RunOptions, progress: &mut impl Progress) -> Result<RunOutcome> {
+    // One run at a time writes into a folder (src/lock.rs).
+    let lock = crate::lock::OutputLock::acquire(&options.out)?;
+    let result = run_locked(spec, options, progress);
+    lock.release(result.is_ok());
+    result
+}
+
+fn run_locked(
+    spec: &Spec,
+    options: &RunOptions,
+    progress: &mut impl Progress,
+) -> Result<RunOutcome> {
     check_outputs(spec, options)?;
     let reuse = Reuse::load(&options.out, options.force);
     for note in reuse.notes() {
@@ -381,17 +393,49 @@ impl Stages<'_> {
             ));
         }
         let folder = thumbnail_folder(out, "");
-        match thumbnails.len() - made {
-            0 if made > 0 => progress.line(&format!(
-                "  wrote {} ({made} worst frames)",
-                folder.display()
-            )),
-            0 => {}
-            kept => progress.line(&format!(
-                "  {}: {made} worst frame(s) rendered, {kept} reused",
-                folder.display()
-            )),
+        if let Some(line) = thumbnails_line(&folder, made, thumbnails.len() - made) {
+            progress.line(&format!("  {line}"));
         }
         Ok(thumbnails)
+    }
+}
+
+/// What the thumbnail stage did, in words (nothing when it made nothing).
+fn thumbnails_line(folder: &Path, made: usize, kept: usize) -> Option<String> {
+    let frames = |count: usize| match count {
+        1 => "1 worst frame".to_string(),
+        _ => format!("{count} worst frames"),
+    };
+    match (made, kept) {
+        (0, 0) => None,
+        (_, 0) => Some(format!("wrote {} ({})", folder.display(), frames(made))),
+        _ => Some(format!(
+            "{}: {} rendered, {kept} reused",
+            folder.display(),
+            frames(made)
+        )),
+    }
+}
+
+#[cfg(test)]
+mod thumbnail_line_tests {
+    use super::*;
+
+    #[test]
+    fn the_thumbnail_line_counts_in_words() {
+        let folder = Path::new("out/thumbnails");
+        assert_eq!(
+            thumbnails_line(folder, 1, 0).as_deref(),
+            Some("wrote out/thumbnails (1 worst frame)")
+        );
+        assert_eq!(
+            thumbnails_line(folder, 5, 0).as_deref(),
+            Some("wrote out/thumbnails (5 worst frames)")
+        );
+        assert_eq!(
+            thumbnails_line(folder, 1, 4).as_deref(),
+            Some("out/thumbnails: 1 worst frame rendered, 4 reused")
+        );
+        assert_eq!(thumbnails_line(folder, 0, 0), None);
     }
 }

@@ -13,6 +13,7 @@ mod compare;
 mod data;
 mod docs;
 mod dofs;
+mod faults;
 mod formats;
 mod fresh_clone;
 mod graphs;
