@@ -14,7 +14,7 @@ use crate::candidate::Candidate;
 use crate::interpolation::Keyframes;
 use crate::kinematics::Kinematics;
 use crate::motion::Motion;
-use crate::rotation::euler_angle_between;
+use crate::rotation::rotation_angle_between;
 use crate::schedule::Schedule;
 use crate::skeleton::Skeleton;
 
@@ -210,7 +210,7 @@ pub fn measure(
         measured += 1;
         let (a, b) = (input.pose(frame), candidate.pose(frame));
         for (slot, &bone) in moving.iter().enumerate() {
-            let degrees = euler_angle_between(a.rotation(bone), b.rotation(bone));
+            let degrees = rotation_angle_between(a.rotation_quat(bone), b.rotation_quat(bone));
             angle.add(degrees, frame, bone);
             per_bone[slot].add(degrees, frame, bone);
         }
@@ -252,7 +252,7 @@ pub fn measure(
         frames: measured,
         joint_angle_degrees: angle.spread(Some(name(angle.max_bone))),
         bones,
-        joint_position_cm: position.spread(Some(name(position.max_bone))),
+        joint_position_cm: position.spread(Some(&skeleton.point_name(position.max_bone))),
         root_position_cm: root.spread(None),
         worst_frame,
         frame_max_cm,

@@ -8,7 +8,7 @@ use std::ops::RangeInclusive;
 use crate::candidate::Candidate;
 use crate::interpolation::Keyframes;
 use crate::motion::Motion;
-use crate::rotation::{Axis, nearest_equivalent_euler};
+use crate::rotation::Axis;
 
 /// One curve's values, one per frame of the range.
 #[derive(Clone, Debug, PartialEq)]
@@ -75,7 +75,8 @@ pub fn graph_series(
                 .map(|&frame| {
                     let euler = result.motion.pose(frame).rotation(bone);
                     let shown = if result.scheme.shows_nearest_equivalent() {
-                        nearest_equivalent_euler(euler, input.pose(frame).rotation(bone))
+                        let order = input.layout().joint(bone).order;
+                        order.nearest_equivalent(euler, input.pose(frame).rotation(bone))
                     } else {
                         euler
                     };

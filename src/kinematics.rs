@@ -1,51 +1,87 @@
-//! Forward kinematics: the world rotation and end points of every bone for a
-//! pose (MOCAP.md): `G_b = G_p · C_b · M_b · C_b⁻¹`, `G_root = C_root · M_root · C_root⁻¹`;
-//! a bone starts where its parent ends and ends at `start + G_b · (direction · length)`;
-//! the root sits at the AMC root translation. Positions are in ASF/AMC length
-//! units; [`crate::skeleton::Units::centimetres_per_unit`] converts.
+//! Forward kinematics: the world rotation and segment of every joint for a
+//! pose, for any skeleton ([`crate::skeleton`]'s one model).
+//!
+//! - Rotation: `W_j = W_p · C_j · M_j · C_j⁻¹` (`W_root = C · M · C⁻¹`), M_j
+//!   from the joint's angles in its rotation order, C_j its ASF axis frame
+//!   (the identity for BVH, where it is skipped).
+//! - Segment: it starts at the parent's segment end (the root at its
+//!   translation) and ends at `start + W · v`, where v is the ASF bone's
+//!   `direction · length` turned by the bone's own `W_j` (MOCAP.md "Rotations"), or the BVH
+//!   joint's OFFSET (position channels replacing its components) turned by
+//!   the parent's `W_p` (MOCAP.md "BVH input"), so that a BVH segment runs
+//!   from the parent joint to the joint.
+//! - End Sites: a segment from their joint to `p_j + W_j · offset`.
+//!
+//! The points every error figure compares are the segments' ends: every ASF
+//! bone's end (the root's is the root position); every BVH joint, then
+//! every End Site. Positions are in the skeleton's length units;
+//! [`crate::skeleton::Units::centimetres_per_unit`] converts.
 
 use glam::{DMat3, DVec3};
 
 use crate::motion::Pose;
-use crate::rotation::euler_to_matrix;
-use crate::skeleton::Skeleton;
+use crate::rotation::AxisOrder;
+use crate::skeleton::{SegmentFrame, Skeleton};
 
 /// The parts of a skeleton forward kinematics needs, precomputed.
 #[derive(Clone, Debug)]
 pub struct Kinematics {
     parents_first: Vec<usize>,
     parent: Vec<Option<usize>>,
-    axis: Vec<DMat3>,
-    axis_inverse: Vec<DMat3>,
-    /// `direction · length` of each bone, world frame of the rest pose.
+    /// `(C, C⁻¹)` of each joint, `None` where C is the identity (BVH).
+    axis: Vec<Option<(DMat3, DMat3)>>,
+    order: Vec<AxisOrder>,
+    /// Each joint's rest segment vector (ASF `direction · length`, BVH OFFSET).
     rest_vector: Vec<DVec3>,
+    /// Each joint's translation slot in the pose (root: slot 0).
+    translation_slot: Vec<Option<usize>>,
+    segment_frame: SegmentFrame,
+    end_sites: Vec<(usize, DVec3)>,
 }
 
-/// Where a bone is in one pose.
+/// Where a segment is in one pose.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BonePlacement {
-    /// World rotation `G_b`.
+    /// World rotation `W` of the joint it belongs to.
     pub rotation: DMat3,
-    /// Where the bone starts (its parent's end; the root translation for the root).
+    /// Where the segment starts (its parent's end; the root translation for the root).
     pub start: DVec3,
-    /// Where the bone ends: `start + G_b · (direction · length)`.
+    /// Where the segment ends: the point error figures compare.
     pub end: DVec3,
 }
 
 impl Kinematics {
     pub fn new(skeleton: &Skeleton) -> Kinematics {
         let bones = skeleton.bones();
+        let bvh = skeleton.segment_frame == SegmentFrame::Parent;
         Kinematics {
             parents_first: skeleton.parents_first().to_vec(),
             parent: bones.iter().map(|bone| bone.parent).collect(),
-            axis: bones.iter().map(|bone| bone.axis_matrix()).collect(),
-            axis_inverse: bones
+            axis: bones
                 .iter()
-                .map(|bone| bone.axis_matrix().transpose())
+                .map(|bone| {
+                    (!bvh).then(|| {
+                        let axis = bone.axis_matrix();
+                        (axis, axis.transpose())
+                    })
+                })
                 .collect(),
+            order: bones.iter().map(|bone| bone.rotation_order).collect(),
             rest_vector: bones
                 .iter()
-                .map(|bone| bone.direction * bone.length)
+                .map(|bone| match bvh {
+                    true => bone.offset,
+                    false => bone.direction * bone.length,
+                })
+                .collect(),
+            translation_slot: (0..bones.len())
+                .map(|bone| skeleton.translation_slot(bone))
+                .collect(),
+            segment_frame: skeleton.segment_frame,
+            end_sites: skeleton
+                .end_sites
+                .iter()
+                .map(|site| (site.joint, site.offset))
                 .collect(),
         }
     }
@@ -54,48 +90,98 @@ impl Kinematics {
         self.parent.len()
     }
 
-    /// Places every bone for `pose` into `placements` (indexed by bone).
+    /// How many placements a pose gives: one per joint, then one per End Site.
+    pub fn point_count(&self) -> usize {
+        self.parent.len() + self.end_sites.len()
+    }
+
+    /// Places every segment for `pose` into `placements` (joints by index,
+    /// then End Sites).
     pub fn solve_into(&self, pose: Pose<'_>, placements: &mut Vec<BonePlacement>) {
         self.solve_rotations_into(
-            pose.root_translation(),
-            |bone| euler_to_matrix(pose.rotation(bone)),
+            |slot| pose.translation(slot),
+            |bone| self.order[bone].matrix(pose.rotation(bone)),
             placements,
         );
     }
 
-    /// Places every bone for a pose given as the root translation and each
-    /// bone's AMC rotation matrix `M_b` (as [`euler_to_matrix`] makes it).
+    /// Places every segment for a pose given as each translated joint's
+    /// translation (by slot) and each joint's rotation matrix `M_j` (as
+    /// [`AxisOrder::matrix`] makes it from its angles).
     pub fn solve_rotations_into(
         &self,
-        root_translation: DVec3,
+        translation_of: impl Fn(usize) -> DVec3,
         rotation_of: impl Fn(usize) -> DMat3,
         placements: &mut Vec<BonePlacement>,
     ) {
         placements.clear();
-        placements.resize(self.bone_count(), BonePlacement::default());
+        placements.resize(self.point_count(), BonePlacement::default());
         for &bone in &self.parents_first {
-            let local = self.axis[bone] * rotation_of(bone) * self.axis_inverse[bone];
-            let (rotation, start) = match self.parent[bone] {
-                Some(parent) => (placements[parent].rotation * local, placements[parent].end),
-                None => (local, root_translation),
+            let local = match &self.axis[bone] {
+                Some((axis, inverse)) => *axis * rotation_of(bone) * *inverse,
+                None => rotation_of(bone),
             };
-            placements[bone] = BonePlacement {
-                rotation,
-                start,
-                end: start + rotation * self.rest_vector[bone],
+            let vector = match (self.segment_frame, self.translation_slot[bone]) {
+                (SegmentFrame::Parent, Some(slot)) if self.parent[bone].is_some() => {
+                    translation_of(slot)
+                }
+                _ => self.rest_vector[bone],
+            };
+            placements[bone] = match self.parent[bone] {
+                Some(parent) => {
+                    let parent = placements[parent];
+                    let rotation = parent.rotation * local;
+                    let turn = match self.segment_frame {
+                        SegmentFrame::Own => rotation,
+                        SegmentFrame::Parent => parent.rotation,
+                    };
+                    BonePlacement {
+                        rotation,
+                        start: parent.end,
+                        end: parent.end + turn * vector,
+                    }
+                }
+                None => self.place_root(local, translation_of(0), vector),
+            };
+        }
+        let joints = self.parent.len();
+        for (site, &(joint, offset)) in self.end_sites.iter().enumerate() {
+            let at = placements[joint];
+            placements[joints + site] = BonePlacement {
+                rotation: at.rotation,
+                start: at.end,
+                end: at.end + at.rotation * offset,
             };
         }
     }
 
-    /// Every bone's placement for `pose`, indexed by bone.
+    /// The root's segment: ASF from the root translation along its own
+    /// vector; BVH at its translation (OFFSET with position channels applied).
+    fn place_root(&self, rotation: DMat3, translation: DVec3, vector: DVec3) -> BonePlacement {
+        match self.segment_frame {
+            SegmentFrame::Own => BonePlacement {
+                rotation,
+                start: translation,
+                end: translation + rotation * vector,
+            },
+            SegmentFrame::Parent => BonePlacement {
+                rotation,
+                start: translation,
+                end: translation,
+            },
+        }
+    }
+
+    /// Every placement for `pose` (joints by index, then End Sites).
     pub fn solve(&self, pose: Pose<'_>) -> Vec<BonePlacement> {
-        let mut placements = Vec::with_capacity(self.bone_count());
+        let mut placements = Vec::with_capacity(self.point_count());
         self.solve_into(pose, &mut placements);
         placements
     }
 
-    /// The world position of every joint (each bone's end; the root's is the
-    /// root translation), indexed by bone, in ASF/AMC length units.
+    /// The world position of every point (each segment's end: for ASF each
+    /// bone's end, the root's being the root translation; for BVH each
+    /// joint, then each End Site), in the skeleton's length units.
     pub fn joint_positions(&self, pose: Pose<'_>) -> Vec<DVec3> {
         self.solve(pose)
             .iter()

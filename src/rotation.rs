@@ -82,6 +82,78 @@ impl AxisOrder {
         (chars.next().is_none() && distinct).then_some(AxisOrder(axes))
     }
 
+    /// The unit quaternion for angles (degrees) indexed x, y, z, applied in
+    /// this order (`q_3 · q_2 · q_1`; for `XYZ` exactly [`euler_to_quat`]).
+    pub fn quat(self, angles: DVec3) -> DQuat {
+        let [first, second, third] = self.0;
+        third.quat(angles[third.index()])
+            * second.quat(angles[second.index()])
+            * first.quat(angles[first.index()])
+    }
+
+    /// The angles (degrees, indexed x, y, z, each in (−180°, 180°]) that give
+    /// `m` in this order. `XYZ` is MOCAP.md's formula ([`matrix_to_euler`]);
+    /// any other order is solved by it after relabelling the axes: with P the
+    /// permutation taking this order's axes to X, Y, Z,
+    /// `P · R_a(θ) · Pᵀ = R_{Pa}(det P · θ)`, so `P m Pᵀ = Rz·Ry·Rx` of the
+    /// angles times `det P`.
+    pub fn angles_of(self, m: DMat3) -> DVec3 {
+        if self == AxisOrder::XYZ {
+            return matrix_to_euler(m);
+        }
+        let (permutation, sign) = self.to_xyz();
+        let solved = matrix_to_euler(permutation * m * permutation.transpose());
+        self.from_xyz_triple(solved * sign)
+    }
+
+    /// [`Self::angles_of`] for a unit quaternion.
+    pub fn angles_of_quat(self, q: DQuat) -> DVec3 {
+        if self == AxisOrder::XYZ {
+            return quat_to_euler(q);
+        }
+        self.angles_of(DMat3::from_quat(q.normalize()))
+    }
+
+    /// Among the angle triples that give the same rotation in this order as
+    /// `angles` (each modulo 360°, and the flipped solution), the one nearest
+    /// `reference`: [`nearest_equivalent_euler`] in the relabelled axes.
+    pub fn nearest_equivalent(self, angles: DVec3, reference: DVec3) -> DVec3 {
+        if self == AxisOrder::XYZ {
+            return nearest_equivalent_euler(angles, reference);
+        }
+        let (_, sign) = self.to_xyz();
+        let near = nearest_equivalent_euler(
+            self.to_xyz_triple(angles) * sign,
+            self.to_xyz_triple(reference) * sign,
+        );
+        self.from_xyz_triple(near * sign)
+    }
+
+    /// The permutation matrix P with P·e_{order[k]} = e_k, and det P.
+    fn to_xyz(self) -> (DMat3, f64) {
+        let mut columns = [DVec3::ZERO; 3];
+        for (k, axis) in self.0.into_iter().enumerate() {
+            columns[axis.index()] = DVec3::AXES[k];
+        }
+        let permutation = DMat3::from_cols(columns[0], columns[1], columns[2]);
+        (permutation, permutation.determinant())
+    }
+
+    /// Angles indexed x, y, z → indexed by position in this order.
+    fn to_xyz_triple(self, angles: DVec3) -> DVec3 {
+        let [a, b, c] = self.0;
+        DVec3::new(angles[a.index()], angles[b.index()], angles[c.index()])
+    }
+
+    /// Angles indexed by position in this order → indexed x, y, z.
+    fn from_xyz_triple(self, ordered: DVec3) -> DVec3 {
+        let mut angles = DVec3::ZERO;
+        for (k, axis) in self.0.into_iter().enumerate() {
+            angles[axis.index()] = ordered[k] + 0.0;
+        }
+        angles
+    }
+
     /// The rotation for angles (degrees) indexed x, y, z, applied in this order.
     pub fn matrix(self, angles: DVec3) -> DMat3 {
         let [first, second, third] = self.0;

@@ -1,5 +1,14 @@
-//! The skeleton: bones, their rest geometry, degrees of freedom and hierarchy,
-//! as an ASF file declares them. Index 0 is always the root.
+//! The skeleton: one joint tree for every format. Each joint (a [`Bone`]) has
+//! a name, a parent, a local rotation (`C · M · C⁻¹`, M from its angles in
+//! its [`Bone::rotation_order`]; C is the ASF `axis` frame, the identity for
+//! BVH) and a segment: the vector from its start to its end point. ASF and
+//! BVH differ only in where that vector lives ([`SegmentFrame`]): an ASF bone
+//! turns with its own rotation (start = its parent's end, end = start +
+//! G_b · direction·length); a BVH joint's OFFSET turns with its parent's
+//! (start = the parent joint, end = the joint itself, = parent +
+//! W_parent · OFFSET). BVH End Sites are extra points ([`EndSite`]); joints
+//! with position channels are listed in [`Skeleton::translated`]. Index 0 is
+//! always the root.
 
 use std::collections::HashMap;
 
@@ -74,6 +83,9 @@ pub struct Units {
     pub length: f64,
     /// `mass` factor (unused by the tool, kept for completeness).
     pub mass: f64,
+    /// Centimetres per unit where the file states it directly (BVH, by its
+    /// unit); `None` for ASF, which derives it from `length`.
+    pub centimetres: Option<f64>,
 }
 
 impl Default for Units {
@@ -81,14 +93,28 @@ impl Default for Units {
         Units {
             length: 1.0,
             mass: 1.0,
+            centimetres: None,
         }
     }
 }
 
 impl Units {
-    /// Centimetres in one ASF/AMC length unit (CMU files: 2.54 / 0.45 ≈ 5.644).
+    /// Centimetres in one length unit of the file (ASF/AMC: 2.54 / `length`,
+    /// CMU files ≈ 5.644; BVH: as its unit says).
     pub fn centimetres_per_unit(&self) -> f64 {
-        2.54 / self.length
+        match self.centimetres {
+            Some(centimetres) => centimetres,
+            None => 2.54 / self.length,
+        }
+    }
+
+    /// The units of a file whose lengths are in a unit of `centimetres` cm.
+    pub fn in_centimetres(centimetres: f64) -> Units {
+        Units {
+            length: 2.54 / centimetres,
+            mass: 1.0,
+            centimetres: Some(centimetres),
+        }
     }
 }
 
@@ -114,6 +140,74 @@ pub struct Bone {
     pub parent: Option<usize>,
     /// Child bone indices, in hierarchy order.
     pub children: Vec<usize>,
+    /// The order the rotation about each axis applies in (first applied
+    /// first): `M = R_3 · R_2 · R_1`. ASF/AMC: `XYZ` (M = Rz·Ry·Rx); BVH: the
+    /// joint's rotation channels read right to left (`Zrotation Xrotation
+    /// Yrotation` is `YXZ`, M = Rz·Rx·Ry), missing axes first.
+    pub rotation_order: AxisOrder,
+    /// BVH: the joint's `OFFSET` (from its parent joint, in the parent's
+    /// frame, file units); ASF: the parent bone's vector (zero for the root
+    /// and its children), the offset an export writes.
+    pub offset: DVec3,
+    /// BVH: the joint's channels, in file order (empty for ASF bones, whose
+    /// AMC line follows `dofs`).
+    pub channels: Vec<Channel>,
+}
+
+/// One BVH channel: a position or rotation about an axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Channel {
+    Position(crate::rotation::Axis),
+    Rotation(crate::rotation::Axis),
+}
+
+impl Channel {
+    /// The name a BVH `CHANNELS` line gives it, e.g. `Zrotation`.
+    pub fn name(self) -> &'static str {
+        use crate::rotation::Axis;
+        match self {
+            Channel::Position(Axis::X) => "Xposition",
+            Channel::Position(Axis::Y) => "Yposition",
+            Channel::Position(Axis::Z) => "Zposition",
+            Channel::Rotation(Axis::X) => "Xrotation",
+            Channel::Rotation(Axis::Y) => "Yrotation",
+            Channel::Rotation(Axis::Z) => "Zrotation",
+        }
+    }
+
+    /// The channel a BVH name stands for (case as files write it, any case).
+    pub fn parse(name: &str) -> Option<Channel> {
+        use crate::rotation::Axis;
+        let lower = name.to_ascii_lowercase();
+        let (axis, kind) = lower.split_at_checked(1)?;
+        let axis = match axis {
+            "x" => Axis::X,
+            "y" => Axis::Y,
+            "z" => Axis::Z,
+            _ => return None,
+        };
+        match kind {
+            "position" => Some(Channel::Position(axis)),
+            "rotation" => Some(Channel::Rotation(axis)),
+            _ => None,
+        }
+    }
+}
+
+/// In which frame a joint's segment vector turns (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SegmentFrame {
+    /// ASF: a bone's vector turns with its own rotation.
+    Own,
+    /// BVH: a joint's OFFSET turns with its parent's rotation.
+    Parent,
+}
+
+/// A BVH `End Site`: a point at `offset` from its joint, in the joint's frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EndSite {
+    pub joint: usize,
+    pub offset: DVec3,
 }
 
 impl Bone {
@@ -129,6 +223,17 @@ impl Bone {
             .map(|dof| dof.name())
             .collect::<Vec<_>>()
             .join(" ")
+    }
+
+    /// The local rotation M as a quaternion, for angles indexed x, y, z.
+    pub fn rotation_quat(&self, angles: DVec3) -> glam::DQuat {
+        self.rotation_order.quat(angles)
+    }
+
+    /// Whether the joint's motion may turn about `axis` (ASF: any, since AMC
+    /// files carry three angles per bone; BVH: only its rotation channels).
+    pub fn turns_about(&self, axis: crate::rotation::Axis) -> bool {
+        self.channels.is_empty() || self.channels.contains(&Channel::Rotation(axis))
     }
 
     /// Whether the AMC holds a line for this bone.
@@ -193,6 +298,18 @@ pub struct Skeleton {
     pub units: Units,
     pub root: Root,
     bones: Vec<Bone>,
+    /// Where segment vectors turn: ASF bones with their own rotation, BVH
+    /// offsets with their parent's.
+    pub segment_frame: SegmentFrame,
+    /// BVH End Sites (none for ASF, whose bones' ends are their points).
+    pub end_sites: Vec<EndSite>,
+    /// Joints whose translation the motion carries, root first: ASF the root
+    /// (the AMC root translation); BVH the root and every joint with
+    /// position channels.
+    pub translated: Vec<usize>,
+    /// Seconds per frame of motions on this skeleton (BVH `Frame Time`;
+    /// 1/120 for CMU ASF/AMC).
+    pub frame_time: f64,
     by_name: HashMap<String, usize>,
     /// Bones ordered so that every parent comes before its children.
     parents_first: Vec<usize>,
@@ -200,6 +317,9 @@ pub struct Skeleton {
 
 /// Index of the root bone in every skeleton.
 pub const ROOT: usize = 0;
+
+/// Seconds per frame of the CMU captures (120 fps).
+pub const CMU_FRAME_TIME: f64 = 1.0 / 120.0;
 
 impl Skeleton {
     /// Builds a skeleton from bones whose `parent`/`children` are already set
@@ -226,9 +346,62 @@ impl Skeleton {
             units,
             root,
             bones,
+            segment_frame: SegmentFrame::Own,
+            end_sites: Vec::new(),
+            translated: vec![ROOT],
+            frame_time: CMU_FRAME_TIME,
             by_name,
             parents_first,
         }
+    }
+
+    /// A BVH skeleton: joints with offsets and channels (parents before
+    /// children, children set), End Sites, and the joints with position
+    /// channels (the root first, always).
+    pub(crate) fn from_joints(
+        name: Option<String>,
+        units: Units,
+        joints: Vec<Bone>,
+        end_sites: Vec<EndSite>,
+        frame_time: f64,
+    ) -> Self {
+        let mut skeleton = Skeleton::from_bones(name, units, Root::default(), joints);
+        let mut translated = vec![ROOT];
+        translated.extend((1..skeleton.bones.len()).filter(|&joint| {
+            skeleton.bones[joint]
+                .channels
+                .iter()
+                .any(|channel| matches!(channel, Channel::Position(_)))
+        }));
+        skeleton.segment_frame = SegmentFrame::Parent;
+        skeleton.end_sites = end_sites;
+        skeleton.translated = translated;
+        skeleton.frame_time = frame_time;
+        skeleton
+    }
+
+    /// Whether this skeleton came from BVH (joints with offsets and channels).
+    pub fn is_bvh(&self) -> bool {
+        self.segment_frame == SegmentFrame::Parent
+    }
+
+    /// How many points forward kinematics places: one per bone (its end),
+    /// then one per End Site.
+    pub fn point_count(&self) -> usize {
+        self.bones.len() + self.end_sites.len()
+    }
+
+    /// The name of point `point` (a bone's, or `JOINT/end` for an End Site).
+    pub fn point_name(&self, point: usize) -> String {
+        match point.checked_sub(self.bones.len()) {
+            None => self.bones[point].name.clone(),
+            Some(site) => format!("{}/end", self.bones[self.end_sites[site].joint].name),
+        }
+    }
+
+    /// The translation slot of a joint whose translation the motion carries.
+    pub fn translation_slot(&self, joint: usize) -> Option<usize> {
+        self.translated.iter().position(|&other| other == joint)
     }
 
     pub fn bones(&self) -> &[Bone] {

@@ -9,12 +9,12 @@ use glam::{DMat3, DQuat, DVec3};
 
 use crate::interpolation::{KeySpacing, RotationRule, Scheme, SchemeInfo, SegmentPoint};
 use crate::kinematics::{BonePlacement, Kinematics};
-use crate::motion::{Motion, TRANSLATION_CHANNELS, channel_of_rotation};
-use crate::rotation::{euler_to_matrix, euler_to_quat};
+use crate::motion::Motion;
 use crate::skeleton::Skeleton;
 
-/// A frame's joint-position error: every joint (each bone's end point, the
-/// root's being the root position) against the input's, in centimetres.
+/// A frame's joint-position error: every point (each ASF bone's end point,
+/// the root's being the root position; each BVH joint and End Site) against
+/// the input's, in centimetres.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrameError {
     /// Sum over the joints of the squared distance, cm².
@@ -32,7 +32,7 @@ pub struct Problem<'a> {
     centimetres: f64,
     /// Bones that have dofs (the others never turn).
     moving: Vec<usize>,
-    /// Input joint positions, frame-major (`frame * bones + bone`).
+    /// Input point positions, frame-major (`frame * points + point`).
     input_positions: Vec<DVec3>,
     /// Input rotations as quaternions, frame-major over `moving` (quaternion
     /// schemes only).
@@ -43,7 +43,8 @@ impl<'a> Problem<'a> {
     pub fn new(skeleton: &Skeleton, motion: &'a Motion, scheme: Scheme) -> Problem<'a> {
         let kinematics = Kinematics::new(skeleton);
         let bones = motion.bone_count();
-        let mut input_positions = Vec::with_capacity(motion.frame_count() * bones);
+        let mut input_positions =
+            Vec::with_capacity(motion.frame_count() * kinematics.point_count());
         let mut placements = Vec::new();
         for frame in 0..motion.frame_count() {
             kinematics.solve_into(motion.pose(frame), &mut placements);
@@ -57,7 +58,7 @@ impl<'a> Problem<'a> {
                 .flat_map(|frame| {
                     moving
                         .iter()
-                        .map(move |&bone| euler_to_quat(motion.pose(frame).rotation(bone)))
+                        .map(move |&bone| motion.pose(frame).rotation_quat(bone))
                 })
                 .collect()
         } else {
@@ -111,8 +112,9 @@ impl<'a> Problem<'a> {
                 for (slot, &bone) in self.moving.iter().enumerate() {
                     local[bone] = rotations[index * moving_count + slot];
                 }
+                let translated = &translations[index * self.motion.translation_count()..];
                 self.kinematics.solve_rotations_into(
-                    translations[index],
+                    |slot| translated[slot],
                     |bone| local[bone],
                     &mut placements,
                 );
@@ -121,22 +123,23 @@ impl<'a> Problem<'a> {
             .collect()
     }
 
-    /// The root translation at each point.
+    /// Every translated joint's translation at each point, point-major.
     fn translations(
         &self,
         window: &[usize],
         spacing: &KeySpacing,
         points: &[SegmentPoint],
     ) -> Vec<DVec3> {
-        let mut result = vec![DVec3::ZERO; points.len()];
+        let slots = self.motion.translation_count();
+        let mut result = vec![DVec3::ZERO; points.len() * slots];
         let mut values = Vec::with_capacity(points.len());
-        for channel in 0..TRANSLATION_CHANNELS {
+        for channel in 0..self.motion.translation_channels() {
             let keys = self.channel_keys(window, channel);
             self.info
                 .translation
                 .evaluate(&keys, spacing, points, &mut values);
-            for (translation, &value) in result.iter_mut().zip(&values) {
-                translation[channel] = value;
+            for (index, &value) in values.iter().enumerate() {
+                result[index * slots + channel / 3][channel % 3] = value;
             }
         }
         result
@@ -156,15 +159,16 @@ impl<'a> Problem<'a> {
                 let mut eulers = vec![DVec3::ZERO; points.len()];
                 let mut values = Vec::with_capacity(points.len());
                 for (slot, &bone) in self.moving.iter().enumerate() {
+                    let order = self.motion.layout().joint(bone).order;
                     for axis in 0..3 {
-                        let keys = self.channel_keys(window, channel_of_rotation(bone) + axis);
+                        let keys = self.channel_keys(window, self.motion.rotation_channel(bone) + axis);
                         rule.evaluate(&keys, spacing, points, &mut values);
                         for (euler, &value) in eulers.iter_mut().zip(&values) {
                             euler[axis] = value;
                         }
                     }
                     for (index, euler) in eulers.iter().enumerate() {
-                        result[index * moving_count + slot] = euler_to_matrix(*euler);
+                        result[index * moving_count + slot] = order.matrix(*euler);
                     }
                 }
             }
@@ -194,8 +198,8 @@ impl<'a> Problem<'a> {
 
     /// The frame's error, from its interpolated placements.
     fn compare(&self, frame: usize, placements: &[BonePlacement]) -> FrameError {
-        let bones = placements.len();
-        let input = &self.input_positions[frame * bones..(frame + 1) * bones];
+        let points = placements.len();
+        let input = &self.input_positions[frame * points..(frame + 1) * points];
         let mut error = FrameError::default();
         for (placement, expected) in placements.iter().zip(input) {
             let distance = (placement.end - *expected).length() * self.centimetres;
@@ -205,8 +209,8 @@ impl<'a> Problem<'a> {
         error
     }
 
-    /// Joints per frame (for RMS over joints and frames).
+    /// Points per frame (for RMS over points and frames).
     pub fn joints_per_frame(&self) -> usize {
-        self.motion.bone_count()
+        self.kinematics.point_count()
     }
 }

@@ -138,6 +138,9 @@ fn root_bone(root: &Root) -> Bone {
         limits: Vec::new(),
         parent: None,
         children: Vec::new(),
+        rotation_order: AxisOrder::XYZ,
+        offset: DVec3::ZERO,
+        channels: Vec::new(),
     }
 }
 
@@ -506,6 +509,9 @@ impl Parser<'_> {
             limits: draft.limits,
             parent: None,
             children: Vec::new(),
+            rotation_order: AxisOrder::XYZ,
+            offset: DVec3::ZERO,
+            channels: Vec::new(),
         })
     }
 
@@ -574,7 +580,7 @@ impl Parser<'_> {
             })
     }
 
-    fn finish(self) -> Result<Skeleton, FormatError> {
+    fn finish(mut self) -> Result<Skeleton, FormatError> {
         let file_error = |message: String| FormatError::File {
             path: self.path.to_path_buf(),
             message,
@@ -595,6 +601,12 @@ impl Parser<'_> {
                 "bones not attached by :hierarchy: {}",
                 orphans.join(", ")
             )));
+        }
+        for index in 1..self.bones.len() {
+            if let Some(parent) = self.bones[index].parent {
+                let parent = &self.bones[parent];
+                self.bones[index].offset = parent.direction * parent.length;
+            }
         }
         let skeleton = Skeleton::from_bones(self.name, self.units, self.root, self.bones);
         if skeleton.parents_first().len() != skeleton.bone_count() {

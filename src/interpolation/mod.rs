@@ -19,15 +19,19 @@ pub use curve::{
 pub use keyframes::{KeyframeError, Keyframes, SegmentPoint};
 pub use scheme::{Scheme, SchemeInfo, UnknownScheme};
 
-use crate::motion::{Motion, TRANSLATION_CHANNELS};
-use crate::rotation::{euler_to_quat, nearest_equivalent_euler, quat_to_euler};
+use crate::motion::Motion;
 
 /// Rebuilds every interpolated frame of `motion` from the keyframes with
 /// `scheme`. Keyframes, and frames before the first or after the last
 /// keyframe, are copied from the input unchanged.
 ///
-/// Quaternion results are turned back into the Euler triple nearest the
-/// previous frame's, so the output's angles are as continuous as the input's.
+/// Translations (the root's, and on BVH every joint with position channels)
+/// follow the scheme's translation rule; Euler schemes put every angle
+/// channel on their curve; quaternion schemes interpolate each joint's
+/// rotation and turn it back into the angles (in the joint's own order)
+/// nearest the previous frame's, so the output's angles are as continuous
+/// as the input's. A BVH joint lacking a rotation channel keeps that angle
+/// 0 (its file cannot hold it).
 ///
 /// # Panics
 /// If `keys` was made for a different frame count than `motion` has.
@@ -50,10 +54,11 @@ pub fn interpolate(motion: &Motion, keys: &Keyframes, scheme: Scheme) -> Motion 
         spacing: &spacing,
         points: &points,
     };
-    channels.fill(&info.translation, &mut result, 0..TRANSLATION_CHANNELS);
+    let translation_channels = motion.translation_channels();
+    channels.fill(&info.translation, &mut result, 0..translation_channels);
     match info.rotations {
         RotationRule::EulerChannels(rule) => {
-            let rotation_channels = TRANSLATION_CHANNELS..motion.channels_per_frame();
+            let rotation_channels = translation_channels..motion.channels_per_frame();
             channels.fill(&rule, &mut result, rotation_channels);
         }
         RotationRule::Quaternions(rule) => channels.fill_rotations(&rule, &mut result),
@@ -100,7 +105,7 @@ impl ChannelFill<'_> {
                     .keys
                     .frames()
                     .iter()
-                    .map(|&frame| euler_to_quat(motion.pose(frame).rotation(bone)))
+                    .map(|&frame| motion.pose(frame).rotation_quat(bone))
                     .collect();
                 let mut rotations = Vec::with_capacity(self.points.len());
                 rule.evaluate(&key_rotations, self.spacing, self.points, &mut rotations);
@@ -119,6 +124,8 @@ impl ChannelFill<'_> {
 /// [`Keyframes::interpolated_frames`]; each is the triple nearest the
 /// previous frame's (the segment's first key for its first frame).
 fn bone_eulers(motion: &Motion, keys: &Keyframes, bone: usize, rotations: &[DQuat]) -> Vec<DVec3> {
+    let joint = motion.layout().joint(bone);
+    let every_axis = joint.turns == [true; 3];
     let mut eulers = Vec::with_capacity(rotations.len());
     let mut previous = DVec3::ZERO;
     for (point, &rotation) in keys.interpolated_frames().zip(rotations) {
@@ -126,7 +133,16 @@ fn bone_eulers(motion: &Motion, keys: &Keyframes, bone: usize, rotations: &[DQua
         if point.frame == segment_start + 1 {
             previous = motion.pose(segment_start).rotation(bone);
         }
-        let euler = nearest_equivalent_euler(quat_to_euler(rotation), previous);
+        let mut euler = joint
+            .order
+            .nearest_equivalent(joint.order.angles_of_quat(rotation), previous);
+        if !every_axis {
+            for axis in 0..3 {
+                if !joint.turns[axis] {
+                    euler[axis] = 0.0;
+                }
+            }
+        }
         eulers.push(euler);
         previous = euler;
     }
