@@ -118,6 +118,57 @@ impl Units {
     }
 }
 
+/// The length unit of a BVH file (`--unit`, spec `unit`): metres,
+/// centimetres (the default), millimetres or inches.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum LengthUnit {
+    M,
+    #[default]
+    Cm,
+    Mm,
+    In,
+}
+
+impl LengthUnit {
+    pub const ALL: [LengthUnit; 4] = [LengthUnit::M, LengthUnit::Cm, LengthUnit::Mm, LengthUnit::In];
+
+    /// Centimetres in one unit.
+    pub fn centimetres(self) -> f64 {
+        match self {
+            LengthUnit::M => 100.0,
+            LengthUnit::Cm => 1.0,
+            LengthUnit::Mm => 0.1,
+            LengthUnit::In => 2.54,
+        }
+    }
+
+    /// `m`, `cm`, `mm` or `in`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LengthUnit::M => "m",
+            LengthUnit::Cm => "cm",
+            LengthUnit::Mm => "mm",
+            LengthUnit::In => "in",
+        }
+    }
+
+    /// The unit in words, for messages.
+    pub fn words(self) -> &'static str {
+        match self {
+            LengthUnit::M => "metres",
+            LengthUnit::Cm => "centimetres",
+            LengthUnit::Mm => "millimetres",
+            LengthUnit::In => "inches",
+        }
+    }
+
+    /// The [`Units`] of a file in this unit.
+    pub fn units(self) -> Units {
+        Units::in_centimetres(self.centimetres())
+    }
+}
+
 /// A bone with its rest-pose geometry (in the skeleton's world frame).
 #[derive(Clone, Debug)]
 pub struct Bone {
@@ -310,6 +361,9 @@ pub struct Skeleton {
     /// Seconds per frame of motions on this skeleton (BVH `Frame Time`;
     /// 1/120 for CMU ASF/AMC).
     pub frame_time: f64,
+    /// Decimals a BVH output writes: the input BVH's own (its first frame
+    /// line's most), so an output diffs cleanly against it; 6 for ASF.
+    pub decimals: usize,
     by_name: HashMap<String, usize>,
     /// Bones ordered so that every parent comes before its children.
     parents_first: Vec<usize>,
@@ -350,6 +404,7 @@ impl Skeleton {
             end_sites: Vec::new(),
             translated: vec![ROOT],
             frame_time: CMU_FRAME_TIME,
+            decimals: 6,
             by_name,
             parents_first,
         }

@@ -43,7 +43,7 @@ use super::FormatError;
 use crate::motion::{Motion, Pose};
 use crate::output::write_atomically;
 use crate::rotation::{Axis, euler_to_matrix, matrix_to_euler, nearest_equivalent_euler};
-use crate::skeleton::{ROOT, Skeleton};
+use crate::skeleton::{Channel, ROOT, Skeleton};
 
 /// Every joint's rotation channels, in the order the file declares them and
 /// the values follow; the triple is decomposed for `R = Rz · Ry · Rx`, the
@@ -96,6 +96,9 @@ pub fn bvh_text(skeleton: &Skeleton, motion: &Motion) -> String {
         skeleton.bone_count(),
         "motion and skeleton must have the same bones"
     );
+    if skeleton.is_bvh() {
+        return same_layout_text(skeleton, motion);
+    }
     let scale = skeleton.units.centimetres_per_unit();
     let mut text = String::from("HIERARCHY\n");
     let mut joint_order = Vec::with_capacity(skeleton.bone_count());
@@ -267,9 +270,114 @@ impl JointFrames {
 /// Appends `value` with [`DECIMALS`] decimals; a value that rounds to zero is
 /// written `0.000000`, never `-0.000000`.
 fn push_fixed(text: &mut String, value: f64) {
-    let half_unit = 0.5 * 10f64.powi(-(DECIMALS as i32));
+    push_decimals(text, value, DECIMALS);
+}
+
+/// Appends `value` with `decimals` decimals, never as a negative zero.
+fn push_decimals(text: &mut String, value: f64, decimals: usize) {
+    let half_unit = 0.5 * 10f64.powi(-(decimals as i32));
     let value = if value.abs() <= half_unit { 0.0 } else { value };
-    write!(text, "{value:.DECIMALS$}").expect("writing to a String cannot fail");
+    write!(text, "{value:.decimals$}").expect("writing to a String cannot fail");
+}
+
+/// A BVH skeleton's motion as BVH with the input's joints, OFFSETs, channel
+/// layout, unit, Frame Time and decimals: each joint's channels in its own
+/// order, so the output diffs cleanly against the file it was read from.
+fn same_layout_text(skeleton: &Skeleton, motion: &Motion) -> String {
+    let mut text = String::from("HIERARCHY\n");
+    write_bvh_joint(&mut text, skeleton, ROOT, 0);
+    writeln!(
+        text,
+        "MOTION\nFrames: {}\nFrame Time: {}",
+        motion.frame_count(),
+        skeleton.frame_time
+    )
+    .expect("writing to a String cannot fail");
+    let sources = channel_sources(skeleton, motion);
+    let decimals = skeleton.decimals;
+    let blocks: Vec<String> = (0..motion.frame_count())
+        .collect::<Vec<_>>()
+        .par_chunks(FRAMES_PER_BLOCK)
+        .map(|frames| {
+            let mut lines = String::with_capacity(frames.len() * sources.len() * 10);
+            for &frame in frames {
+                let values = motion.pose(frame).channels();
+                for (index, &source) in sources.iter().enumerate() {
+                    if index > 0 {
+                        lines.push(' ');
+                    }
+                    push_decimals(&mut lines, values[source], decimals);
+                }
+                lines.push('\n');
+            }
+            lines
+        })
+        .collect();
+    for block in blocks {
+        text.push_str(&block);
+    }
+    text
+}
+
+/// For each channel of the file, in file order, its index in a motion frame.
+fn channel_sources(skeleton: &Skeleton, motion: &Motion) -> Vec<usize> {
+    let mut sources = Vec::new();
+    for (joint, bone) in skeleton.bones().iter().enumerate() {
+        for channel in &bone.channels {
+            sources.push(match channel {
+                Channel::Position(axis) => {
+                    let slot = skeleton
+                        .translation_slot(joint)
+                        .expect("joints with position channels are translated");
+                    3 * slot + axis.index()
+                }
+                Channel::Rotation(axis) => motion.rotation_channel(joint) + axis.index(),
+            });
+        }
+    }
+    sources
+}
+
+fn write_bvh_joint(text: &mut String, skeleton: &Skeleton, joint: usize, depth: usize) {
+    let indent = "\t".repeat(depth);
+    let bone = skeleton.bone(joint);
+    let keyword = if joint == ROOT { "ROOT" } else { "JOINT" };
+    let offset = bvh_vector_text(bone.offset, skeleton.decimals);
+    let names: Vec<&str> = bone.channels.iter().map(|channel| channel.name()).collect();
+    let mut channels = bone.channels.len().to_string();
+    for name in names {
+        channels.push(' ');
+        channels.push_str(name);
+    }
+    writeln!(
+        text,
+        "{indent}{keyword} {}\n{indent}{{\n{indent}\tOFFSET {offset}\n{indent}\tCHANNELS {channels}",
+        bone.name
+    )
+    .expect("writing to a String cannot fail");
+    for &child in &bone.children {
+        write_bvh_joint(text, skeleton, child, depth + 1);
+    }
+    for site in skeleton.end_sites.iter().filter(|site| site.joint == joint) {
+        let end = bvh_vector_text(site.offset, skeleton.decimals);
+        writeln!(
+            text,
+            "{indent}\tEnd Site\n{indent}\t{{\n{indent}\t\tOFFSET {end}\n{indent}\t}}"
+        )
+        .expect("writing to a String cannot fail");
+    }
+    writeln!(text, "{indent}}}").expect("writing to a String cannot fail");
+}
+
+fn bvh_vector_text(vector: DVec3, decimals: usize) -> String {
+    let mut text = String::new();
+    for (index, value) in vector.to_array().into_iter().enumerate() {
+        if index > 0 {
+            text.push(' ');
+        }
+        push_decimals(&mut text, value, decimals);
+    }
+    text
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@
 pub mod amc;
 pub mod asf;
 pub mod bvh;
+pub mod bvh_read;
 
 use std::fmt;
 use std::io::{BufReader, Read};
@@ -20,6 +21,7 @@ pub use amc::{
 };
 pub use asf::{parse_asf, read_asf};
 pub use bvh::{bvh_text, names_bvh, write_bvh};
+pub use bvh_read::{looks_like_bvh, parse_bvh, read_bvh, rest_height_cm, unit_advice};
 
 /// Writes a motion in the format its file name asks for: BVH for a name
 /// ending in `.bvh` or `.bvh.gz`, AMC (the course's 3-dof layout) for any
