@@ -17,7 +17,7 @@
 //! every End Site. Positions are in the skeleton's length units;
 //! [`crate::skeleton::Units::centimetres_per_unit`] converts.
 
-use glam::{DMat3, DVec3};
+use glam::{DMat3, DQuat, DVec3};
 
 use crate::motion::Pose;
 use crate::rotation::AxisOrder;
@@ -186,6 +186,77 @@ impl Kinematics {
         self.solve(pose)
             .iter()
             .map(|placement| placement.end)
+            .collect()
+    }
+}
+
+/// A joint's transform relative to its parent joint, as a scene graph (glTF)
+/// holds it: the joint sits at `translation` in its parent's frame and turns
+/// by `rotation` (ASF: `C · M · C⁻¹` at the bone's start; BVH: `M` at the
+/// joint).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalTransform {
+    pub rotation: DQuat,
+    pub translation: DVec3,
+}
+
+/// The fixed points a scene graph hangs below the joints: each ASF leaf
+/// bone's end, each BVH End Site, as (joint, offset in its frame, name).
+pub fn tips(skeleton: &Skeleton) -> Vec<(usize, DVec3, String)> {
+    let mut tips: Vec<(usize, DVec3, String)> = match skeleton.segment_frame {
+        SegmentFrame::Own => skeleton
+            .bones()
+            .iter()
+            .enumerate()
+            .filter(|(_, bone)| bone.children.is_empty())
+            .map(|(index, bone)| (index, bone.direction * bone.length, String::new()))
+            .collect(),
+        SegmentFrame::Parent => skeleton
+            .end_sites
+            .iter()
+            .map(|site| (site.joint, site.offset, String::new()))
+            .collect(),
+    };
+    let mut named: std::collections::HashMap<usize, usize> = Default::default();
+    for (joint, _, name) in &mut tips {
+        let seen = named.entry(*joint).or_default();
+        *name = match *seen {
+            0 => format!("{}/end", skeleton.bone(*joint).name),
+            n => format!("{}/end.{n}", skeleton.bone(*joint).name),
+        };
+        *seen += 1;
+    }
+    tips
+}
+
+impl Kinematics {
+    /// Every joint's [`LocalTransform`] for `pose`, by joint index.
+    pub fn local_transforms(&self, pose: Pose<'_>) -> Vec<LocalTransform> {
+        (0..self.bone_count())
+            .map(|joint| {
+                let angles = self.order[joint].quat(pose.rotation(joint));
+                let rotation = match &self.axis[joint] {
+                    Some((axis, _)) => {
+                        let axis = DQuat::from_mat3(axis);
+                        axis * angles * axis.conjugate()
+                    }
+                    None => angles,
+                };
+                let translation = match (self.parent[joint], self.translation_slot[joint]) {
+                    (None, _) => pose.translation(0),
+                    (Some(_), Some(slot)) if self.segment_frame == SegmentFrame::Parent => {
+                        pose.translation(slot)
+                    }
+                    (Some(parent), _) => match self.segment_frame {
+                        SegmentFrame::Own => self.rest_vector[parent],
+                        SegmentFrame::Parent => self.rest_vector[joint],
+                    },
+                };
+                LocalTransform {
+                    rotation,
+                    translation,
+                }
+            })
             .collect()
     }
 }

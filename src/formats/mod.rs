@@ -8,6 +8,7 @@ pub mod amc;
 pub mod asf;
 pub mod bvh;
 pub mod bvh_read;
+pub mod gltf;
 
 use std::fmt;
 use std::io::{BufReader, Read};
@@ -23,19 +24,124 @@ pub use asf::{parse_asf, read_asf};
 pub use bvh::{bvh_text, names_bvh, write_bvh};
 pub use bvh_read::{looks_like_bvh, parse_bvh, read_bvh, rest_height_cm, unit_advice};
 
-/// Writes a motion in the format its file name asks for: BVH for a name
-/// ending in `.bvh` or `.bvh.gz`, AMC (the course's 3-dof layout) for any
-/// other; gzip-compressed when the name ends in `.gz`.
+pub use gltf::{GltfContainer, write_gltf};
+
+/// A motion file format, as an output's name asks for it: each has one
+/// writer ([`MotionFormat::write`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MotionFormat {
+    /// AMC in a dof layout (needs an ASF skeleton).
+    Amc(DofLayout),
+    /// BVH: an ASF skeleton as joints in cm; a BVH skeleton in its own layout.
+    Bvh,
+    /// glTF 2.0, binary or JSON.
+    Gltf(GltfContainer),
+}
+
+impl MotionFormat {
+    /// The format a file name asks for: `.bvh`/`.bvh.gz` BVH, `.glb`/`.gltf`
+    /// glTF, any other AMC in `layout` (gzip-compressed text for `.gz`).
+    pub fn of_path(path: &Path, layout: DofLayout) -> MotionFormat {
+        match (names_bvh(path), GltfContainer::of_path(path)) {
+            (true, _) => MotionFormat::Bvh,
+            (false, Some(container)) => MotionFormat::Gltf(container),
+            (false, None) => MotionFormat::Amc(layout),
+        }
+    }
+
+    /// Its short name: `amc`, `bvh`, `glb` or `gltf`.
+    pub fn name(self) -> &'static str {
+        match self {
+            MotionFormat::Amc(_) => "amc",
+            MotionFormat::Bvh => "bvh",
+            MotionFormat::Gltf(GltfContainer::Binary) => "glb",
+            MotionFormat::Gltf(GltfContainer::Json) => "gltf",
+        }
+    }
+
+    /// Writes `motion` on `skeleton` to `path` in this format, atomically.
+    /// `slerp_keys`: the keyframes of a SLERP result, which glTF writes alone
+    /// (the other formats write every frame).
+    pub fn write(
+        self,
+        path: &Path,
+        skeleton: &crate::Skeleton,
+        motion: &crate::Motion,
+        slerp_keys: Option<&[usize]>,
+    ) -> Result<(), FormatError> {
+        match self {
+            MotionFormat::Amc(_) if skeleton.is_bvh() => Err(FormatError::File {
+                path: path.to_path_buf(),
+                message: "AMC holds motions of ASF skeletons only; write this BVH motion as .bvh, .glb or .gltf".to_string(),
+            }),
+            MotionFormat::Amc(layout) => write_amc_file_with(path, skeleton, motion, layout),
+            MotionFormat::Bvh => write_bvh(path, skeleton, motion),
+            MotionFormat::Gltf(container) => {
+                write_gltf(path, container, skeleton, motion, slerp_keys)
+            }
+        }
+    }
+}
+
+/// Writes a motion in the format its file name asks for ([`MotionFormat::of_path`]),
+/// every frame.
 pub fn write_motion_file(
     path: &Path,
     skeleton: &crate::Skeleton,
     motion: &crate::Motion,
     layout: DofLayout,
 ) -> Result<(), FormatError> {
-    match names_bvh(path) {
-        true => write_bvh(path, skeleton, motion),
-        false => write_amc_file_with(path, skeleton, motion, layout),
+    MotionFormat::of_path(path, layout).write(path, skeleton, motion, None)
+}
+
+/// A skeleton file as read: a BVH file is skeleton and motion in one; an ASF
+/// file is a skeleton waiting for its AMC motion.
+pub enum SkeletonFile {
+    Bvh(crate::Skeleton, crate::Motion),
+    Asf(crate::Skeleton),
+}
+
+/// Reads a skeleton file, BVH or ASF as its text says (a BVH file starts
+/// with `HIERARCHY`; gzip found by its bytes). BVH lengths are in `unit`.
+pub fn read_skeleton_file(
+    path: &Path,
+    unit: crate::skeleton::LengthUnit,
+) -> Result<SkeletonFile, FormatError> {
+    let text = read_text(path)?;
+    match looks_like_bvh(&text) {
+        true => {
+            let (skeleton, motion) = parse_bvh(path, &text, unit.units())?;
+            Ok(SkeletonFile::Bvh(skeleton, motion))
+        }
+        false => Ok(SkeletonFile::Asf(parse_asf(path, &text)?)),
     }
+}
+
+/// Reads a motion for `skeleton`: for a BVH skeleton a BVH file on the same
+/// joints (the candidate of `compare`, an overlay), for an ASF one an AMC.
+pub fn read_motion_for(
+    path: &Path,
+    skeleton: &crate::Skeleton,
+    unit: crate::skeleton::LengthUnit,
+) -> Result<crate::Motion, FormatError> {
+    if !skeleton.is_bvh() {
+        return read_amc(path, skeleton);
+    }
+    let (other, motion) = read_bvh(path, unit.units())?;
+    let same = other.bone_count() == skeleton.bone_count()
+        && other
+            .bones()
+            .iter()
+            .zip(skeleton.bones())
+            .all(|(a, b)| a.name == b.name && a.parent == b.parent && a.channels == b.channels)
+        && other.end_sites.len() == skeleton.end_sites.len();
+    if !same {
+        return Err(FormatError::File {
+            path: path.to_path_buf(),
+            message: "its joints or channels differ from the input BVH's (a motion to compare or overlay must have the same hierarchy and channel layout)".to_string(),
+        });
+    }
+    Ok(motion)
 }
 
 /// An error while reading or writing a skeleton or motion file.
