@@ -131,7 +131,12 @@ pub enum LengthUnit {
 }
 
 impl LengthUnit {
-    pub const ALL: [LengthUnit; 4] = [LengthUnit::M, LengthUnit::Cm, LengthUnit::Mm, LengthUnit::In];
+    pub const ALL: [LengthUnit; 4] = [
+        LengthUnit::M,
+        LengthUnit::Cm,
+        LengthUnit::Mm,
+        LengthUnit::In,
+    ];
 
     /// Centimetres in one unit.
     pub fn centimetres(self) -> f64 {

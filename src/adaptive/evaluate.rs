@@ -161,7 +161,8 @@ impl<'a> Problem<'a> {
                 for (slot, &bone) in self.moving.iter().enumerate() {
                     let order = self.motion.layout().joint(bone).order;
                     for axis in 0..3 {
-                        let keys = self.channel_keys(window, self.motion.rotation_channel(bone) + axis);
+                        let keys =
+                            self.channel_keys(window, self.motion.rotation_channel(bone) + axis);
                         rule.evaluate(&keys, spacing, points, &mut values);
                         for (euler, &value) in eulers.iter_mut().zip(&values) {
                             euler[axis] = value;

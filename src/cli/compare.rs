@@ -8,10 +8,11 @@ use anyhow::{Context, Result};
 use mocap_interp::Keyframes;
 use mocap_interp::analysis::{ErrorFigures, Measurement, Spread, measure};
 use mocap_interp::candidate::{Candidate, FileCandidate};
-use mocap_interp::formats::{file_label, read_amc, read_asf};
+use mocap_interp::formats::{file_label, read_motion_for};
 use mocap_interp::schedule::Schedule;
+use mocap_interp::skeleton::LengthUnit;
 
-use super::say;
+use super::{read_input, say};
 
 /// The exit status when the joint-position RMS is above `--max-rms-cm`.
 pub const ABOVE_BOUND_STATUS: u8 = 3;
@@ -28,18 +29,23 @@ pub struct AboveBound {
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  \
     mocap-interp compare 131-dance.asf 131_04-dance.amc mine.amc -n 20\n  \
-    mocap-interp compare 131-dance.asf 131_04-dance.amc mine.amc -n 20 --json --max-rms-cm 2\n\n\
+    mocap-interp compare 131-dance.asf 131_04-dance.amc mine.amc -n 20 --json --max-rms-cm 2\n  \
+    mocap-interp compare walk.bvh walk-mine.bvh -n 10\n\n\
+    A BVH input's candidate is a BVH file on the same joints and channel layout; every joint\n  \
+    and End Site is measured, in centimetres (--unit says the file's unit).\n\n\
     Exit status: 0 when measured (and within --max-rms-cm), 1 on an error\n  \
     (unreadable file, frame-count or skeleton mismatch), 3 when the joint-position\n  \
     RMS is above --max-rms-cm (after printing the figures).")]
 pub struct Args {
-    /// Skeleton file (.asf).
-    pub skeleton: PathBuf,
-    /// The input motion (.amc): what the candidate is measured against.
-    pub input: PathBuf,
-    /// The candidate motion (.amc), one frame per input frame; 3-dof
-    /// (`:FORCE-ALL-JOINTS-BE-3DOF`) or the ASF's own dofs.
-    pub candidate: PathBuf,
+    /// The input (a .bvh file, or an .asf skeleton and its .amc motion): what
+    /// the candidate is measured against; then the candidate motion, one
+    /// frame per input frame (a .bvh for a BVH input; an .amc, 3-dof
+    /// `:FORCE-ALL-JOINTS-BE-3DOF` or the ASF's own dofs, for ASF/AMC).
+    #[arg(value_name = "FILES", num_args = 2..=3, required = true)]
+    pub files: Vec<PathBuf>,
+    /// The length unit of BVH files (m, cm, mm or in); figures are in cm.
+    #[arg(long, value_enum, default_value_t = LengthUnit::Cm)]
+    pub unit: LengthUnit,
     /// Measure over the frames that N interpolates (keyframes 0, N+1,
     /// 2(N+1), …; the frames the report measures for that N) instead of all.
     #[arg(long = "dropped", short = 'n', value_name = "N")]
@@ -124,10 +130,43 @@ impl Frames {
     }
 }
 
+/// The two motions compared and their files.
+struct Compared {
+    skeleton: mocap_interp::Skeleton,
+    input: mocap_interp::Motion,
+    candidate: mocap_interp::Motion,
+    input_file: PathBuf,
+    candidate_file: PathBuf,
+}
+
+fn read_both(args: &Args) -> Result<Compared> {
+    let (candidate_file, inputs) = args.files.split_last().expect("clap asks for 2 or 3 files");
+    let (input, used) = read_input(inputs, args.unit)?;
+    if used != inputs.len() {
+        anyhow::bail!(
+            "a BVH input is one file: expected `compare IN.bvh CANDIDATE.bvh`, found {} files before the candidate",
+            inputs.len()
+        );
+    }
+    let candidate = read_motion_for(candidate_file, &input.skeleton, args.unit)?;
+    let input_file = input.motion_file().to_path_buf();
+    Ok(Compared {
+        skeleton: input.skeleton,
+        input: input.motion,
+        candidate,
+        input_file,
+        candidate_file: candidate_file.clone(),
+    })
+}
+
 pub fn run(args: Args) -> Result<()> {
-    let skeleton = read_asf(&args.skeleton)?;
-    let input = read_amc(&args.input, &skeleton)?;
-    let candidate = read_amc(&args.candidate, &skeleton)?;
+    let Compared {
+        skeleton,
+        input,
+        candidate,
+        input_file,
+        candidate_file,
+    } = read_both(&args)?;
     let frames = Frames::of(&args);
     let keys = frames.keys(input.frame_count())?;
     let measured = match &keys {
@@ -142,20 +181,20 @@ pub fn run(args: Args) -> Result<()> {
     let measured = measured.with_context(|| {
         format!(
             "comparing {} with {}",
-            args.candidate.display(),
-            args.input.display()
+            candidate_file.display(),
+            input_file.display()
         )
     })?;
     let label = args
         .label
         .clone()
-        .or_else(|| file_label(&args.candidate))
+        .or_else(|| file_label(&candidate_file))
         .unwrap_or_default();
     let figures = ErrorFigures {
-        motion: file_label(&args.input).unwrap_or_default(),
+        motion: file_label(&input_file).unwrap_or_default(),
         scheme: Candidate::File(FileCandidate {
             label,
-            file: args.candidate.display().to_string(),
+            file: candidate_file.display().to_string(),
             slot: 0,
         }),
         schedule: frames.dropped().map(Schedule::Uniform),
@@ -168,7 +207,8 @@ pub fn run(args: Args) -> Result<()> {
     if args.json {
         say!("{}", serde_json::to_string(&figures)?);
     } else {
-        print_figures(&args, &frames, input.frame_count(), &figures.measured);
+        let files = (&input_file, &candidate_file);
+        print_figures(files, &frames, input.frame_count(), &figures.measured);
     }
     let Some(bound) = args.max_rms_cm else {
         return Ok(());
@@ -176,7 +216,7 @@ pub fn run(args: Args) -> Result<()> {
     let rms = figures.measured.joint_position_cm.rms;
     if rms > bound {
         return Err(AboveBound {
-            file: args.candidate.display().to_string(),
+            file: candidate_file.display().to_string(),
             rms,
             bound,
         }
@@ -188,11 +228,16 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-fn print_figures(args: &Args, frames: &Frames, frame_count: usize, measured: &Measurement) {
+fn print_figures(
+    (input_file, candidate_file): (&PathBuf, &PathBuf),
+    frames: &Frames,
+    frame_count: usize,
+    measured: &Measurement,
+) {
     say!(
         "{} against {}: {} of {} frames ({})",
-        args.candidate.display(),
-        args.input.display(),
+        candidate_file.display(),
+        input_file.display(),
         measured.frames,
         frame_count,
         frames.describe()

@@ -47,7 +47,11 @@ pub fn run(args: Args) -> Result<()> {
     }
     let paths: Vec<&std::path::Path> = input.files.iter().map(PathBuf::as_path).collect();
     ensure_not_an_input(output, &paths)?;
-    say!("read {} in {:.1} ms", input.describe(), millis(started.elapsed()));
+    say!(
+        "read {} in {:.1} ms",
+        input.describe(),
+        millis(started.elapsed())
+    );
     let write_started = Instant::now();
     let format = MotionFormat::of_path(output, DofLayout::ThreeDof);
     format.write(output, &input.skeleton, &input.motion, None)?;

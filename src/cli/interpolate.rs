@@ -8,25 +8,31 @@ use anyhow::{Context, Result, bail};
 use mocap_interp::adaptive::{Budget, select_keys};
 use mocap_interp::analysis::measure;
 use mocap_interp::dofs::restrict_to_asf_dofs;
-use mocap_interp::formats::{DofLayout, read_amc, read_asf, write_motion_file};
+use mocap_interp::formats::{DofLayout, MotionFormat};
+use mocap_interp::skeleton::LengthUnit;
 use mocap_interp::{Keyframes, Motion, Scheme, Skeleton, interpolate};
 
-use super::{millis, say};
+use super::{Input, millis, read_input, say};
 
 #[derive(clap::Args)]
 #[command(after_help = "Examples:\n  \
     mocap-interp interpolate 131-dance.asf 131_04-dance.amc b e 10 131_04-dance-be-N10.amc\n  \
     mocap-interp interpolate 131-dance.asf 131_04-dance.amc --method bezier-slerp -n 20 -o out.amc\n  \
-    mocap-interp interpolate 131-dance.asf 131_04-dance.amc --method slerp -n 20 -o out.bvh\n\n\
-    The output's name picks its format: .bvh or .bvh.gz writes BVH (centimetres, Y up, 120 fps;\n  \
-    see `convert`), any other name AMC; a name ending in .gz is gzip-compressed.\n\n\
+    mocap-interp interpolate 131-dance.asf 131_04-dance.amc --method slerp -n 20 -o out.bvh\n  \
+    mocap-interp interpolate walk.bvh --method squad -n 10 -o walk-squad-N10.bvh\n  \
+    mocap-interp interpolate walk.bvh --method slerp --keys 40 -o walk-slerp-40.glb\n\n\
+    The input is a BVH file, or an ASF skeleton and its AMC motion. The output's name picks\n  \
+    its format: .bvh or .bvh.gz writes BVH (from BVH: the input's joints, OFFSETs and channel\n  \
+    layout; from ASF/AMC: centimetres, Y up, 120 fps, see `convert`), .glb or .gltf glTF (a\n  \
+    SLERP result as its keyframes only, glTF's LINEAR rotation being slerp; other schemes at\n  \
+    every frame), any other name AMC; a name ending in .gz is gzip-compressed.\n\n\
     Course flags: l|b = linear or Bezier, e|q = Euler or quaternion\n  \
     (l e = linear-euler, b e = bezier-euler, l q = slerp, b q = bezier-slerp).")]
 pub struct Args {
-    /// Skeleton file (.asf).
+    /// The input: a .bvh file, or a skeleton file (.asf) followed by its motion.
     pub skeleton: PathBuf,
-    /// Motion file (.amc).
-    pub motion: PathBuf,
+    /// Motion file (.amc) of an ASF skeleton (none after a .bvh).
+    pub motion: Option<PathBuf>,
     /// The course driver's arguments: `<l|b> <e|q> <N> <out.amc>`, or just
     /// `<out.amc>` with --method and -n.
     #[arg(value_name = "COURSE_ARGS", num_args = 0..=4, allow_negative_numbers = true)]
@@ -66,6 +72,9 @@ pub struct Args {
     /// cost of that against the 3-dof result is printed).
     #[arg(long, value_enum, default_value_t = DofLayout::ThreeDof)]
     pub dofs: DofLayout,
+    /// The length unit of a BVH input (m, cm, mm or in); figures are in cm.
+    #[arg(long, value_enum, default_value_t = LengthUnit::Cm)]
+    pub unit: LengthUnit,
 }
 
 /// Which frames are keyframes.
@@ -196,22 +205,32 @@ fn write_keyframes(path: &Path, keys: &Keyframes) -> Result<()> {
     Ok(())
 }
 
-pub fn run(args: Args) -> Result<()> {
-    let request = request(&args)?;
-    ensure_not_an_input(&request.output, &[&args.skeleton, &args.motion])?;
-
+pub fn run(mut args: Args) -> Result<()> {
     let started = Instant::now();
-    let skeleton = read_asf(&args.skeleton)?;
-    let motion = read_amc(&args.motion, &skeleton)?;
-    let parsed = started.elapsed();
+    let mut paths = vec![args.skeleton.clone()];
+    paths.extend(args.motion.clone());
+    let (input, used) = read_input(&paths, args.unit)?;
+    if used < paths.len() {
+        // After a BVH file the second positional is the course form's first argument.
+        args.rest.insert(0, paths[1].to_string_lossy().into_owned());
+    }
+    let request = request(&args)?;
+    let inputs: Vec<&Path> = input.files.iter().map(PathBuf::as_path).collect();
+    ensure_not_an_input(&request.output, &inputs)?;
+    let format = MotionFormat::of_path(&request.output, args.dofs);
+    if input.skeleton.is_bvh() && args.dofs != DofLayout::ThreeDof {
+        bail!(
+            "--dofs is for AMC output of an ASF skeleton; a BVH output keeps the input's channels"
+        );
+    }
+    let Input {
+        skeleton, motion, ..
+    } = &input;
+    let (skeleton, motion) = (skeleton, motion);
     say!(
-        "read {} ({} bones) and {} ({} frames, {:.2} s at 120 fps) in {:.1} ms",
-        args.skeleton.display(),
-        skeleton.bone_count(),
-        args.motion.display(),
-        motion.frame_count(),
-        motion.duration_seconds(mocap_interp::FRAMES_PER_SECOND),
-        millis(parsed)
+        "read {} in {:.1} ms",
+        input.describe(),
+        millis(started.elapsed())
     );
 
     let (keys, setting) = match &request.schedule {
@@ -225,7 +244,7 @@ pub fn run(args: Args) -> Result<()> {
         ),
         Schedule::Adaptive(budget) => {
             let selection_started = Instant::now();
-            let selection = select_keys(&skeleton, &motion, request.scheme, *budget)?;
+            let selection = select_keys(skeleton, motion, request.scheme, *budget)?;
             say!(
                 "chose {} keyframes ({:.1}% of the frames) in {:.0} ms: joint-position error {:.3} cm RMS, {:.2} cm at worst",
                 selection.keys.len(),
@@ -242,11 +261,11 @@ pub fn run(args: Args) -> Result<()> {
         }
     };
     if let Some(path) = &args.keyframes_out {
-        ensure_not_an_input(path, &[&args.skeleton, &args.motion])?;
+        ensure_not_an_input(path, &inputs)?;
         write_keyframes(path, &keys)?;
     }
     let interpolation_started = Instant::now();
-    let result = interpolate(&motion, &keys, request.scheme);
+    let result = interpolate(motion, &keys, request.scheme);
     let interpolation_time = interpolation_started.elapsed();
     let first = keys.frames()[0];
     let copied = first + motion.frame_count() - 1 - keys.frames().last().copied().unwrap_or(0);
@@ -266,10 +285,12 @@ pub fn run(args: Args) -> Result<()> {
 
     let result = match args.dofs {
         DofLayout::ThreeDof => result,
-        DofLayout::Asf => kept_to_asf_dofs(&skeleton, &result)?,
+        DofLayout::Asf => kept_to_asf_dofs(skeleton, &result)?,
     };
     let write_started = Instant::now();
-    write_motion_file(&request.output, &skeleton, &result, args.dofs)?;
+    let slerp_keys = (request.scheme == Scheme::Slerp && args.dofs == DofLayout::ThreeDof)
+        .then(|| keys.frames());
+    format.write(&request.output, skeleton, &result, slerp_keys)?;
     say!(
         "wrote {} in {:.1} ms (total {:.1} ms)",
         request.output.display(),

@@ -101,7 +101,8 @@ impl Input {
                 self.files[0].display(),
                 self.skeleton.bone_count(),
                 self.files[1].display(),
-                self.motion.duration_seconds(mocap_interp::FRAMES_PER_SECOND)
+                self.motion
+                    .duration_seconds(mocap_interp::FRAMES_PER_SECOND)
             ),
         }
     }
@@ -122,10 +123,20 @@ pub fn read_input(
     match read_skeleton_file(first, unit)? {
         SkeletonFile::Bvh(skeleton, motion) => {
             if let Some(advice) = unit_advice(&skeleton, unit) {
-                eprintln!("note: {}: {advice}", escape_controls(&first.display().to_string()));
+                eprintln!(
+                    "note: {}: {advice}",
+                    escape_controls(&first.display().to_string())
+                );
             }
             let files = vec![first.clone()];
-            Ok((Input { skeleton, motion, files }, 1))
+            Ok((
+                Input {
+                    skeleton,
+                    motion,
+                    files,
+                },
+                1,
+            ))
         }
         SkeletonFile::Asf(skeleton) => {
             let Some(second) = paths.get(1) else {
@@ -136,7 +147,14 @@ pub fn read_input(
             };
             let motion = read_amc(second, &skeleton)?;
             let files = vec![first.clone(), second.clone()];
-            Ok((Input { skeleton, motion, files }, 2))
+            Ok((
+                Input {
+                    skeleton,
+                    motion,
+                    files,
+                },
+                2,
+            ))
         }
     }
 }

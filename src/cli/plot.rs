@@ -4,7 +4,7 @@ use std::ops::RangeInclusive;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use mocap_interp::formats::{file_label, read_amc, read_asf};
+use mocap_interp::formats::file_label;
 use mocap_interp::graphs::{SchemeResult, graph_series};
 use mocap_interp::layout::GRAPH_EXTENSIONS;
 use mocap_interp::output::{check_file, check_output_name, register_input};
@@ -12,20 +12,22 @@ use mocap_interp::pipeline::write_graph;
 use mocap_interp::plot::GraphLabels;
 use mocap_interp::rotation::Axis;
 use mocap_interp::schedule::Schedule;
-use mocap_interp::skeleton::{Dof, ROOT};
+use mocap_interp::skeleton::{Dof, LengthUnit, ROOT};
 use mocap_interp::{Keyframes, Scheme, interpolate};
 
-use super::say;
+use super::{read_input, say};
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  mocap-interp plot data/131-dance.asf data/131_04-dance.amc --joint lfemur --axis x \\\n    --frames 600..800 -n 20 --methods linear-euler,bezier-euler"
+    after_help = "Examples:\n  mocap-interp plot data/131-dance.asf data/131_04-dance.amc --joint lfemur --axis x \\\n    --frames 600..800 -n 20 --methods linear-euler,bezier-euler\n  mocap-interp plot walk.bvh --joint LeftUpLeg --axis x --frames 0..200 -n 10 --methods slerp\n\nA BVH joint's axis is its rotation channel about that axis (the value the file holds)."
 )]
 pub struct Args {
-    /// Skeleton file (.asf).
-    pub skeleton: PathBuf,
-    /// Motion file (.amc).
-    pub motion: PathBuf,
+    /// The input: a .bvh file, or an .asf skeleton and its .amc motion.
+    #[arg(value_name = "FILES", num_args = 1..=2, required = true)]
+    pub files: Vec<PathBuf>,
+    /// The length unit of a BVH input (m, cm, mm or in).
+    #[arg(long, value_enum, default_value_t = LengthUnit::Cm)]
+    pub unit: LengthUnit,
     /// The joint (bone) to plot.
     #[arg(long)]
     pub joint: String,
@@ -80,10 +82,15 @@ fn check_arguments(args: &Args) -> Result<()> {
 
 pub fn run(args: Args) -> Result<()> {
     check_arguments(&args)?;
-    register_input(&args.skeleton);
-    register_input(&args.motion);
-    let skeleton = read_asf(&args.skeleton)?;
-    let motion = read_amc(&args.motion, &skeleton)?;
+    for file in &args.files {
+        register_input(file);
+    }
+    let (input, used) = read_input(&args.files, args.unit)?;
+    if used != args.files.len() {
+        bail!("a BVH input is one file: expected `plot IN.bvh --joint …`");
+    }
+    let motion_file = input.motion_file().to_path_buf();
+    let (skeleton, motion) = (input.skeleton, input.motion);
     let joint = skeleton.bone_index(&args.joint).with_context(|| {
         format!(
             "unknown joint '{}' (joints: {})",
@@ -93,8 +100,15 @@ pub fn run(args: Args) -> Result<()> {
     })?;
     let (axis, axis_name) = (args.axis, args.axis.name());
     let dof = Dof::of_axis(axis);
-    if joint != ROOT && !skeleton.bone(joint).dofs.contains(&dof) {
-        bail!("joint '{}' has no {} dof", args.joint, dof.name());
+    if (joint != ROOT || skeleton.is_bvh()) && !skeleton.bone(joint).dofs.contains(&dof) {
+        match skeleton.is_bvh() {
+            true => bail!(
+                "joint '{}' has no {}rotation channel",
+                args.joint,
+                axis_name.to_uppercase()
+            ),
+            false => bail!("joint '{}' has no {} dof", args.joint, dof.name()),
+        }
     }
     if *args.frames.end() >= motion.frame_count() {
         bail!(
@@ -127,7 +141,7 @@ pub fn run(args: Args) -> Result<()> {
         })
         .collect();
     let series = graph_series(&motion, joint, axis, args.frames.clone(), &borrowed);
-    let stem = file_label(&args.motion).unwrap_or_else(|| "motion".to_string());
+    let stem = file_label(&motion_file).unwrap_or_else(|| "motion".to_string());
     let name = args
         .name
         .clone()

@@ -5,25 +5,29 @@ use std::ops::RangeInclusive;
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
-use mocap_interp::formats::{read_amc, read_asf};
+use mocap_interp::formats::read_motion_for;
 use mocap_interp::pipeline::{VIDEO_SIZE, video_progress_bar};
 use mocap_interp::render::Renderer;
+use mocap_interp::skeleton::LengthUnit;
 use mocap_interp::video::{Overlay, VideoRequest, check_video_outputs, make_video};
 
-use super::say;
+use super::{read_input, say};
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Example:\n  mocap-interp render data/135-martialArts.asf data/135_06-martialArts.amc \\\n    --overlay out/martial-bs-N40.amc --out out/videos/my-overlay\n\nWrites <out>/frame-00000.png … and <out>.mp4; the first motion is red, the overlay green."
+    after_help = "Example:\n  mocap-interp render data/135-martialArts.asf data/135_06-martialArts.amc \\\n    --overlay out/martial-bs-N40.amc --out out/videos/my-overlay\n\nWrites <out>/frame-00000.png … and <out>.mp4; the first motion is red, the overlay green.\nA BVH input: mocap-interp render walk.bvh --overlay walk-slerp-N10.bvh --out out/videos/walk"
 )]
 pub struct Args {
-    /// Skeleton file (.asf).
-    pub skeleton: PathBuf,
-    /// Motion file (.amc), drawn red.
-    pub motion: PathBuf,
-    /// A second motion for the same skeleton, drawn green over the first.
+    /// The motion drawn red: a .bvh file, or an .asf skeleton and its .amc motion.
+    #[arg(value_name = "FILES", num_args = 1..=2, required = true)]
+    pub files: Vec<PathBuf>,
+    /// A second motion for the same skeleton (an .amc, or a .bvh on the same
+    /// joints), drawn green over the first.
     #[arg(long)]
     pub overlay: Option<PathBuf>,
+    /// The length unit of BVH files (m, cm, mm or in).
+    #[arg(long, value_enum, default_value_t = LengthUnit::Cm)]
+    pub unit: LengthUnit,
     /// Output folder for the PNG sequence (the MP4 goes beside it).
     #[arg(long)]
     pub out: PathBuf,
@@ -45,21 +49,20 @@ fn label(path: &std::path::Path) -> String {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let inputs = [
-        Some(&args.skeleton),
-        Some(&args.motion),
-        args.overlay.as_ref(),
-    ];
-    for input in inputs.into_iter().flatten() {
+    for input in args.files.iter().chain(&args.overlay) {
         mocap_interp::output::register_input(input);
     }
     check_video_outputs(&args.out, !args.no_mp4)?;
-    let skeleton = read_asf(&args.skeleton)?;
-    let motion = read_amc(&args.motion, &skeleton)?;
+    let (input, used) = read_input(&args.files, args.unit)?;
+    if used != args.files.len() {
+        bail!("a BVH input is one file: expected `render IN.bvh [--overlay OUT.bvh] --out DIR`");
+    }
+    let motion_file = input.motion_file().to_path_buf();
+    let (skeleton, motion) = (input.skeleton, input.motion);
     let overlay = args
         .overlay
         .as_ref()
-        .map(|path| read_amc(path, &skeleton))
+        .map(|path| read_motion_for(path, &skeleton, args.unit))
         .transpose()?;
     let frame_count = match &overlay {
         Some(other) => motion.frame_count().min(other.frame_count()),
@@ -88,13 +91,16 @@ pub fn run(args: Args) -> Result<()> {
         folder: args.out.clone(),
         skeleton: &skeleton,
         input: &motion,
-        input_label: &label(&args.motion),
+        input_label: &label(&motion_file),
         overlay: overlay.as_ref().map(|other| Overlay::Motion {
             motion: other,
             label: &overlay_label,
         }),
         frames: frames.step_by(args.stride as usize).collect(),
-        motion_fps: mocap_interp::FRAMES_PER_SECOND,
+        motion_fps: match skeleton.is_bvh() {
+            true => 1.0 / skeleton.frame_time,
+            false => mocap_interp::FRAMES_PER_SECOND,
+        },
         write_mp4: !args.no_mp4,
     };
     let mut renderer = Renderer::new(VIDEO_SIZE.0, VIDEO_SIZE.1)?;

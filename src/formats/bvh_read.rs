@@ -80,7 +80,11 @@ fn most_decimals(line: &str) -> usize {
     line.split_ascii_whitespace()
         .filter_map(|token| {
             let mantissa = token.split(['e', 'E']).next()?;
-            Some(mantissa.split_once('.').map_or(0, |(_, digits)| digits.len()))
+            Some(
+                mantissa
+                    .split_once('.')
+                    .map_or(0, |(_, digits)| digits.len()),
+            )
         })
         .max()
         .unwrap_or(0)
@@ -265,7 +269,9 @@ impl HierarchyParser {
         let block = match self.pending.take() {
             Some(Pending::Joint { name, .. }) => Block::Joint(self.add_joint(name)),
             Some(Pending::EndSite { .. }) => {
-                let joint = self.current_joint().expect("checked when the End Site was read");
+                let joint = self
+                    .current_joint()
+                    .expect("checked when the End Site was read");
                 self.end_sites.push(EndSite {
                     joint,
                     offset: DVec3::ZERO,
@@ -602,7 +608,10 @@ fn frame_value(
 ) -> Result<f64, FormatError> {
     match token.parse::<f64>() {
         Ok(value) if value.is_finite() => Ok(value),
-        _ => line.number(token, format_args!("frame {} value {}", frame + 1, index + 1)),
+        _ => line.number(
+            token,
+            format_args!("frame {} value {}", frame + 1, index + 1),
+        ),
     }
 }
 

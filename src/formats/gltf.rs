@@ -171,9 +171,11 @@ fn document(skeleton: &Skeleton, motion: &Motion, frames: &[usize]) -> (Value, V
             node
         })
         .collect();
-    nodes.extend(tips.iter().map(|(_, offset, name)| {
-        json!({ "name": name, "translation": scaled(*offset, metres) })
-    }));
+    nodes.extend(
+        tips.iter().map(
+            |(_, offset, name)| json!({ "name": name, "translation": scaled(*offset, metres) }),
+        ),
+    );
     let (accessors, views, bytes) = buffer.finish();
     let document = json!({
         "asset": { "version": "2.0", "generator": concat!("mocap-interp ", env!("CARGO_PKG_VERSION")) },
@@ -313,7 +315,9 @@ fn base64(bytes: &[u8]) -> String {
             | u32::from(*chunk.get(2).unwrap_or(&0));
         for index in 0..4 {
             match index <= chunk.len() {
-                true => text.push(char::from(ALPHABET[(word >> (18 - 6 * index)) as usize & 63])),
+                true => text.push(char::from(
+                    ALPHABET[(word >> (18 - 6 * index)) as usize & 63],
+                )),
                 false => text.push('='),
             }
         }

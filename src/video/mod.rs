@@ -216,6 +216,35 @@ fn mp4_stage(size: (u32, u32), fps: u32, frames: Receiver<Composed>) -> Result<V
     Ok(encoder.finish()?)
 }
 
+/// Centimetres in one CMU ASF/AMC length unit (`length 0.45`): the unit the
+/// course camera frames.
+const CMU_CENTIMETRES_PER_UNIT: f64 = 2.54 / 0.45;
+
+/// For a skeleton not in CMU ASF units (BVH), the factor that puts its
+/// placements in them, so a person of any file unit stands at the course
+/// camera's scale; `None` for ASF (drawn exactly as before).
+fn course_units_scale(skeleton: &crate::Skeleton) -> Option<f64> {
+    skeleton
+        .is_bvh()
+        .then(|| skeleton.units.centimetres_per_unit() / CMU_CENTIMETRES_PER_UNIT)
+}
+
+/// The joint drawn with the larger head sphere: `head` (any case for BVH).
+fn head_joint(skeleton: &crate::Skeleton) -> Option<usize> {
+    skeleton.bone_index("head").or_else(|| {
+        skeleton
+            .is_bvh()
+            .then(|| {
+                skeleton.bone_names().position(|name| {
+                    name.rsplit(':')
+                        .next()
+                        .is_some_and(|n| n.eq_ignore_ascii_case("head"))
+                })
+            })
+            .flatten()
+    })
+}
+
 /// Renders a video: PNG sequence into `request.folder` (replaced only once
 /// complete) and, if asked, `<folder>.mp4`.
 pub fn make_video(
@@ -228,7 +257,18 @@ pub fn make_video(
     check_video_outputs(&request.folder, request.write_mp4)?;
     let size = renderer.size();
     let kinematics = Kinematics::new(request.skeleton);
-    let head = request.skeleton.bone_index("head");
+    let head = head_joint(request.skeleton);
+    let scale = course_units_scale(request.skeleton);
+    let solve = |motion: &Motion, frame: usize| {
+        let mut placements = kinematics.solve(motion.pose(frame));
+        if let Some(scale) = scale {
+            for placement in &mut placements {
+                placement.start *= scale;
+                placement.end *= scale;
+            }
+        }
+        placements
+    };
     let partial = PartialFolder::create(&request.folder, is_frame_file_name, FRAME_FILES)?;
     let mp4_fps = mp4_frames_per_second(&request.frames, request.motion_fps);
 
@@ -260,13 +300,13 @@ pub fn make_video(
         });
         let towards_light = renderer.towards_light();
         let frames = request.frames.iter().map(|&frame| {
-            let input = kinematics.solve(request.input.pose(frame));
+            let input = solve(request.input, frame);
             let mut skeletons = vec![PosedSkeleton {
                 placements: &input,
                 head,
                 style: INPUT_STYLE,
             }];
-            let overlay = overlay_motion.map(|motion| kinematics.solve(motion.pose(frame)));
+            let overlay = overlay_motion.map(|motion| solve(motion, frame));
             if let Some(overlay) = &overlay {
                 skeletons.push(PosedSkeleton {
                     placements: overlay,
