@@ -69,9 +69,12 @@ angles in its own channel order recovered from the interpolated rotation:
     two, after shifting every angle to the multiple of 360 nearest the INPUT
     FILE'S value of that channel on the same frame, the one with the smaller
     sum of squared differences (in degrees) to those input values is written
-    (the principal one on a tie).  At gimbal lock (cos b <= 16 eps) only
-    a1 + c.a3 is determined (c = +-1); the pair is split evenly around the
-    input's values so that it is the closest of the whole family.
+    (the principal one on a tie; "nearest multiple" is x + 360 round((ref -
+    x)/360), Python's round, ties to even).  At gimbal lock (cos b <= 16 eps,
+    b = atan2(s R[a1][a3], hypot(R[a1][a1], R[a1][a2])), s = +1 for the
+    cyclic orders XYZ YZX ZXY, -1 otherwise) only a1 + c.a3 is determined
+    (c = +-1): the pair is split evenly around the input's values, which is
+    the closest triple of that whole family, and b is shifted as above.
   * 1 rotation channel: the angle about that axis, shifted by 360s to the
     nearest of the input's value.
   * 2 rotation channels (a1 a2): the 3-axis decomposition with the missing
