@@ -703,7 +703,12 @@ def main(argv):
     w = max(abs(x * 2.54 - y) for fa, fb in zip(a["frames"], b["frames"])
             for pa, pb in zip(fa, fb) for x, y in zip(pa, pb))
     report(w < 1e-9, "--unit in scales positions by 2.54 (worst %.2g)" % w)
-    print("%d failure(s); files in %s" % (len(FAILURES), tmp))
+    if keep is None:
+        import shutil
+        shutil.rmtree(tmp, ignore_errors=True)
+        print("%d failure(s)" % len(FAILURES))
+    else:
+        print("%d failure(s); files in %s" % (len(FAILURES), tmp))
     return 1 if FAILURES else 0
 
 
