@@ -49,23 +49,23 @@ fn hierarchy_has_one_joint_per_bone_at_its_start_and_end_sites_at_leaves() {
 HIERARCHY
 ROOT root
 {
-\tOFFSET 0.000000 0.000000 0.000000
+\tOFFSET 0.00000000 0.00000000 0.00000000
 \tCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation
 \tJOINT arm
 \t{
-\t\tOFFSET 0.000000 0.000000 0.000000
+\t\tOFFSET 0.00000000 0.00000000 0.00000000
 \t\tCHANNELS 3 Zrotation Yrotation Xrotation
 \t\tJOINT hand
 \t\t{
-\t\t\tOFFSET 11.288889 0.000000 0.000000
+\t\t\tOFFSET 11.28888889 0.00000000 0.00000000
 \t\t\tCHANNELS 3 Zrotation Yrotation Xrotation
 \t\t\tJOINT tip
 \t\t\t{
-\t\t\t\tOFFSET 0.000000 5.644444 0.000000
+\t\t\t\tOFFSET 0.00000000 5.64444444 0.00000000
 \t\t\t\tCHANNELS 3 Zrotation Yrotation Xrotation
 \t\t\t\tEnd Site
 \t\t\t\t{
-\t\t\t\t\tOFFSET 0.000000 2.822222 0.000000
+\t\t\t\t\tOFFSET 0.00000000 2.82222222 0.00000000
 \t\t\t\t}
 \t\t\t}
 \t\t}
@@ -379,7 +379,10 @@ fn bad_input_to_convert_is_explained_and_writes_nothing() {
             ],
             "inputs are never overwritten",
         ),
-        (&["convert", path_str(&asf), path_str(&amc)], "Usage:"),
+        (
+            &["convert", path_str(&asf), path_str(&amc)],
+            "an ASF skeleton needs its AMC motion file after it",
+        ),
     ];
     for (args, message) in cases {
         let output = mocap_interp(args);

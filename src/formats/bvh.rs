@@ -27,7 +27,8 @@
 //!   course player's ground is y = 0; the root's ty is the hip height), and
 //!   BVH is Y up and right-handed too, so the axes carry over unchanged: BVH
 //!   X, Y, Z are ASF X, Y, Z. Frame Time is 1/120 s (the CMU capture rate).
-//! - **Numbers** are written with six decimals (10⁻⁶ cm, 10⁻⁶°): each frame
+//! - **Numbers** are written with eight decimals (10⁻⁸ cm, 10⁻⁸°, so that
+//!   reading the file back moves no joint by 10⁻⁶ cm): each frame
 //!   is absolute, so nothing accumulates from frame to frame.
 
 use std::fmt::Write as _;
@@ -51,7 +52,7 @@ use crate::skeleton::{Channel, ROOT, Skeleton};
 pub const ROTATION_CHANNELS: [Axis; 3] = [Axis::Z, Axis::Y, Axis::X];
 
 /// Decimals of every number in the file.
-const DECIMALS: usize = 6;
+const DECIMALS: usize = 8;
 
 /// Frames formatted together on one thread.
 const FRAMES_PER_BLOCK: usize = 256;
@@ -268,7 +269,7 @@ impl JointFrames {
 }
 
 /// Appends `value` with [`DECIMALS`] decimals; a value that rounds to zero is
-/// written `0.000000`, never `-0.000000`.
+/// written `0.00000000`, never `-0.00000000`.
 fn push_fixed(text: &mut String, value: f64) {
     push_decimals(text, value, DECIMALS);
 }
@@ -402,15 +403,15 @@ mod tests {
     }
 
     #[test]
-    fn numbers_have_six_decimals_and_no_negative_zero() {
+    fn numbers_have_eight_decimals_and_no_negative_zero() {
         let mut text = String::new();
-        for value in [0.0, -0.0, -4e-7, 1.0 / 3.0, -12.5, 1234.0000004] {
+        for value in [0.0, -0.0, -4e-9, 1.0 / 3.0, -12.5, 1234.000000004] {
             push_fixed(&mut text, value);
             text.push(' ');
         }
         assert_eq!(
             text,
-            "0.000000 0.000000 0.000000 0.333333 -12.500000 1234.000000 "
+            "0.00000000 0.00000000 0.00000000 0.33333333 -12.50000000 1234.00000000 "
         );
     }
 }

@@ -24,6 +24,11 @@ if (command === "validate") {
     messages,
   }));
 } else if (command === "play") {
+  // three.js's FileLoader (a .gltf's data URI) reports progress with the
+  // browser's ProgressEvent, which node lacks.
+  globalThis.ProgressEvent ??= class ProgressEvent extends Event {
+    constructor(type, init = {}) { super(type); Object.assign(this, init); }
+  };
   const THREE = await import("three");
   const { GLTFLoader } = await import("three/examples/jsm/loaders/GLTFLoader.js");
   const [frames, frameTime] = [Number(rest[0]), Number(rest[1])];
@@ -38,7 +43,12 @@ if (command === "validate") {
     if (association && association.nodes !== undefined) nodes[association.nodes] = object;
   });
   const mixer = new THREE.AnimationMixer(scene);
-  mixer.clipAction(gltf.animations[0]).play();
+  // Played once and held: a repeating action would wrap the last frame's
+  // time (the clip's duration) back to its start.
+  const action = mixer.clipAction(gltf.animations[0]);
+  action.setLoop(THREE.LoopOnce, 1);
+  action.clampWhenFinished = true;
+  action.play();
   const position = new THREE.Vector3();
   const result = [];
   for (let frame = 0; frame < frames; frame++) {

@@ -1,0 +1,756 @@
+//! BVH input and glTF output (issue 18), checked against independent
+//! readers and players: the ASF/AMC round trip through our BVH, bvhio and
+//! the independent Python reference (tests/reference/bvh_reference.py, its
+//! variants from make_bvh_variants.py: six rotation orders, mixed orders,
+//! position channels everywhere, CRLF and tabs), the reader's errors, and
+//! glTF through the Khronos validator and three.js's AnimationMixer.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::{CMU_MOTIONS, mocap_interp, read_cmu};
+use mocap_interp::formats::gltf::{node_names, node_positions_cm};
+use mocap_interp::formats::{bvh_text, parse_bvh, read_bvh};
+use mocap_interp::rotation::rotation_angle_between;
+use mocap_interp::skeleton::{Channel, LengthUnit};
+use mocap_interp::{Keyframes, Kinematics, Motion, Scheme, Skeleton, interpolate};
+use serde_json::Value;
+
+/// Quaternion schemes commute with the fixed change of frame C·M·C⁻¹: the
+/// round trip through our BVH (eight decimals) keeps every point this close.
+const ROUND_TRIP_CM: f64 = 1e-6;
+/// bvhio against our forward kinematics, in the file's units (cm).
+const BVHIO_UNITS: f64 = 1e-4;
+/// The independent reference's schemes against ours.
+const REFERENCE_DEGREES: f64 = 1e-9;
+/// Positions from the reference (their rounding on human-sized skeletons).
+const REFERENCE_CM: f64 = 1e-7;
+/// three.js playing our glTF (f32 values) against our forward kinematics.
+const GLTF_PLAYER_CM: f64 = 0.01;
+
+fn is_ci() -> bool {
+    std::env::var("CI").as_deref() == Ok("true")
+}
+
+fn repository(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// Runs a tool; `None` (with a note) when it is missing outside CI, a
+/// failure under CI=true or when it ran and failed.
+fn run_tool(program: &str, args: &[&str], missing_status: Option<i32>) -> Option<String> {
+    let output: Output = match Command::new(program).args(args).output() {
+        Ok(output) => output,
+        Err(error) if !is_ci() => {
+            eprintln!("skipping: {program} is not available ({error}); scripts/install-deps");
+            return None;
+        }
+        Err(error) => panic!("{program} is needed (scripts/install-deps): {error}"),
+    };
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    if !output.status.success() {
+        if output.status.code() == missing_status && !is_ci() {
+            eprintln!("skipping: {}", stderr.trim());
+            return None;
+        }
+        panic!("{program} {args:?} failed: {stderr}");
+    }
+    Some(String::from_utf8(output.stdout).expect("tools print UTF-8"))
+}
+
+/// The first `frames` frames of a motion.
+fn first_frames(motion: &Motion, frames: usize) -> Motion {
+    let channels: Vec<f64> = (0..frames)
+        .flat_map(|frame| motion.pose(frame).channels().to_vec())
+        .collect();
+    Motion::from_channels(motion.bone_count(), frames, channels)
+}
+
+/// A CMU clip's first `frames` frames as our BVH export, in `dir`.
+fn clip_bvh(index: usize, frames: usize, dir: &Path) -> PathBuf {
+    let (skeleton, motion) = read_cmu(index);
+    let motion = first_frames(&motion, frames.min(motion.frame_count()));
+    let path = dir.join(format!("clip{index}.bvh"));
+    std::fs::write(&path, bvh_text(&skeleton, &motion)).unwrap();
+    path
+}
+
+/// Every point (joint, then End Site) of every frame, by name, in cm.
+fn points_by_name(skeleton: &Skeleton, motion: &Motion) -> Vec<(String, Vec<[f64; 3]>)> {
+    let kinematics = Kinematics::new(skeleton);
+    let centimetres = skeleton.units.centimetres_per_unit();
+    let names: Vec<String> = (0..skeleton.point_count())
+        .map(|point| skeleton.point_name(point))
+        .collect();
+    let mut tracks: Vec<(String, Vec<[f64; 3]>)> =
+        names.into_iter().map(|name| (name, Vec::new())).collect();
+    for pose in motion.poses() {
+        for (track, placement) in tracks.iter_mut().zip(kinematics.solve(pose)) {
+            track.1.push((placement.end * centimetres).to_array());
+        }
+    }
+    tracks
+}
+
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+// ---------------------------------------------------------------------------
+// Round trip: ASF/AMC → our BVH → read back.
+
+/// glTF node positions (bone starts and leaf ends for ASF, joints and End
+/// Sites for BVH: the same points under the same names) of every frame.
+fn node_tracks(skeleton: &Skeleton, motion: &Motion) -> Vec<(String, Vec<[f64; 3]>)> {
+    let names = node_names(skeleton);
+    let mut tracks: Vec<(String, Vec<[f64; 3]>)> =
+        names.into_iter().map(|name| (name, Vec::new())).collect();
+    for frame in 0..motion.frame_count() {
+        for (track, point) in tracks
+            .iter_mut()
+            .zip(node_positions_cm(skeleton, motion, frame))
+        {
+            track.1.push(point.to_array());
+        }
+    }
+    tracks.sort_by(|a, b| a.0.cmp(&b.0));
+    tracks
+}
+
+#[test]
+fn quaternion_schemes_on_our_bvh_export_match_the_asf_amc_result() {
+    for index in 0..CMU_MOTIONS.len() {
+        let (skeleton, motion) = read_cmu(index);
+        let text = bvh_text(&skeleton, &motion);
+        let (bvh_skeleton, bvh_motion) =
+            parse_bvh(Path::new("export.bvh"), &text, LengthUnit::Cm.units()).unwrap();
+        let keys = Keyframes::uniform(motion.frame_count(), 20).unwrap();
+        for scheme in [Scheme::Slerp, Scheme::BezierSlerp, Scheme::Squad] {
+            let asf = node_tracks(&skeleton, &interpolate(&motion, &keys, scheme));
+            let bvh = node_tracks(&bvh_skeleton, &interpolate(&bvh_motion, &keys, scheme));
+            assert_eq!(asf.len(), bvh.len());
+            let mut worst = (0.0f64, String::new(), 0);
+            for ((name, a), (other, b)) in asf.iter().zip(&bvh) {
+                assert_eq!(name, other);
+                for (frame, (p, q)) in a.iter().zip(b).enumerate() {
+                    let d = distance(*p, *q);
+                    if d > worst.0 {
+                        worst = (d, name.clone(), frame);
+                    }
+                }
+            }
+            assert!(
+                worst.0 <= ROUND_TRIP_CM,
+                "{} {scheme}: {} cm at {} frame {}",
+                CMU_MOTIONS[index].1,
+                worst.0,
+                worst.1,
+                worst.2
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// bvhio and the independent reference on re-expressed exports.
+
+/// make_bvh_variants.py's files for one of our exports.
+fn variants(dir: &Path, source: &Path) -> Option<Vec<PathBuf>> {
+    let script = repository("tests/reference/make_bvh_variants.py");
+    let out = dir.join("variants");
+    let listed = run_tool(
+        "python3",
+        &[
+            script.to_str().unwrap(),
+            source.to_str().unwrap(),
+            out.to_str().unwrap(),
+        ],
+        None,
+    )?;
+    let files: Vec<PathBuf> = listed
+        .lines()
+        .filter(|line| !line.trim().is_empty())
+        .map(|line| {
+            let path = PathBuf::from(line.trim());
+            match path.is_absolute() || path.exists() {
+                true => path,
+                false => out.join(path),
+            }
+        })
+        .collect();
+    for expected in [
+        "order-XYZ",
+        "order-XZY",
+        "order-YXZ",
+        "order-YZX",
+        "order-ZXY",
+        "order-ZYX",
+        "mixed-orders",
+        "positions-everywhere",
+        "crlf-tabs",
+    ] {
+        assert!(
+            files
+                .iter()
+                .any(|file| file.file_stem().unwrap() == expected),
+            "make_bvh_variants.py made no {expected}.bvh: {files:?}"
+        );
+    }
+    Some(files)
+}
+
+/// bvhio's points (tests/reference/bvh_positions.py): names, per frame.
+fn bvhio_points(file: &Path) -> Option<(Vec<String>, Vec<Vec<f64>>)> {
+    let script = repository("tests/reference/bvh_positions.py");
+    let text = run_tool(
+        "python3",
+        &[script.to_str().unwrap(), file.to_str().unwrap()],
+        Some(3),
+    )?;
+    let mut lines = text.lines();
+    let names = lines
+        .next()
+        .unwrap()
+        .strip_prefix("joints ")
+        .unwrap()
+        .split(' ')
+        .map(str::to_string)
+        .collect();
+    let frames = lines
+        .map(|line| line.split(' ').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    Some((names, frames))
+}
+
+#[test]
+fn every_layout_reads_as_bvhio_reads_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = clip_bvh(0, 90, dir.path());
+    let Some(files) = variants(dir.path(), &source) else {
+        return;
+    };
+    for file in files {
+        let (skeleton, motion) = read_bvh(&file, LengthUnit::Cm.units()).unwrap();
+        let ours = points_by_name(&skeleton, &motion);
+        let Some((names, frames)) = bvhio_points(&file) else {
+            return;
+        };
+        assert_eq!(frames.len(), motion.frame_count(), "{}", file.display());
+        let mut worst = 0.0f64;
+        for (slot, name) in names.iter().enumerate() {
+            let (_, track) = ours
+                .iter()
+                .find(|(ours, _)| ours == name)
+                .unwrap_or_else(|| panic!("{}: no point {name} of bvhio's", file.display()));
+            for (frame, values) in frames.iter().enumerate() {
+                let theirs = [values[3 * slot], values[3 * slot + 1], values[3 * slot + 2]];
+                worst = worst.max(distance(track[frame], theirs));
+            }
+        }
+        assert!(
+            worst <= BVHIO_UNITS,
+            "{}: {worst} units from bvhio",
+            file.display()
+        );
+    }
+}
+
+/// Every channel value of every frame, in file order (the reference's form).
+fn channel_values(skeleton: &Skeleton, motion: &Motion) -> Vec<Vec<f64>> {
+    motion
+        .poses()
+        .map(|pose| {
+            let mut values = Vec::new();
+            for (joint, bone) in skeleton.bones().iter().enumerate() {
+                for channel in &bone.channels {
+                    values.push(match channel {
+                        Channel::Position(axis) => {
+                            let slot = skeleton.translation_slot(joint).unwrap();
+                            pose.translation(slot)[axis.index()]
+                        }
+                        Channel::Rotation(axis) => pose.rotation(joint)[axis.index()],
+                    });
+                }
+            }
+            values
+        })
+        .collect()
+}
+
+fn numbers(value: &Value) -> Vec<f64> {
+    value
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect()
+}
+
+/// Our scheme against bvh_reference.py's on one file and schedule.
+fn check_against_reference(file: &Path, scheme: Scheme, keys: &[usize]) -> Option<()> {
+    let script = repository("tests/reference/bvh_reference.py");
+    let keyframes: Vec<String> = keys.iter().map(usize::to_string).collect();
+    let text = run_tool(
+        "python3",
+        &[
+            script.to_str().unwrap(),
+            "interpolate",
+            file.to_str().unwrap(),
+            scheme.name(),
+            "--keyframes",
+            &keyframes.join(","),
+        ],
+        None,
+    )?;
+    let reference: Value = serde_json::from_str(&text).unwrap();
+    let (skeleton, motion) = read_bvh(file, LengthUnit::Cm.units()).unwrap();
+    let keys = Keyframes::explicit(motion.frame_count(), keys.to_vec()).unwrap();
+    let ours = interpolate(&motion, &keys, scheme);
+    let place = format!("{} {scheme}", file.display());
+    let names: Vec<&str> = reference["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|name| name.as_str().unwrap())
+        .collect();
+    assert_eq!(names, skeleton.bone_names().collect::<Vec<_>>(), "{place}");
+    if scheme.uses_quaternions() {
+        for (frame, joints) in reference["rotations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .enumerate()
+        {
+            for (joint, q) in joints.as_array().unwrap().iter().enumerate() {
+                let q = numbers(q);
+                let theirs = glam::DQuat::from_xyzw(q[1], q[2], q[3], q[0]).normalize();
+                let mine = ours.pose(frame).rotation_quat(joint);
+                let angle = rotation_angle_between(mine, theirs);
+                assert!(
+                    angle <= REFERENCE_DEGREES,
+                    "{place}: frame {frame} {}: {angle}°",
+                    names[joint]
+                );
+            }
+        }
+    } else {
+        let mine = channel_values(&skeleton, &ours);
+        for (frame, values) in reference["channels"].as_array().unwrap().iter().enumerate() {
+            for (index, (a, b)) in mine[frame].iter().zip(numbers(values)).enumerate() {
+                assert!(
+                    (a - b).abs() <= REFERENCE_DEGREES,
+                    "{place}: frame {frame} channel {index}: {a} vs {b}"
+                );
+            }
+        }
+    }
+    // The reference lists each joint, then its End Site if it has one.
+    let tracks = points_by_name(&skeleton, &ours);
+    let mut order = Vec::new();
+    for (joint, name) in skeleton.bone_names().enumerate() {
+        order.push(name.to_string());
+        if skeleton.end_sites.iter().any(|site| site.joint == joint) {
+            order.push(format!("{name}/end"));
+        }
+    }
+    let positions = reference["positions"].as_array().unwrap();
+    for (frame, points) in positions.iter().enumerate() {
+        for (point, value) in points.as_array().unwrap().iter().enumerate() {
+            let theirs = numbers(value);
+            let (name, track) = tracks
+                .iter()
+                .find(|(name, _)| *name == order[point])
+                .unwrap();
+            let d = distance(track[frame], [theirs[0], theirs[1], theirs[2]]);
+            assert!(
+                d <= REFERENCE_CM,
+                "{place}: frame {frame} {name}: {d} cm: ours {:?}, theirs {theirs:?}",
+                track[frame]
+            );
+        }
+    }
+    Some(())
+}
+
+#[test]
+fn the_five_schemes_on_bvh_match_the_independent_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = clip_bvh(1, 70, dir.path());
+    let Some(files) = variants(dir.path(), &source) else {
+        return;
+    };
+    let uniform: Vec<usize> = (0..70).step_by(9).collect();
+    let uneven = vec![0, 3, 11, 14, 30, 33, 52, 69];
+    for file in &files {
+        let stem = file.file_stem().unwrap().to_string_lossy().into_owned();
+        if ![
+            "mixed-orders",
+            "positions-everywhere",
+            "order-YZX",
+            "crlf-tabs",
+        ]
+        .contains(&stem.as_str())
+        {
+            continue;
+        }
+        for scheme in Scheme::ALL {
+            for keys in [&uniform, &uneven] {
+                if check_against_reference(file, scheme, keys).is_none() {
+                    return;
+                }
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The reader's rules and errors.
+
+const TWO_JOINTS: &str = "HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 90 0\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n\tJOINT mixamorig:Spine\n\t{\n\t\tOFFSET 0 10 0\n\t\tCHANNELS 3 Yrotation Xposition Zrotation\n\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0 20 0\n\t\t}\n\t}\n}\nMOTION\nFrames: 2\nFrame Time: 0.0333333\n1 2 3 10 20 30 40 5 50\n4 5 6 11 21 31 41 6 51\n";
+
+fn parse(text: &str) -> Result<(Skeleton, Motion), String> {
+    parse_bvh(Path::new("walk.bvh"), text, LengthUnit::Cm.units()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn channels_land_where_the_file_puts_them() {
+    let (skeleton, motion) = parse(TWO_JOINTS).unwrap();
+    assert_eq!(
+        skeleton.bone_names().collect::<Vec<_>>(),
+        ["Hips", "mixamorig:Spine"]
+    );
+    assert_eq!(skeleton.end_sites.len(), 1);
+    assert_eq!(skeleton.translated, vec![0, 1]);
+    assert_eq!(skeleton.frame_time, 0.0333333);
+    let pose = motion.pose(1);
+    assert_eq!(pose.translation(0).to_array(), [4.0, 5.0, 6.0]);
+    // Spine: Xposition replaces OFFSET x; y and z stay the OFFSET's.
+    assert_eq!(pose.translation(1).to_array(), [6.0, 10.0, 0.0]);
+    assert_eq!(pose.rotation(0).to_array(), [21.0, 31.0, 11.0]);
+    assert_eq!(pose.rotation(1).to_array(), [0.0, 41.0, 51.0]);
+    // R = Rz · Rx · Ry for `Zrotation Xrotation Yrotation`.
+    let expected = mocap_interp::rotation::Axis::Z.rotation(11.0)
+        * mocap_interp::rotation::Axis::X.rotation(21.0)
+        * mocap_interp::rotation::Axis::Y.rotation(31.0);
+    assert!(pose.rotation_matrix(0).abs_diff_eq(expected, 1e-15));
+    // The output keeps the layout: the text written back is the input's.
+    let written = bvh_text(&skeleton, &motion);
+    assert!(
+        written.contains("CHANNELS 3 Yrotation Xposition Zrotation"),
+        "{written}"
+    );
+    assert_eq!(parse(&written).unwrap().1, motion);
+}
+
+#[test]
+fn crlf_tabs_and_frame_time_spacing_read_as_plain_text() {
+    let plain = parse(TWO_JOINTS).unwrap().1;
+    let crlf = TWO_JOINTS
+        .replace('\n', "\r\n")
+        .replace("Frame Time: ", "Frame Time:\t  ")
+        .replace("Frames: 2", "Frames:2")
+        .replace(' ', "\t");
+    assert_eq!(parse(&crlf).unwrap().1, plain);
+}
+
+#[test]
+fn each_malformed_file_is_an_error_naming_its_line() {
+    let cases: [(&str, String, usize, &str); 10] = [
+        (
+            "unbalanced }",
+            TWO_JOINTS.replacen("\t}\n}\n", "\t}\n}\n}\n", 1),
+            16,
+            "unbalanced",
+        ),
+        (
+            "missing }",
+            TWO_JOINTS.replacen("\t}\n}\n", "\t}\n", 1),
+            15,
+            "unbalanced",
+        ),
+        (
+            "unknown channel",
+            TWO_JOINTS.replace("Yrotation Xposition", "Yrotation Wposition"),
+            9,
+            "unknown channel 'Wposition'",
+        ),
+        (
+            "few values",
+            TWO_JOINTS.replace("4 5 6 11 21 31 41 6 51", "4 5 6 11 21 31 41 6"),
+            20,
+            "8 values, expected 9",
+        ),
+        (
+            "many values",
+            TWO_JOINTS.replace("4 5 6 11 21 31 41 6 51", "4 5 6 11 21 31 41 6 51 7"),
+            20,
+            "10 values, expected 9",
+        ),
+        (
+            "few frames",
+            TWO_JOINTS.replace("Frames: 2", "Frames: 3"),
+            17,
+            "Frames says 3",
+        ),
+        (
+            "many frames",
+            TWO_JOINTS.replace("Frames: 2", "Frames: 1"),
+            20,
+            "more frame lines",
+        ),
+        (
+            "non-finite",
+            TWO_JOINTS.replace("4 5 6 11", "4 5 nan 11"),
+            20,
+            "finite",
+        ),
+        (
+            "duplicate",
+            TWO_JOINTS.replace("mixamorig:Spine", "Hips"),
+            6,
+            "a second joint named 'Hips'",
+        ),
+        (
+            "no joint",
+            "HIERARCHY\nMOTION\nFrames: 0\nFrame Time: 0.01\n".to_string(),
+            2,
+            "no joint",
+        ),
+    ];
+    for (what, text, line, words) in cases {
+        let error =
+            parse_bvh(Path::new("walk.bvh"), &text, LengthUnit::Cm.units()).expect_err(what);
+        let message = error.to_string();
+        assert_eq!(error.line(), Some(line), "{what}: {message}");
+        assert!(
+            message.starts_with(&format!("walk.bvh:{line}: ")),
+            "{what}: {message}"
+        );
+        assert!(message.contains(words), "{what}: {message}");
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Commands.
+
+fn run_ok(args: &[&str]) -> String {
+    let output = mocap_interp(args);
+    assert!(
+        output.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8(output.stdout).unwrap()
+}
+
+#[test]
+fn interpolate_on_bvh_keeps_the_input_layout_and_its_keyframes_verbatim() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = clip_bvh(2, 120, dir.path());
+    let input = std::fs::read_to_string(&source).unwrap();
+    for scheme in Scheme::ALL {
+        let out = dir.path().join(format!("{scheme}.bvh"));
+        run_ok(&[
+            "interpolate",
+            source.to_str().unwrap(),
+            "-m",
+            scheme.name(),
+            "-n",
+            "9",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let output = std::fs::read_to_string(&out).unwrap();
+        let (head_in, frames_in) = input.split_once("Frame Time").unwrap();
+        let (head_out, frames_out) = output.split_once("Frame Time").unwrap();
+        assert_eq!(head_in, head_out, "{scheme}: the hierarchy is the input's");
+        let lines_in: Vec<&str> = frames_in.lines().skip(1).collect();
+        let lines_out: Vec<&str> = frames_out.lines().skip(1).collect();
+        assert_eq!(lines_in.len(), lines_out.len());
+        for frame in (0..120).step_by(10) {
+            assert_eq!(
+                lines_in[frame], lines_out[frame],
+                "{scheme}: keyframe {frame}"
+            );
+        }
+        let json = run_ok(&[
+            "compare",
+            source.to_str().unwrap(),
+            out.to_str().unwrap(),
+            "-n",
+            "9",
+            "--json",
+        ]);
+        let figures: Value = serde_json::from_str(&json).unwrap();
+        assert!(
+            figures["joint_position_cm"]["rms"].as_f64().unwrap() > 0.0,
+            "{json}"
+        );
+        assert_eq!(figures["keys"], 12, "{json}");
+    }
+}
+
+#[test]
+fn a_skeleton_in_another_unit_gets_one_line_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = clip_bvh(3, 5, dir.path());
+    let out = dir.path().join("copy.bvh");
+    let output = mocap_interp(&[
+        "convert",
+        source.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--unit",
+        "in",
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    let notes: Vec<&str> = stderr
+        .lines()
+        .filter(|line| line.starts_with("note:"))
+        .collect();
+    assert_eq!(notes.len(), 1, "{stderr}");
+    assert!(
+        notes[0].contains("likely in centimetres") && notes[0].contains("--unit cm"),
+        "{stderr}"
+    );
+    let output = mocap_interp(&["convert", source.to_str().unwrap(), out.to_str().unwrap()]);
+    assert!(
+        output.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+// ---------------------------------------------------------------------------
+// glTF: the Khronos validator and three.js.
+
+fn gltf_tool(args: &[&str]) -> Option<String> {
+    let script = repository("tools/gltf-check/check.mjs");
+    let modules = repository("tools/gltf-check/node_modules/three");
+    if !modules.exists() {
+        assert!(
+            !is_ci(),
+            "tools/gltf-check/node_modules is missing: run scripts/install-deps"
+        );
+        eprintln!("skipping: tools/gltf-check/node_modules is missing (scripts/install-deps)");
+        return None;
+    }
+    let mut all = vec![script.to_str().unwrap()];
+    all.extend_from_slice(args);
+    run_tool("node", &all, None)
+}
+
+/// Validates `file` and plays it in three.js against `expected` (every
+/// node at every frame, cm).
+fn check_gltf(file: &Path, expected: &[Vec<[f64; 3]>], frame_time: f64) -> Option<()> {
+    let report: Value =
+        serde_json::from_str(&gltf_tool(&["validate", file.to_str().unwrap()])?).unwrap();
+    assert_eq!(report["errors"], 0, "{}: {report}", file.display());
+    let frames = expected.len().to_string();
+    let time = format!("{frame_time:.17}");
+    let played: Value = serde_json::from_str(&gltf_tool(&[
+        "play",
+        file.to_str().unwrap(),
+        &frames,
+        &time,
+    ])?)
+    .unwrap();
+    let mut worst = 0.0f64;
+    for (frame, nodes) in played["frames"].as_array().unwrap().iter().enumerate() {
+        let nodes = nodes.as_array().unwrap();
+        assert_eq!(nodes.len(), expected[frame].len());
+        for (node, value) in nodes.iter().enumerate() {
+            let p = numbers(value);
+            worst = worst.max(distance(expected[frame][node], [p[0], p[1], p[2]]));
+        }
+    }
+    assert!(
+        worst <= GLTF_PLAYER_CM,
+        "{}: three.js {worst} cm from our kinematics",
+        file.display()
+    );
+    Some(())
+}
+
+fn expected_nodes(skeleton: &Skeleton, motion: &Motion) -> Vec<Vec<[f64; 3]>> {
+    (0..motion.frame_count())
+        .map(|frame| {
+            node_positions_cm(skeleton, motion, frame)
+                .iter()
+                .map(|p| p.to_array())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn gltf_of_asf_amc_and_bvh_plays_in_three_js_as_our_kinematics_say() {
+    let dir = tempfile::tempdir().unwrap();
+    let (skeleton, motion) = read_cmu(0);
+    let (asf, amc, _) = CMU_MOTIONS[0];
+    let out = dir.path().join("dance.glb");
+    run_ok(&[
+        "convert",
+        common::data_file(asf).to_str().unwrap(),
+        common::data_file(amc).to_str().unwrap(),
+        out.to_str().unwrap(),
+    ]);
+    if check_gltf(&out, &expected_nodes(&skeleton, &motion), 1.0 / 120.0).is_none() {
+        return;
+    }
+    let source = clip_bvh(1, 80, dir.path());
+    let Some(files) = variants(dir.path(), &source) else {
+        return;
+    };
+    for stem in ["mixed-orders", "positions-everywhere"] {
+        let file = files
+            .iter()
+            .find(|f| f.file_stem().unwrap() == stem)
+            .unwrap();
+        let (skeleton, motion) = read_bvh(file, LengthUnit::Cm.units()).unwrap();
+        let out = dir.path().join(format!("{stem}.gltf"));
+        run_ok(&["convert", file.to_str().unwrap(), out.to_str().unwrap()]);
+        if check_gltf(
+            &out,
+            &expected_nodes(&skeleton, &motion),
+            skeleton.frame_time,
+        )
+        .is_none()
+        {
+            return;
+        }
+    }
+}
+
+#[test]
+fn a_slerp_schedule_as_keyframes_only_plays_back_as_our_slerp() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = clip_bvh(1, 150, dir.path());
+    let out = dir.path().join("slerp.glb");
+    run_ok(&[
+        "interpolate",
+        source.to_str().unwrap(),
+        "-m",
+        "slerp",
+        "-n",
+        "12",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let (skeleton, motion) = read_bvh(&source, LengthUnit::Cm.units()).unwrap();
+    let keys = Keyframes::uniform(motion.frame_count(), 12).unwrap();
+    let result = interpolate(&motion, &keys, Scheme::Slerp);
+    // The file holds the keys (and the copied frames after the last) only.
+    let bytes = std::fs::read(&out).unwrap();
+    let json_length = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let document: Value = serde_json::from_slice(&bytes[20..20 + json_length]).unwrap();
+    let times = document["accessors"][0]["count"].as_u64().unwrap() as usize;
+    assert_eq!(times, keys.len() + (149 - keys.frames().last().unwrap()));
+    check_gltf(
+        &out,
+        &expected_nodes(&skeleton, &result),
+        skeleton.frame_time,
+    );
+}
