@@ -532,6 +532,41 @@ fn each_malformed_file_is_an_error_naming_its_line() {
     }
 }
 
+#[test]
+fn every_truncation_and_stray_byte_is_an_error_not_a_panic() {
+    let lines: Vec<&str> = TWO_JOINTS.lines().collect();
+    for cut in 0..lines.len() {
+        let text = lines[..cut].join("\n");
+        let error = parse(&text).expect_err(&format!("cut after {cut} lines"));
+        assert!(error.starts_with("walk.bvh"), "{error}");
+    }
+    for (at, _) in TWO_JOINTS.char_indices() {
+        for stray in ["{", "}", "x", "\n", "-"] {
+            let mut text = TWO_JOINTS.to_string();
+            text.insert_str(at, stray);
+            // Either reads or says where it stopped; never panics.
+            if let Err(error) = parse(&text) {
+                assert!(error.starts_with("walk.bvh"), "{error}");
+            }
+        }
+    }
+}
+
+#[test]
+fn gzip_is_found_by_its_bytes_whatever_the_name() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    encoder.write_all(TWO_JOINTS.as_bytes()).unwrap();
+    let bytes = encoder.finish().unwrap();
+    for name in ["walk.bvh.gz", "walk.bvh"] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, &bytes).unwrap();
+        let info = run_ok(&["info", path.to_str().unwrap()]);
+        assert!(info.contains("2 joints, 1 End Sites"), "{info}");
+    }
+}
+
 // ---------------------------------------------------------------------------
 // Commands.
 
