@@ -103,7 +103,7 @@ impl AxisOrder {
         }
         let (permutation, sign) = self.to_xyz();
         let solved = matrix_to_euler(permutation * m * permutation.transpose());
-        self.from_xyz_triple(solved * sign)
+        self.angles_from_ordered(solved * sign)
     }
 
     /// [`Self::angles_of`] for a unit quaternion.
@@ -123,10 +123,10 @@ impl AxisOrder {
         }
         let (_, sign) = self.to_xyz();
         let near = nearest_equivalent_euler(
-            self.to_xyz_triple(angles) * sign,
-            self.to_xyz_triple(reference) * sign,
+            self.ordered_angles(angles) * sign,
+            self.ordered_angles(reference) * sign,
         );
-        self.from_xyz_triple(near * sign)
+        self.angles_from_ordered(near * sign)
     }
 
     /// The permutation matrix P with P·e_{order[k]} = e_k, and det P.
@@ -140,13 +140,13 @@ impl AxisOrder {
     }
 
     /// Angles indexed x, y, z → indexed by position in this order.
-    fn to_xyz_triple(self, angles: DVec3) -> DVec3 {
+    fn ordered_angles(self, angles: DVec3) -> DVec3 {
         let [a, b, c] = self.0;
         DVec3::new(angles[a.index()], angles[b.index()], angles[c.index()])
     }
 
     /// Angles indexed by position in this order → indexed x, y, z.
-    fn from_xyz_triple(self, ordered: DVec3) -> DVec3 {
+    fn angles_from_ordered(self, ordered: DVec3) -> DVec3 {
         let mut angles = DVec3::ZERO;
         for (k, axis) in self.0.into_iter().enumerate() {
             angles[axis.index()] = ordered[k] + 0.0;

@@ -121,7 +121,7 @@ fn node_tracks(skeleton: &Skeleton, motion: &Motion) -> Vec<(String, Vec<[f64; 3
 
 #[test]
 fn quaternion_schemes_on_our_bvh_export_match_the_asf_amc_result() {
-    for index in 0..CMU_MOTIONS.len() {
+    for (index, (_, clip, _)) in CMU_MOTIONS.iter().enumerate() {
         let (skeleton, motion) = read_cmu(index);
         let text = bvh_text(&skeleton, &motion);
         let (bvh_skeleton, bvh_motion) =
@@ -143,8 +143,7 @@ fn quaternion_schemes_on_our_bvh_export_match_the_asf_amc_result() {
             }
             assert!(
                 worst.0 <= ROUND_TRIP_CM,
-                "{} {scheme}: {} cm at {} frame {}",
-                CMU_MOTIONS[index].1,
+                "{clip} {scheme}: {} cm at {} frame {}",
                 worst.0,
                 worst.1,
                 worst.2

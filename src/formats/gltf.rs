@@ -284,11 +284,11 @@ impl Buffer {
 /// spaces, the BIN chunk padded with zeros (both to 4 bytes).
 fn glb(document: Value, buffer: Vec<u8>) -> Vec<u8> {
     let mut json = serde_json::to_vec(&document).expect("a JSON value always serializes");
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let mut bin = buffer;
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + json.len() + 8 + bin.len();
