@@ -788,3 +788,40 @@ fn a_slerp_schedule_as_keyframes_only_plays_back_as_our_slerp() {
         skeleton.frame_time,
     );
 }
+
+#[test]
+fn the_format_is_found_from_the_path_or_the_export_name() {
+    use mocap_interp::formats::{DofLayout, GltfContainer, MotionFormat};
+    let layout = DofLayout::ThreeDof;
+    for (path, format) in [
+        ("out.bvh", MotionFormat::Bvh),
+        ("OUT.BVH.GZ", MotionFormat::Bvh),
+        ("out.glb", MotionFormat::Gltf(GltfContainer::Binary)),
+        ("out.gltf", MotionFormat::Gltf(GltfContainer::Json)),
+        ("out.amc", MotionFormat::Amc(layout)),
+        ("out.amc.gz", MotionFormat::Amc(layout)),
+    ] {
+        assert_eq!(
+            MotionFormat::of_path(Path::new(path), layout),
+            format,
+            "{path}"
+        );
+        assert_eq!(MotionFormat::of_name(format.name(), layout), Some(format));
+    }
+    assert_eq!(MotionFormat::of_name("fbx", layout), None);
+}
+
+#[test]
+fn amc_output_of_a_bvh_motion_is_refused_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = clip_bvh(3, 5, dir.path());
+    let out = dir.path().join("out.amc");
+    let output = mocap_interp(&["convert", source.to_str().unwrap(), out.to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("AMC holds motions of ASF skeletons only"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}

@@ -49,7 +49,22 @@ impl MotionFormat {
         }
     }
 
-    /// Its short name: `amc`, `bvh`, `glb` or `gltf`.
+    /// The format an export name stands for (a spec's `exports = [...]`):
+    /// `bvh`, `amc` (in `layout`), `glb` or `gltf`.
+    pub fn of_name(name: &str, layout: DofLayout) -> Option<MotionFormat> {
+        match name {
+            "bvh" => Some(MotionFormat::Bvh),
+            "amc" => Some(MotionFormat::Amc(layout)),
+            "glb" => Some(MotionFormat::Gltf(GltfContainer::Binary)),
+            "gltf" => Some(MotionFormat::Gltf(GltfContainer::Json)),
+            _ => None,
+        }
+    }
+
+    /// Every export name, for messages.
+    pub const NAMES: [&'static str; 4] = ["bvh", "amc", "glb", "gltf"];
+
+    /// Its short name (and a file's extension): `amc`, `bvh`, `glb` or `gltf`.
     pub fn name(self) -> &'static str {
         match self {
             MotionFormat::Amc(_) => "amc",
