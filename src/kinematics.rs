@@ -6,9 +6,9 @@
 //!   (the identity for BVH, where it is skipped).
 //! - Segment: it starts at the parent's segment end (the root at its
 //!   translation) and ends at `start + W · v`, where v is the ASF bone's
-//!   `direction · length` turned by the bone's own `W_j` (MOCAP.md "Rotations"), or the BVH
+//!   `direction · length` turned by the bone's own `W_j` (docs/MOCAP.md "Rotations"), or the BVH
 //!   joint's OFFSET (position channels replacing its components) turned by
-//!   the parent's `W_p` (MOCAP.md "BVH input"), so that a BVH segment runs
+//!   the parent's `W_p` (docs/MOCAP.md "BVH input"), so that a BVH segment runs
 //!   from the parent joint to the joint.
 //! - End Sites: a segment from their joint to `p_j + W_j · offset`.
 //!
