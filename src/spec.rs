@@ -33,13 +33,15 @@ use toml::Spanned;
 
 use crate::adaptive::Budget;
 use crate::candidate::{Candidate, FileCandidate};
-use crate::formats::{DofLayout, FormatError, read_amc, read_asf};
+use crate::formats::{
+    DofLayout, FormatError, SkeletonFile, read_amc, read_asf, read_motion_for, read_skeleton_file,
+};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::output::{check_output_name, register_input};
 use crate::rotation::Axis;
 use crate::schedule::Schedule;
-use crate::skeleton::{Dof, ROOT, Skeleton};
+use crate::skeleton::{Dof, LengthUnit, ROOT, Skeleton};
 
 /// The file as written, before it is checked against the data.
 #[derive(Debug, Deserialize)]
@@ -138,9 +140,13 @@ struct MotionEntry {
     /// How graphs (and later videos) refer to this motion.
     name: Spanned<String>,
     /// The ASF file, relative to the data folder.
-    skeleton: Spanned<String>,
+    skeleton: Option<Spanned<String>>,
     /// The AMC file, relative to the data folder.
-    motion: Spanned<String>,
+    motion: Option<Spanned<String>>,
+    /// A BVH file (skeleton and motion in one), instead of the two.
+    file: Option<Spanned<String>>,
+    /// The BVH file's length unit: "m", "cm" (the default), "mm" or "in".
+    unit: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -220,10 +226,14 @@ struct VideoEntry {
 #[derive(Debug)]
 pub struct SpecMotion {
     pub name: String,
+    /// The ASF file, or the BVH file.
     pub skeleton_path: PathBuf,
+    /// The AMC file, or the BVH file.
     pub motion_path: PathBuf,
     pub skeleton: Skeleton,
     pub motion: Motion,
+    /// The BVH file's length unit (cm for ASF/AMC, which ignore it).
+    pub unit: LengthUnit,
 }
 
 /// A graph of the spec, checked against its motion.
@@ -803,7 +813,7 @@ impl FileCandidates<'_> {
         (motion_index, motion): (usize, &SpecMotion),
     ) -> Result<CandidateMotion, SpecError> {
         let path = self.data_dir.join(&candidate.file);
-        let result = read_amc(&path, &motion.skeleton)
+        let result = read_motion_for(&path, &motion.skeleton, motion.unit)
             .map_err(|error| data_file_error(locator, value, error, self.data_dir))?;
         let (found, expected) = (result.frame_count(), motion.motion.frame_count());
         if found != expected {
@@ -1031,24 +1041,89 @@ fn read_motions(
             "",
             motions.iter().map(|motion| motion.name.as_str()),
         )?;
-        let data_error = |spanned: &Spanned<String>, source: FormatError| {
-            data_file_error(locator, spanned, source, data_dir)
-        };
-        let skeleton_path = data_dir.join(entry.skeleton.get_ref());
-        let motion_path = data_dir.join(entry.motion.get_ref());
-        let skeleton =
-            read_asf(&skeleton_path).map_err(|error| data_error(&entry.skeleton, error))?;
-        let motion =
-            read_amc(&motion_path, &skeleton).map_err(|error| data_error(&entry.motion, error))?;
-        motions.push(SpecMotion {
-            name: entry.name.get_ref().clone(),
-            skeleton_path,
-            motion_path,
-            skeleton,
-            motion,
-        });
+        motions.push(read_motion(locator, entry, data_dir)?);
     }
     Ok(motions)
+}
+
+/// One `[[motion]]` table's files: `file` (BVH, in `unit`), or `skeleton`
+/// (ASF) and `motion` (AMC).
+fn read_motion(
+    locator: &Locator<'_>,
+    entry: &MotionEntry,
+    data_dir: &Path,
+) -> Result<SpecMotion, SpecError> {
+    let data_error = |spanned: &Spanned<String>, source: FormatError| {
+        data_file_error(locator, spanned, source, data_dir)
+    };
+    let name = entry.name.get_ref().clone();
+    let unit = match &entry.unit {
+        None => LengthUnit::Cm,
+        Some(unit) => LengthUnit::ALL
+            .into_iter()
+            .find(|known| known.name() == unit.get_ref())
+            .ok_or_else(|| {
+                locator.at(
+                    unit,
+                    format_args!(
+                        "unit = \"{}\": expected \"m\", \"cm\", \"mm\" or \"in\" (the BVH file's length unit)",
+                        unit.get_ref()
+                    ),
+                )
+            })?,
+    };
+    match (&entry.file, &entry.skeleton, &entry.motion) {
+        (Some(file), None, None) => {
+            let path = data_dir.join(file.get_ref());
+            match read_skeleton_file(&path, unit).map_err(|error| data_error(file, error))? {
+                SkeletonFile::Bvh(skeleton, motion) => Ok(SpecMotion {
+                    name,
+                    skeleton_path: path.clone(),
+                    motion_path: path,
+                    skeleton,
+                    motion,
+                    unit,
+                }),
+                SkeletonFile::Asf(_) => Err(locator.at(
+                    file,
+                    format_args!(
+                        "{} is an ASF skeleton, not a BVH file: give it as skeleton = \"…\" with its motion = \"….amc\"",
+                        path.display()
+                    ),
+                )),
+            }
+        }
+        (Some(file), _, _) => Err(locator.at(
+            file,
+            "give either file (a BVH file, skeleton and motion in one) or skeleton and motion (ASF and AMC), not both",
+        )),
+        (None, Some(skeleton), Some(motion)) => {
+            if let Some(unit) = &entry.unit {
+                return Err(locator.at(
+                    unit,
+                    "unit is for a BVH file (file = \"….bvh\"); an ASF skeleton's lengths come from its :units",
+                ));
+            }
+            let skeleton_path = data_dir.join(skeleton.get_ref());
+            let motion_path = data_dir.join(motion.get_ref());
+            let asf = read_asf(&skeleton_path).map_err(|error| data_error(skeleton, error))?;
+            let amc = read_amc(&motion_path, &asf).map_err(|error| data_error(motion, error))?;
+            Ok(SpecMotion {
+                name,
+                skeleton_path,
+                motion_path,
+                skeleton: asf,
+                motion: amc,
+                unit,
+            })
+        }
+        (None, _, _) => Err(locator.at(
+            &entry.name,
+            format_args!(
+                "motion '{name}' needs file = \"….bvh\", or skeleton = \"….asf\" and motion = \"….amc\""
+            ),
+        )),
+    }
 }
 
 /// A data file named at `spanned` could not be read.
@@ -1156,6 +1231,16 @@ fn check_joint(
     })?;
     let bone = skeleton.bone(index);
     let dof = Dof::of_axis(*axis.get_ref());
+    if skeleton.is_bvh() && !bone.dofs.contains(&dof) {
+        let axis_name = axis.get_ref().name().to_uppercase();
+        return Err(locator.at(
+            axis,
+            format_args!(
+                "joint '{joint_name}' has no {axis_name}rotation channel in {}",
+                motion.skeleton_path.display()
+            ),
+        ));
+    }
     if index != ROOT && !bone.dofs.contains(&dof) {
         let dofs = if bone.dofs.is_empty() {
             "it has none".to_string()
@@ -1213,7 +1298,18 @@ fn check_videos(
             stride,
             mp4: entry.mp4.unwrap_or(true),
             bvh: entry.bvh.unwrap_or(false),
-            amc: check_amc(locator, entry)?,
+            amc: match check_amc(locator, entry)? {
+                Some(_) if motion.skeleton.is_bvh() => {
+                    return Err(locator.at(
+                        &entry.motion,
+                        format_args!(
+                            "amc = true needs an ASF/AMC motion, and motion '{}' is a BVH file (bvh = true writes its green motion in its own layout)",
+                            motion.name
+                        ),
+                    ));
+                }
+                layout => layout,
+            },
         });
     }
     Ok(videos)

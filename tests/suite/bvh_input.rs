@@ -817,3 +817,69 @@ fn amc_output_of_a_bvh_motion_is_refused_and_writes_nothing() {
     );
     assert!(!out.exists());
 }
+
+// ---------------------------------------------------------------------------
+// The spec: `[[motion]] file = "….bvh"`, `unit`.
+
+fn spec_result(data: &Path, text: &str) -> Result<mocap_interp::spec::Spec, String> {
+    mocap_interp::spec::Spec::parse(Path::new("spec.toml"), text, Some(data))
+        .map_err(|error| error.to_string())
+}
+
+#[test]
+fn a_bvh_file_is_a_spec_motion_and_its_graphs_name_its_channels() {
+    let dir = tempfile::tempdir().unwrap();
+    let bvh = clip_bvh(3, 141, dir.path());
+    let name = bvh.file_name().unwrap().to_str().unwrap();
+    let motion = format!("[[motion]]\nname = \"run\"\nfile = \"{name}\"\nunit = \"cm\"\n");
+    let graph = |joint: &str, axis: &str| {
+        format!(
+            "{motion}[[graph]]\nname = \"g\"\nmotion = \"run\"\njoint = \"{joint}\"\naxis = \"{axis}\"\nframes = [0, 100]\nn = 9\nschemes = [\"slerp\"]\n"
+        )
+    };
+    let spec = spec_result(dir.path(), &graph("lfemur", "x")).unwrap();
+    assert!(spec.motions[0].skeleton.is_bvh());
+    assert_eq!(spec.motions[0].motion.frame_count(), 141);
+    // The BVH root has rotation channels about every axis, and a joint
+    // without a channel about an axis is refused by name.
+    assert!(spec_result(dir.path(), &graph("root", "z")).is_ok());
+    let (skeleton, _) = read_bvh(&bvh, LengthUnit::Cm.units()).unwrap();
+    assert!(
+        skeleton
+            .bone_names()
+            .all(|joint| spec_result(dir.path(), &graph(joint, "y")).is_ok())
+    );
+
+    let cases = [
+        (
+            motion.replace("unit = \"cm\"", "unit = \"ft\""),
+            "spec.toml:4:8: unit = \"ft\": expected \"m\", \"cm\", \"mm\" or \"in\"",
+        ),
+        (
+            motion.replace("unit = \"cm\"\n", "skeleton = \"09-run.asf.gz\"\n"),
+            "spec.toml:3:8: give either file (a BVH file, skeleton and motion in one) or skeleton and motion",
+        ),
+        (
+            "[[motion]]\nname = \"run\"\nskeleton = \"a.asf\"\nmotion = \"a.amc\"\nunit = \"in\"\n"
+                .to_string(),
+            "spec.toml:5:8: unit is for a BVH file",
+        ),
+        (
+            "[[motion]]\nname = \"run\"\n".to_string(),
+            "spec.toml:2:8: motion 'run' needs file = \"….bvh\", or skeleton = \"….asf\" and motion = \"….amc\"",
+        ),
+        (
+            format!("{motion}[[video]]\nname = \"v\"\nmotion = \"run\"\namc = true\n"),
+            "amc = true needs an ASF/AMC motion, and motion 'run' is a BVH file",
+        ),
+    ];
+    for (text, expected) in cases {
+        let error = spec_result(dir.path(), &text)
+            .map(|_| "(no error)".to_string())
+            .unwrap_or_else(|e| e);
+        assert!(
+            error.starts_with(expected) || error.contains(expected),
+            "{text}\n→ {error}\nexpected {expected}"
+        );
+    }
+}
