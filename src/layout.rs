@@ -10,7 +10,7 @@
 //! <out>/thumbnails/<scheme>/frame-00000.png   (each scheme's worst frame)
 //! <out>/videos/<name>/frame-00000.png …   (frame_file_name)
 //! <out>/videos/<name>.mp4                 (mp4_path)
-//! <out>/videos/<name>.bvh, <name>.amc
+//! <out>/videos/<name>.bvh, .amc, .glb, .gltf (the exports)
 //! <out>/report.html, report.md, summary.json
 //! <out>/.mocap-interp-manifest.json       (see crate::reuse)
 //! ```
@@ -73,16 +73,11 @@ pub fn frame_of_file(name: &str) -> Option<usize> {
     }
 }
 
-/// Where a video's BVH goes when the spec asks for one (`bvh = true`):
-/// `<out>/videos/<name>.bvh`, beside its MP4.
-pub fn video_bvh_path(out: &Path, name: &str) -> PathBuf {
-    out.join("videos").join(format!("{name}.bvh"))
-}
-
-/// Where a video's AMC goes when the spec asks for one (`amc = true`):
-/// `<out>/videos/<name>.amc`, beside its MP4.
-pub fn video_amc_path(out: &Path, name: &str) -> PathBuf {
-    out.join("videos").join(format!("{name}.amc"))
+/// Where a video's motion goes in a format its `exports` lists:
+/// `<out>/videos/<name>.<extension>` (`bvh`, `amc`, `glb`, `gltf`), beside
+/// its MP4.
+pub fn video_export_path(out: &Path, name: &str, extension: &str) -> PathBuf {
+    out.join("videos").join(format!("{name}.{extension}"))
 }
 
 /// The report's own files in the output folder: HTML, Markdown, JSON.

@@ -457,7 +457,8 @@ impl Reuse {
         let overlay = video.scheme.as_ref().map(|overlay| &overlay.scheme);
         let (inputs, motion) = Self::motion_identity(spec, video.motion, overlay);
         let camera = Camera::course_default(size.0, size.1);
-        let fps = mp4_frames_per_second(frames, crate::FRAMES_PER_SECOND);
+        let motion_fps = 1.0 / spec.motions[video.motion].skeleton.frame_time;
+        let fps = mp4_frames_per_second(frames, motion_fps);
         let encoder = video
             .mp4
             .then(|| (fps, EncoderOptions::default_for(size.0, size.1, fps)));

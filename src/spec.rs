@@ -33,13 +33,16 @@ use toml::Spanned;
 
 use crate::adaptive::Budget;
 use crate::candidate::{Candidate, FileCandidate};
-use crate::formats::{DofLayout, FormatError, read_amc, read_asf};
+use crate::formats::{
+    DofLayout, FormatError, MotionFormat, SkeletonFile, read_amc, read_asf, read_motion_for,
+    read_skeleton_file,
+};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::output::{check_output_name, register_input};
 use crate::rotation::Axis;
 use crate::schedule::Schedule;
-use crate::skeleton::{Dof, ROOT, Skeleton};
+use crate::skeleton::{Dof, LengthUnit, ROOT, Skeleton};
 
 /// The file as written, before it is checked against the data.
 #[derive(Debug, Deserialize)]
@@ -138,9 +141,13 @@ struct MotionEntry {
     /// How graphs (and later videos) refer to this motion.
     name: Spanned<String>,
     /// The ASF file, relative to the data folder.
-    skeleton: Spanned<String>,
+    skeleton: Option<Spanned<String>>,
     /// The AMC file, relative to the data folder.
-    motion: Spanned<String>,
+    motion: Option<Spanned<String>>,
+    /// A BVH file (skeleton and motion in one), instead of the two.
+    file: Option<Spanned<String>>,
+    /// The BVH file's length unit: "m", "cm" (the default), "mm" or "in".
+    unit: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -202,12 +209,16 @@ struct VideoEntry {
     /// Whether to write `out/videos/<name>.mp4` (default true).
     #[serde(default)]
     mp4: Option<bool>,
-    /// Whether to write `out/videos/<name>.bvh`: the green motion (or the
-    /// input, without a scheme), every frame, as BVH (default false).
+    /// The formats the video's motion (the green one, or the input without
+    /// a scheme) is written in beside its MP4, every frame:
+    /// `out/videos/<name>.<format>` for each of `"bvh"`, `"amc"`, `"glb"`,
+    /// `"gltf"` listed (default none).
+    #[serde(default)]
+    exports: Option<Spanned<Vec<Spanned<String>>>>,
+    /// The older spelling of `exports = ["bvh"]`.
     #[serde(default)]
     bvh: Option<bool>,
-    /// Whether to write `out/videos/<name>.amc`: the same motion as AMC
-    /// (default false).
+    /// The older spelling of `exports = ["amc"]`.
     #[serde(default)]
     amc: Option<bool>,
     /// The AMC's channels: `"3"` (the course's 3-dof files, the default) or
@@ -224,10 +235,14 @@ struct VideoEntry {
 #[derive(Debug)]
 pub struct SpecMotion {
     pub name: String,
+    /// The ASF file, or the BVH file.
     pub skeleton_path: PathBuf,
+    /// The AMC file, or the BVH file.
     pub motion_path: PathBuf,
     pub skeleton: Skeleton,
     pub motion: Motion,
+    /// The BVH file's length unit (cm for ASF/AMC, which ignore it).
+    pub unit: LengthUnit,
 }
 
 /// A graph of the spec, checked against its motion.
@@ -264,10 +279,9 @@ pub struct VideoSpec {
     pub frames: RangeInclusive<usize>,
     pub stride: usize,
     pub mp4: bool,
-    /// Whether the video's motion is also written as BVH beside its MP4.
-    pub bvh: bool,
-    /// Whether (and with which channels) it is written as AMC beside it.
-    pub amc: Option<DofLayout>,
+    /// The formats its motion is also written in beside its MP4 (an AMC
+    /// with the channels `dofs` asks for), in the order listed.
+    pub exports: Vec<crate::formats::MotionFormat>,
     /// The course camera or a follow camera.
     pub camera: crate::camera::CameraMode,
 }
@@ -809,7 +823,7 @@ impl FileCandidates<'_> {
         (motion_index, motion): (usize, &SpecMotion),
     ) -> Result<CandidateMotion, SpecError> {
         let path = self.data_dir.join(&candidate.file);
-        let result = read_amc(&path, &motion.skeleton)
+        let result = read_motion_for(&path, &motion.skeleton, motion.unit)
             .map_err(|error| data_file_error(locator, value, error, self.data_dir))?;
         let (found, expected) = (result.frame_count(), motion.motion.frame_count());
         if found != expected {
@@ -1037,24 +1051,89 @@ fn read_motions(
             "",
             motions.iter().map(|motion| motion.name.as_str()),
         )?;
-        let data_error = |spanned: &Spanned<String>, source: FormatError| {
-            data_file_error(locator, spanned, source, data_dir)
-        };
-        let skeleton_path = data_dir.join(entry.skeleton.get_ref());
-        let motion_path = data_dir.join(entry.motion.get_ref());
-        let skeleton =
-            read_asf(&skeleton_path).map_err(|error| data_error(&entry.skeleton, error))?;
-        let motion =
-            read_amc(&motion_path, &skeleton).map_err(|error| data_error(&entry.motion, error))?;
-        motions.push(SpecMotion {
-            name: entry.name.get_ref().clone(),
-            skeleton_path,
-            motion_path,
-            skeleton,
-            motion,
-        });
+        motions.push(read_motion(locator, entry, data_dir)?);
     }
     Ok(motions)
+}
+
+/// One `[[motion]]` table's files: `file` (BVH, in `unit`), or `skeleton`
+/// (ASF) and `motion` (AMC).
+fn read_motion(
+    locator: &Locator<'_>,
+    entry: &MotionEntry,
+    data_dir: &Path,
+) -> Result<SpecMotion, SpecError> {
+    let data_error = |spanned: &Spanned<String>, source: FormatError| {
+        data_file_error(locator, spanned, source, data_dir)
+    };
+    let name = entry.name.get_ref().clone();
+    let unit = match &entry.unit {
+        None => LengthUnit::Cm,
+        Some(unit) => LengthUnit::ALL
+            .into_iter()
+            .find(|known| known.name() == unit.get_ref())
+            .ok_or_else(|| {
+                locator.at(
+                    unit,
+                    format_args!(
+                        "unit = \"{}\": expected \"m\", \"cm\", \"mm\" or \"in\" (the BVH file's length unit)",
+                        unit.get_ref()
+                    ),
+                )
+            })?,
+    };
+    match (&entry.file, &entry.skeleton, &entry.motion) {
+        (Some(file), None, None) => {
+            let path = data_dir.join(file.get_ref());
+            match read_skeleton_file(&path, unit).map_err(|error| data_error(file, error))? {
+                SkeletonFile::Bvh(skeleton, motion) => Ok(SpecMotion {
+                    name,
+                    skeleton_path: path.clone(),
+                    motion_path: path,
+                    skeleton,
+                    motion,
+                    unit,
+                }),
+                SkeletonFile::Asf(_) => Err(locator.at(
+                    file,
+                    format_args!(
+                        "{} is an ASF skeleton, not a BVH file: give it as skeleton = \"…\" with its motion = \"….amc\"",
+                        path.display()
+                    ),
+                )),
+            }
+        }
+        (Some(file), _, _) => Err(locator.at(
+            file,
+            "give either file (a BVH file, skeleton and motion in one) or skeleton and motion (ASF and AMC), not both",
+        )),
+        (None, Some(skeleton), Some(motion)) => {
+            if let Some(unit) = &entry.unit {
+                return Err(locator.at(
+                    unit,
+                    "unit is for a BVH file (file = \"….bvh\"); an ASF skeleton's lengths come from its :units",
+                ));
+            }
+            let skeleton_path = data_dir.join(skeleton.get_ref());
+            let motion_path = data_dir.join(motion.get_ref());
+            let asf = read_asf(&skeleton_path).map_err(|error| data_error(skeleton, error))?;
+            let amc = read_amc(&motion_path, &asf).map_err(|error| data_error(motion, error))?;
+            Ok(SpecMotion {
+                name,
+                skeleton_path,
+                motion_path,
+                skeleton: asf,
+                motion: amc,
+                unit,
+            })
+        }
+        (None, _, _) => Err(locator.at(
+            &entry.name,
+            format_args!(
+                "motion '{name}' needs file = \"….bvh\", or skeleton = \"….asf\" and motion = \"….amc\""
+            ),
+        )),
+    }
 }
 
 /// A data file named at `spanned` could not be read.
@@ -1162,6 +1241,16 @@ fn check_joint(
     })?;
     let bone = skeleton.bone(index);
     let dof = Dof::of_axis(*axis.get_ref());
+    if skeleton.is_bvh() && !bone.dofs.contains(&dof) {
+        let axis_name = axis.get_ref().name().to_uppercase();
+        return Err(locator.at(
+            axis,
+            format_args!(
+                "joint '{joint_name}' has no {axis_name}rotation channel in {}",
+                motion.skeleton_path.display()
+            ),
+        ));
+    }
     if index != ROOT && !bone.dofs.contains(&dof) {
         let dofs = if bone.dofs.is_empty() {
             "it has none".to_string()
@@ -1218,8 +1307,7 @@ fn check_videos(
             frames,
             stride,
             mp4: entry.mp4.unwrap_or(true),
-            bvh: entry.bvh.unwrap_or(false),
-            amc: check_amc(locator, entry)?,
+            exports: check_exports(locator, entry, motion)?,
             camera: check_camera(locator, entry)?,
         });
     }
@@ -1246,29 +1334,83 @@ fn check_camera(
 }
 
 /// A video's AMC output: `amc = true`, with `dofs = "3"` or `"asf"`.
-fn check_amc(locator: &Locator<'_>, entry: &VideoEntry) -> Result<Option<DofLayout>, SpecError> {
-    let layout = match &entry.dofs {
-        None => DofLayout::ThreeDof,
-        Some(dofs) => match dofs.get_ref().as_str() {
-            "3" => DofLayout::ThreeDof,
-            "asf" => DofLayout::Asf,
-            other => {
-                return Err(locator.at(
-                    dofs,
-                    format_args!(
-                        "dofs = \"{other}\": expected \"3\" (the course's 3-dof AMC) or \"asf\" (each bone's own ASF dofs)"
-                    ),
-                ));
-            }
-        },
+/// A video's exports: `exports = [...]` (or the older `bvh = true`,
+/// `amc = true`), each format once, AMC only for an ASF motion and in the
+/// channels `dofs` asks for (which needs an AMC export).
+fn check_exports(
+    locator: &Locator<'_>,
+    entry: &VideoEntry,
+    motion: &SpecMotion,
+) -> Result<Vec<MotionFormat>, SpecError> {
+    let layout = check_dofs(locator, entry)?;
+    let names: Vec<(String, usize)> = match &entry.exports {
+        Some(list) if entry.bvh.is_some() || entry.amc.is_some() => {
+            return Err(locator.at(
+                list,
+                "exports = [...] replaces bvh = … and amc = …: list every format in exports alone",
+            ));
+        }
+        Some(list) => list
+            .get_ref()
+            .iter()
+            .map(|name| (name.get_ref().clone(), name.span().start))
+            .collect(),
+        None => {
+            let at = entry.name.span().start;
+            let flag = |on: Option<bool>, name: &str| on.unwrap_or(false).then(|| (name.to_string(), at));
+            flag(entry.bvh, "bvh").into_iter().chain(flag(entry.amc, "amc")).collect()
+        }
     };
-    match (entry.amc.unwrap_or(false), &entry.dofs) {
-        (true, _) => Ok(Some(layout)),
-        (false, Some(dofs)) => Err(locator.at(
+    let mut exports = Vec::new();
+    for (name, at) in names {
+        let format = MotionFormat::of_name(&name, layout).ok_or_else(|| {
+            locator.at_offset(
+                at,
+                format_args!(
+                    "unknown export \"{name}\": expected {}",
+                    MotionFormat::NAMES.map(|n| format!("\"{n}\"")).join(", ")
+                ),
+            )
+        })?;
+        if exports.contains(&format) {
+            return Err(locator.at_offset(at, format_args!("\"{name}\" is listed twice")));
+        }
+        if matches!(format, MotionFormat::Amc(_)) && motion.skeleton.is_bvh() {
+            return Err(locator.at_offset(
+                at,
+                format_args!(
+                    "an AMC export needs an ASF/AMC motion, and motion '{}' is a BVH file (export \"bvh\", \"glb\" or \"gltf\")",
+                    motion.name
+                ),
+            ));
+        }
+        exports.push(format);
+    }
+    if let Some(dofs) = &entry.dofs
+        && !exports.iter().any(|format| matches!(format, MotionFormat::Amc(_)))
+    {
+        return Err(locator.at(
             dofs,
-            "dofs is only used with amc = true (it chooses the AMC's channels)",
+            "dofs is only used with an AMC export (it chooses the AMC's channels)",
+        ));
+    }
+    Ok(exports)
+}
+
+/// The AMC channels `dofs` asks for: `"3"` (the default) or `"asf"`.
+fn check_dofs(locator: &Locator<'_>, entry: &VideoEntry) -> Result<DofLayout, SpecError> {
+    let Some(dofs) = &entry.dofs else {
+        return Ok(DofLayout::ThreeDof);
+    };
+    match dofs.get_ref().as_str() {
+        "3" => Ok(DofLayout::ThreeDof),
+        "asf" => Ok(DofLayout::Asf),
+        other => Err(locator.at(
+            dofs,
+            format_args!(
+                "dofs = \"{other}\": expected \"3\" (the course's 3-dof AMC) or \"asf\" (each bone's own ASF dofs)"
+            ),
         )),
-        (false, None) => Ok(None),
     }
 }
 

@@ -83,7 +83,7 @@ impl GraphFiles {
 }
 
 /// A video's files: its frame folder with the frames in it, and the MP4,
-/// BVH and AMC beside it where the spec asks for them.
+/// its exports beside it where the spec asks for them.
 #[derive(Clone, Debug)]
 pub struct VideoFiles {
     pub name: String,
@@ -91,14 +91,15 @@ pub struct VideoFiles {
     /// The motion frames whose PNGs the folder holds, increasing.
     pub frames: Vec<usize>,
     pub mp4: Option<PathBuf>,
-    pub bvh: Option<PathBuf>,
-    pub amc: Option<PathBuf>,
+    /// The motion written in each format the spec's `exports` lists, in
+    /// its order: the format's name (`bvh`, `amc`, `glb`, `gltf`) and file.
+    pub exports: Vec<(&'static str, PathBuf)>,
     /// Measurements of the rendering, when rendered in this run.
     pub rendered: Option<VideoOutput>,
 }
 
 impl VideoFiles {
-    /// Every file: the frame PNGs, then the MP4, BVH and AMC.
+    /// Every file: the frame PNGs, then the MP4 and the exports.
     pub fn paths(&self) -> Vec<PathBuf> {
         let frames = self
             .frames
@@ -106,8 +107,7 @@ impl VideoFiles {
             .map(|&frame| crate::layout::frame_path(&self.folder, frame));
         frames
             .chain(self.mp4.clone())
-            .chain(self.bvh.clone())
-            .chain(self.amc.clone())
+            .chain(self.exports.iter().map(|(_, path)| path.clone()))
             .collect()
     }
 }

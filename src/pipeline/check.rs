@@ -10,7 +10,7 @@ use super::videos::video_frames;
 use crate::interpolation::Scheme;
 use crate::layout::{
     GRAPH_EXTENSIONS, REPORT_FILES, bone_error_chart_name, error_growth_chart_name, graph_path,
-    manifest_path, strip_folder, thumbnail_folder, video_amc_path, video_bvh_path, video_folder,
+    manifest_path, strip_folder, thumbnail_folder, video_export_path, video_folder,
 };
 use crate::output::check_file;
 use crate::spec::Spec;
@@ -38,12 +38,8 @@ pub fn check_outputs(spec: &Spec, options: &RunOptions) -> Result<()> {
             video_frames(video, options.preview_stride)?;
             check_video_outputs(&video_folder(out, &video.name), video.mp4)
                 .with_context(|| format!("video '{}'", video.name))?;
-            if video.bvh {
-                check_file(&video_bvh_path(out, &video.name))
-                    .with_context(|| format!("video '{}'", video.name))?;
-            }
-            if video.amc.is_some() {
-                check_file(&video_amc_path(out, &video.name))
+            for format in &video.exports {
+                check_file(&video_export_path(out, &video.name, format.name()))
                     .with_context(|| format!("video '{}'", video.name))?;
             }
         }

@@ -9,8 +9,7 @@ use glam::DVec3;
 use super::Interpolations;
 use super::videos::{VIDEO_SIZE, VideoNames, spec_video_request, video_frames};
 use crate::analysis::ErrorFigures;
-use crate::camera::{Camera, CameraMode, player_position};
-use crate::kinematics::Kinematics;
+use crate::camera::CameraMode;
 use crate::layout::{frame_path, strip_folder};
 use crate::motion::Motion;
 use crate::render::{Renderer, close_up};
@@ -19,6 +18,7 @@ use crate::reuse::{OutputKind, Reuse};
 use crate::skeleton::Skeleton;
 use crate::spec::Spec;
 use crate::video::make_video;
+use crate::video::view::{Poser, scene_view};
 
 /// The joint centres (player units) of a skeleton in these motions at
 /// these frames: what a close-up of them must hold.
@@ -27,13 +27,7 @@ pub(super) fn joint_points(
     motions: [&Motion; 2],
     frames: &[usize],
 ) -> Vec<DVec3> {
-    let kinematics = Kinematics::new(skeleton);
-    frames
-        .iter()
-        .flat_map(|&frame| motions.map(|motion| kinematics.solve(motion.pose(frame))))
-        .flatten()
-        .map(|bone| player_position(bone.end))
-        .collect()
+    Poser::new(skeleton).joint_points(&motions, frames)
 }
 
 /// Renders the report's strip of each video with a scheme and the course
@@ -82,7 +76,7 @@ pub fn make_strips(
             spec_video_request(spec, interpolations, video, &names, frames.clone(), out);
         let shown = [request.input, request.overlay.expect("a scheme").motion()];
         let points = joint_points(&motion.skeleton, shown, &frames);
-        let camera = Camera::course_default(VIDEO_SIZE.0, VIDEO_SIZE.1);
+        let camera = scene_view(&motion.skeleton, &shown, &frames, VIDEO_SIZE).camera;
         request.folder = folder.clone();
         request.write_mp4 = false;
         request.crop = Some(close_up(&camera, VIDEO_SIZE, points));

@@ -9,7 +9,8 @@ use super::Interpolations;
 use super::strips::joint_points;
 use super::videos::VIDEO_SIZE;
 use crate::analysis::ErrorFigures;
-use crate::camera::{Camera, CameraMode};
+use crate::camera::CameraMode;
+use crate::video::view::scene_view;
 use crate::candidate::Candidate;
 use crate::formats::file_label;
 use crate::headline::{Headline, worst_moment};
@@ -131,7 +132,7 @@ fn render_thumbnail(
     let setting = wanted.case.schedule.label();
     let shown = [&motion.motion, &interpolated.motion];
     let points = joint_points(&motion.skeleton, shown, &[wanted.frame]);
-    let camera = Camera::course_default(VIDEO_SIZE.0, VIDEO_SIZE.1);
+    let camera = scene_view(&motion.skeleton, &shown, &[wanted.frame], VIDEO_SIZE).camera;
     let request = VideoRequest {
         folder: thumbnail_folder(out, &wanted.files.name),
         skeleton: &motion.skeleton,
@@ -144,7 +145,7 @@ fn render_thumbnail(
             keys: &interpolated.keys,
         }),
         frames: vec![wanted.frame],
-        motion_fps: crate::FRAMES_PER_SECOND,
+        motion_fps: 1.0 / motion.skeleton.frame_time,
         write_mp4: false,
         camera: CameraMode::Course,
         crop: Some(close_up(&camera, VIDEO_SIZE, points)),

@@ -1,5 +1,5 @@
 //! The videos stage: each overlay video of the spec rendered into
-//! `<out>/videos/<name>/`, with its MP4, BVH and AMC beside it, but for
+//! `<out>/videos/<name>/`, with its MP4 and exports beside it, but for
 //! those an earlier run left up to date. Videos of one motion with the same
 //! frames and camera are rendered together.
 
@@ -10,8 +10,9 @@ use anyhow::{Context, Result};
 use super::{Interpolations, Progress};
 use crate::analysis::{Measurement, measure};
 use crate::dofs::restrict_to_asf_dofs;
-use crate::formats::{DofLayout, write_amc_file_with, write_bvh};
-use crate::layout::{frame_of_file, mp4_path, video_amc_path, video_bvh_path, video_folder};
+use crate::formats::{DofLayout, MotionFormat};
+use crate::interpolation::Scheme;
+use crate::layout::{frame_of_file, mp4_path, video_export_path, video_folder};
 use crate::motion::Motion;
 use crate::render::Renderer;
 use crate::reuse::{OutputKind, Reuse};
@@ -96,16 +97,14 @@ pub fn make_videos(
                 folder: folder.clone(),
                 frames,
                 mp4: output.mp4.clone(),
-                bvh: match video.bvh {
-                    true => Some(write_video_bvh(spec, interpolations, video, out)?),
-                    false => None,
-                },
-                amc: match video.amc {
-                    Some(layout) => {
-                        Some(write_video_amc(spec, interpolations, video, layout, out)?)
-                    }
-                    None => None,
-                },
+                exports: video
+                    .exports
+                    .iter()
+                    .map(|&format| {
+                        let path = write_video_export(spec, interpolations, video, format, out)?;
+                        Ok((format.name(), path))
+                    })
+                    .collect::<Result<_>>()?,
                 rendered: Some(output),
             };
             reuse.record(
@@ -143,8 +142,14 @@ fn video_files(out: &Path, video: &VideoSpec, files: &[PathBuf]) -> VideoFiles {
     VideoFiles {
         name: video.name.clone(),
         mp4: listed(mp4_path(&folder)),
-        bvh: listed(video_bvh_path(out, &video.name)),
-        amc: listed(video_amc_path(out, &video.name)),
+        exports: video
+            .exports
+            .iter()
+            .filter_map(|format| {
+                let path = listed(video_export_path(out, &video.name, format.name()))?;
+                Some((format.name(), path))
+            })
+            .collect(),
         folder,
         frames,
         rendered: None,
@@ -177,24 +182,35 @@ fn video_motion<'a>(
     }
 }
 
-/// Writes a video's motion as AMC beside its MP4: the course's 3-dof file,
-/// or each bone's own ASF dofs (the nearest rotation they express).
-fn write_video_amc(
+/// Writes a video's motion (the green one, else the input), every frame,
+/// in an export format beside its MP4: an AMC in the course's 3-dof layout
+/// or each bone's own ASF dofs (the nearest rotation they express); a SLERP
+/// result's glTF as its keyframes alone (glTF's LINEAR rotation is slerp).
+fn write_video_export(
     spec: &Spec,
     interpolations: &Interpolations,
     video: &VideoSpec,
-    layout: DofLayout,
+    format: MotionFormat,
     out: &Path,
 ) -> Result<PathBuf> {
     let skeleton = &spec.motions[video.motion].skeleton;
     let shown = video_motion(spec, interpolations, video);
-    let written = match layout {
-        DofLayout::ThreeDof => shown.clone(),
-        DofLayout::Asf => restrict_to_asf_dofs(skeleton, shown),
+    let restricted;
+    let written = match format {
+        MotionFormat::Amc(DofLayout::Asf) => {
+            restricted = restrict_to_asf_dofs(skeleton, shown);
+            &restricted
+        }
+        _ => shown,
     };
-    let path = video_amc_path(out, &video.name);
-    write_amc_file_with(&path, skeleton, &written, layout)
-        .with_context(|| format!("video '{}': its AMC", video.name))?;
+    let slerp_keys = video.scheme.as_ref().and_then(|overlay| {
+        (overlay.scheme.scheme() == Some(Scheme::Slerp))
+            .then(|| interpolations.get(&video.case(overlay)).keys.frames())
+    });
+    let path = video_export_path(out, &video.name, format.name());
+    format
+        .write(&path, skeleton, written, slerp_keys)
+        .with_context(|| format!("video '{}': its {}", video.name, format.name().to_uppercase()))?;
     Ok(path)
 }
 
@@ -204,7 +220,7 @@ fn write_video_amc(
 pub fn asf_dof_costs(spec: &Spec, interpolations: &Interpolations) -> Vec<(String, Measurement)> {
     spec.videos
         .iter()
-        .filter(|video| video.amc == Some(DofLayout::Asf))
+        .filter(|video| video.exports.contains(&MotionFormat::Amc(DofLayout::Asf)))
         .filter_map(|video| {
             let skeleton = &spec.motions[video.motion].skeleton;
             let shown = video_motion(spec, interpolations, video);
@@ -213,22 +229,6 @@ pub fn asf_dof_costs(spec: &Spec, interpolations: &Interpolations) -> Vec<(Strin
             Some((video.name.clone(), cost))
         })
         .collect()
-}
-
-/// Writes a video's motion (the green one, else the input), every frame, as
-/// BVH beside its MP4.
-fn write_video_bvh(
-    spec: &Spec,
-    interpolations: &Interpolations,
-    video: &VideoSpec,
-    out: &Path,
-) -> Result<PathBuf> {
-    let motion = &spec.motions[video.motion];
-    let shown = video_motion(spec, interpolations, video);
-    let path = video_bvh_path(out, &video.name);
-    write_bvh(&path, &motion.skeleton, shown)
-        .with_context(|| format!("video '{}': its BVH", video.name))?;
-    Ok(path)
 }
 
 /// What the caption of a video of the spec names: its input file and its
@@ -325,7 +325,7 @@ pub(super) fn spec_video_request<'a>(
         input_label: &names.input_label,
         overlay,
         frames,
-        motion_fps: crate::FRAMES_PER_SECOND,
+        motion_fps: 1.0 / motion.skeleton.frame_time,
         write_mp4: video.mp4,
         camera: video.camera,
         crop: None,

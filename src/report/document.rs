@@ -338,6 +338,15 @@ fn videos(report: &Report) -> Option<Section> {
     })
 }
 
+/// What an export is for, as the report names it.
+fn export_title(format: &str) -> &'static str {
+    match format {
+        "bvh" => "BVH (for Blender and other tools)",
+        "glb" => "glTF binary (for engines and the web)",
+        _ => "glTF (for engines and the web)",
+    }
+}
+
 /// A video's AMC link, and what keeping to the ASF dofs costs it.
 fn amc_note(amc: &AmcSummary) -> Vec<Inline> {
     let kind = match amc.dofs {
@@ -388,10 +397,10 @@ fn video_blocks(video: &VideoSummary) -> Vec<Block> {
     if let Some(amc) = &video.amc {
         files.extend(amc_note(amc));
     }
-    if let Some(bvh) = &video.bvh {
+    for export in video.exports.iter().filter(|export| export.format != "amc") {
         files.extend([
-            text(" BVH (for Blender and other tools): "),
-            link(bvh.clone(), bvh.clone()),
+            text(format!(" {}: ", export_title(export.format))),
+            link(export.path.clone(), export.path.clone()),
             text("."),
         ]);
     }

@@ -20,7 +20,7 @@ use serde::Serialize;
 use crate::adaptive::StudyResult;
 use crate::analysis::{ErrorFigures, Measurement, Spread};
 use crate::candidate::Candidate;
-use crate::formats::DofLayout;
+use crate::formats::{DofLayout, MotionFormat};
 
 use crate::headline::Headline;
 use crate::layout::{REPORT_FILES, frame_path, strip_folder, video_folder};
@@ -97,10 +97,10 @@ pub struct VideoSummary {
     pub schedule: Option<Schedule>,
     /// Relative paths; `None` where the file is not there.
     pub mp4: Option<String>,
-    /// The video's motion as BVH (relative), when the spec asks for it and
+    /// The video's motion in each format the spec's `exports` lists, where
     /// it is there.
-    pub bvh: Option<String>,
-    /// The video's motion as AMC, when the spec asks for it and it is there.
+    pub exports: Vec<ExportSummary>,
+    /// The AMC export's channels and what they cost, when there is one.
     pub amc: Option<AmcSummary>,
     pub frames_folder: String,
     /// The frame shown before the video plays: its worst moment.
@@ -367,6 +367,15 @@ fn study_summaries(spec: &Spec, run: &RunResults<'_>) -> Vec<StudySummary> {
 }
 
 /// A video's AMC beside its MP4.
+/// A file a video's motion was exported to.
+#[derive(Clone, Debug, Serialize)]
+pub struct ExportSummary {
+    /// `bvh`, `amc`, `glb` or `gltf`.
+    pub format: &'static str,
+    /// Relative path.
+    pub path: String,
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct AmcSummary {
     /// Relative path.
@@ -379,8 +388,11 @@ pub struct AmcSummary {
 }
 
 fn amc_summary(run: &RunResults<'_>, video: &VideoSpec, files: &VideoFiles) -> Option<AmcSummary> {
-    let layout = video.amc?;
-    let path = files.amc.as_ref()?;
+    let layout = video.exports.iter().find_map(|format| match format {
+        MotionFormat::Amc(layout) => Some(*layout),
+        _ => None,
+    })?;
+    let (_, path) = files.exports.iter().find(|(name, _)| *name == "amc")?;
     Some(AmcSummary {
         path: relative(run.out, path),
         dofs: match layout {
@@ -410,8 +422,7 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
             folder: video_folder(out, &video.name),
             frames: Vec::new(),
             mp4: None,
-            bvh: None,
-            amc: None,
+            exports: Vec::new(),
             rendered: None,
         },
     };
@@ -473,7 +484,14 @@ fn video_summary(spec: &Spec, run: &RunResults<'_>, video: &VideoSpec) -> VideoS
         schedule: video.scheme.as_ref().map(|overlay| overlay.schedule),
         mp4: files.mp4.as_ref().map(|path| relative(out, path)),
         amc: amc_summary(run, video, &files),
-        bvh: files.bvh.as_ref().map(|path| relative(out, path)),
+        exports: files
+            .exports
+            .iter()
+            .map(|(format, path)| ExportSummary {
+                format,
+                path: relative(out, path),
+            })
+            .collect(),
         frames_folder: relative(out, folder),
         poster,
         strip,

@@ -16,6 +16,7 @@
 pub mod caption;
 pub mod mp4;
 pub mod palette;
+pub mod view;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -28,7 +29,6 @@ use anyhow::{Context, Result, anyhow};
 
 use crate::camera::{Camera, CameraMode, FOLLOW_SMOOTHING_FRAMES, follow_cameras, player_position};
 use crate::interpolation::Keyframes;
-use crate::kinematics::Kinematics;
 use crate::layout::{frame_file_name, is_frame_file, mp4_path};
 use crate::motion::Motion;
 use crate::output::{
@@ -41,6 +41,7 @@ use crate::render::{
 use crate::skeleton::Skeleton;
 use caption::{Span, TEXT, draw_caption, input_colour, interpolated_colour};
 use palette::ScenePalette;
+use view::{Poser, head_joint, scene_view};
 
 /// Frames waiting between pipeline stages (bounds memory).
 const QUEUE_DEPTH: usize = 6;
@@ -424,15 +425,15 @@ fn shared_frames<'r>(
     (size, towards_light): ((u32, u32), glam::Vec3),
 ) -> impl Iterator<Item = SharedFrame> + 'r {
     let first = &requests[0];
-    let kinematics = Kinematics::new(first.skeleton);
-    let head = first.skeleton.bone_index("head");
-    let cameras = frame_cameras(requests, size, &kinematics);
+    let poser = Poser::new(first.skeleton);
+    let head = head_joint(first.skeleton);
+    let (cameras, size_scale) = frame_cameras(requests, size, &poser);
     first
         .frames
         .iter()
         .zip(cameras)
         .map(move |(&frame, camera)| {
-            let input = kinematics.solve(first.input.pose(frame));
+            let input = poser.solve(first.input, frame);
             let skeleton = |placements, style| PosedSkeleton {
                 placements,
                 head,
@@ -442,11 +443,12 @@ fn shared_frames<'r>(
                 .iter()
                 .map(|request| {
                     let motion = request.overlay.map(|overlay| overlay.motion());
-                    motion.map(|motion| kinematics.solve(motion.pose(frame)))
+                    motion.map(|motion| poser.solve(motion, frame))
                 })
                 .collect();
-            let build =
-                |skeletons: &[PosedSkeleton<'_>]| FrameInstances::build(skeletons, towards_light);
+            let build = |skeletons: &[PosedSkeleton<'_>]| {
+                FrameInstances::build_sized(skeletons, towards_light, size_scale)
+            };
             let input_layer = skeleton(&input, INPUT_STYLE);
             match overlays.as_slice() {
                 [only] => {
@@ -473,20 +475,16 @@ fn shared_frames<'r>(
         })
 }
 
-/// Each frame's camera for the renderer (`None`: the one before): the
-/// course camera from the first frame on, or a follow camera per frame that
-/// keeps every skeleton of the videos in view.
+/// Each frame's camera for the renderer (`None`: the one before), and the
+/// joint and bone size scale: the [`scene_view`] from the first frame on,
+/// or a follow camera per frame that keeps every skeleton of the videos in
+/// view.
 fn frame_cameras(
     requests: &[VideoRequest<'_>],
     size: (u32, u32),
-    kinematics: &Kinematics,
-) -> Vec<Option<Camera>> {
+    poser: &Poser,
+) -> (Vec<Option<Camera>>, f64) {
     let first = &requests[0];
-    if first.camera == CameraMode::Course {
-        let mut cameras = vec![None; first.frames.len()];
-        cameras[0] = Some(Camera::course_default(size.0, size.1));
-        return cameras;
-    }
     let motions: Vec<&Motion> = std::iter::once(first.input)
         .chain(
             requests
@@ -494,13 +492,19 @@ fn frame_cameras(
                 .filter_map(|request| Some(request.overlay?.motion())),
         )
         .collect();
+    let view = scene_view(first.skeleton, &motions, &first.frames, size);
+    if first.camera == CameraMode::Course {
+        let mut cameras = vec![None; first.frames.len()];
+        cameras[0] = Some(view.camera);
+        return (cameras, view.size_scale);
+    }
     let (roots, points): (Vec<_>, Vec<_>) = first
         .frames
         .iter()
         .map(|&frame| {
             let placements: Vec<_> = motions
                 .iter()
-                .map(|motion| kinematics.solve(motion.pose(frame)))
+                .map(|motion| poser.solve(motion, frame))
                 .collect();
             let root = player_position(placements[0][0].start);
             let joints = placements.iter().flatten();
@@ -508,10 +512,11 @@ fn frame_cameras(
         })
         .unzip();
     let smoothing = FOLLOW_SMOOTHING_FRAMES / step_of(&first.frames);
-    follow_cameras(size, &roots, &points, smoothing)
+    let cameras = follow_cameras(size, &roots, &points, smoothing)
         .into_iter()
         .map(Some)
-        .collect()
+        .collect();
+    (cameras, view.size_scale)
 }
 
 /// The PNG bytes and MP4 (if asked) of each video.

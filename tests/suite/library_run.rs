@@ -20,7 +20,7 @@ fn small_spec(dir: &Path) -> Spec {
          [[graph]]\nname = \"run-femur\"\nmotion = \"run\"\njoint = \"lfemur\"\naxis = \"x\"\n\
          frames = [0, 60]\nn = 10\nschemes = [\"slerp\", \"bezier-euler\"]\n\
          [[video]]\nname = \"run-slerp\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 10\n\
-         frames = [0, 40]\nstride = 10\nbvh = true\n\
+         frames = [0, 40]\nstride = 10\nexports = [\"bvh\", \"glb\"]\n\
          [[keyframe_study]]\nname = \"run-keys\"\nmotion = \"run\"\nkeys = [10, 20]\n\
          [[analysis]]\nmotion = \"run\"\nn = [10, 20]\n",
         data_dir().display().to_string()
@@ -87,8 +87,10 @@ fn a_whole_report_runs_through_the_library_and_returns_the_files_it_wrote() {
     let video = &outcome.videos[0];
     assert_eq!(video.made, Made::Now);
     assert_eq!(video.files.frames, vec![0, 10, 20, 30, 40]);
-    assert!(video.files.mp4.is_some() && video.files.bvh.is_some());
-    assert!(video.files.amc.is_none(), "the spec asks for no AMC");
+    assert!(video.files.mp4.is_some());
+    let exports: Vec<_> = video.files.exports.iter().map(|(format, _)| *format).collect();
+    assert_eq!(exports, ["bvh", "glb"], "the spec's exports, in its order, and no AMC");
+    assert!(video.files.exports.iter().all(|(_, path)| path.is_file()));
     assert!(!outcome.thumbnails.is_empty(), "each scheme's worst frame");
     assert!(!outcome.charts.is_empty(), "the summary charts");
     let stages: Vec<&str> = outcome.stages.iter().map(|time| time.stage).collect();

@@ -7,6 +7,7 @@ mod util;
 mod adaptive;
 mod browser;
 mod bvh;
+mod bvh_input;
 mod candidates;
 mod cli;
 mod compare;
