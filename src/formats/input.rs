@@ -255,9 +255,11 @@ impl<'a> LineReader<'a> {
             path: path.to_path_buf(),
             source,
         };
+        // Before opening: opening a FIFO a second time would wait for a
+        // writer that never comes.
+        refuse_second_read(path)?;
         let file = std::fs::File::open(path).map_err(io_error)?;
         crate::output::register_input(path);
-        refuse_second_read(path, &file)?;
         let hasher = Arc::new(Mutex::new(
             RECORD_HASHES.load(Ordering::Relaxed).then(Sha256::new),
         ));
@@ -527,8 +529,9 @@ fn content(line: &str) -> &str {
 
 /// Refuses a second read of one FIFO or device: it would not give the
 /// same bytes again (or block).
-fn refuse_second_read(path: &Path, file: &std::fs::File) -> Result<(), FormatError> {
-    let regular = file.metadata().is_ok_and(|meta| meta.is_file());
+fn refuse_second_read(path: &Path) -> Result<(), FormatError> {
+    // A path that cannot be examined is left to the open, which names why.
+    let regular = std::fs::metadata(path).map_or(true, |meta| meta.is_file());
     if regular {
         return Ok(());
     }
