@@ -265,10 +265,13 @@ pub fn fit_motion(size: (u32, u32), frames: &[Vec<DVec3>]) -> Option<MotionView>
     };
     // A skeleton the course's size is seen from at least the course's distance.
     let distance = distance.max(COURSE_DISTANCE * size_scale);
-    Some(MotionView {
-        camera: Camera::aimed(size.0, size.1, target, distance),
-        size_scale,
-    })
+    let mut camera = Camera::aimed(size.0, size.1, target, distance);
+    // A skeleton far larger than the course's (a file read in the wrong
+    // unit) stays inside the clipping range, with the same depth precision.
+    let depth_scale = (distance / COURSE_DISTANCE).max(1.0);
+    camera.near *= depth_scale;
+    camera.far *= depth_scale;
+    Some(MotionView { camera, size_scale })
 }
 
 #[cfg(test)]

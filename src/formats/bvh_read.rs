@@ -174,7 +174,8 @@ impl HierarchyParser {
             "OFFSET" => self.offset_line(line, &rest),
             "CHANNELS" => self.channels_line(line, &rest),
             _ => Err(line.error(format_args!(
-                "expected ROOT, JOINT, End Site, OFFSET, CHANNELS, a brace or MOTION, found '{}'", quote(keyword)
+                "expected ROOT, JOINT, End Site, OFFSET, CHANNELS, a brace or MOTION, found '{}'",
+                quote(keyword)
             ))),
         }
     }
@@ -354,7 +355,8 @@ impl HierarchyParser {
         };
         let count: usize = count.parse().map_err(|_| {
             line.error(format_args!(
-                "CHANNELS needs a count (0 to 6) first, found '{}'", quote(count)
+                "CHANNELS needs a count (0 to 6) first, found '{}'",
+                quote(count)
             ))
         })?;
         if names.len() != count {
@@ -465,7 +467,8 @@ impl FrameHeader {
                 (None, [frames]) if frames.eq_ignore_ascii_case("Frames") => {
                     let frames: usize = value.parse().map_err(|_| {
                         line.error(format_args!(
-                            "Frames must be a whole number, found '{}'", quote(value)
+                            "Frames must be a whole number, found '{}'",
+                            quote(value)
                         ))
                     })?;
                     count = Some((frames, line.number));
@@ -476,7 +479,8 @@ impl FrameHeader {
                     let frame_time = line.number(value, "Frame Time")?;
                     if frame_time <= 0.0 {
                         return Err(line.error(format_args!(
-                            "Frame Time must be above 0 seconds, found '{}'", quote(value)
+                            "Frame Time must be above 0 seconds, found '{}'",
+                            quote(value)
                         )));
                     }
                     return Ok(FrameHeader {

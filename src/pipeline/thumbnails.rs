@@ -10,7 +10,6 @@ use super::strips::joint_points;
 use super::videos::VIDEO_SIZE;
 use crate::analysis::ErrorFigures;
 use crate::camera::CameraMode;
-use crate::video::view::scene_view;
 use crate::candidate::Candidate;
 use crate::formats::file_label;
 use crate::headline::{Headline, worst_moment};
@@ -21,6 +20,7 @@ use crate::reuse::{OutputKind, Reuse};
 use crate::schedule::Schedule;
 use crate::spec::{AnalysisCase, Spec};
 use crate::stage::{Made, Output, ThumbnailFiles};
+use crate::video::view::scene_view;
 use crate::video::{Overlay, VideoRequest, make_video};
 
 /// A thumbnail to show: whose, of which case, at which frame.

@@ -210,7 +210,13 @@ fn write_video_export(
     let path = video_export_path(out, &video.name, format.name());
     format
         .write(&path, skeleton, written, slerp_keys)
-        .with_context(|| format!("video '{}': its {}", video.name, format.name().to_uppercase()))?;
+        .with_context(|| {
+            format!(
+                "video '{}': its {}",
+                video.name,
+                format.name().to_uppercase()
+            )
+        })?;
     Ok(path)
 }
 

@@ -870,7 +870,29 @@ fn a_bvh_file_is_a_spec_motion_and_its_graphs_name_its_channels() {
         ),
         (
             format!("{motion}[[video]]\nname = \"v\"\nmotion = \"run\"\namc = true\n"),
-            "amc = true needs an ASF/AMC motion, and motion 'run' is a BVH file",
+            "an AMC export needs an ASF/AMC motion, and motion 'run' is a BVH file",
+        ),
+        (
+            format!(
+                "{motion}[[video]]\nname = \"v\"\nmotion = \"run\"\nexports = [\"glb\", \"amc\"]\n"
+            ),
+            "spec.toml:8:19: an AMC export needs an ASF/AMC motion, and motion 'run' is a BVH file",
+        ),
+        (
+            format!("{motion}[[video]]\nname = \"v\"\nmotion = \"run\"\nexports = [\"fbx\"]\n"),
+            "spec.toml:8:12: unknown export \"fbx\": expected \"bvh\", \"amc\", \"glb\", \"gltf\"",
+        ),
+        (
+            format!(
+                "{motion}[[video]]\nname = \"v\"\nmotion = \"run\"\nexports = [\"bvh\", \"bvh\"]\n"
+            ),
+            "spec.toml:8:19: \"bvh\" is listed twice",
+        ),
+        (
+            format!(
+                "{motion}[[video]]\nname = \"v\"\nmotion = \"run\"\nexports = [\"bvh\"]\nbvh = true\n"
+            ),
+            "spec.toml:8:11: exports = [...] replaces bvh = … and amc = …",
         ),
     ];
     for (text, expected) in cases {

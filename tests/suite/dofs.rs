@@ -385,7 +385,9 @@ const DANCE_SPEC: &str = "[[motion]]\nname = \"dance\"\nskeleton = \"131-dance.a
 
 #[test]
 fn a_video_with_amc_and_asf_dofs_writes_standard_amc_and_reports_its_cost() {
-    let run = report_with(&format!("{DANCE_SPEC}amc = true\ndofs = \"asf\"\n"));
+    let run = report_with(&format!(
+        "{DANCE_SPEC}exports = [\"amc\"]\ndofs = \"asf\"\n"
+    ));
     run.run();
     let dir = run.dir();
     // The same file `interpolate --dofs asf` writes.
@@ -429,10 +431,10 @@ fn a_video_dofs_setting_needs_amc_and_a_known_layout() {
     for (extra, message) in [
         (
             "dofs = \"asf\"\n",
-            "spec.toml:12:8: dofs is only used with amc = true (it chooses the AMC's channels)",
+            "spec.toml:12:8: dofs is only used with an AMC export (it chooses the AMC's channels)",
         ),
         (
-            "amc = true\ndofs = \"6\"\n",
+            "exports = [\"amc\"]\ndofs = \"6\"\n",
             "spec.toml:13:8: dofs = \"6\": expected \"3\" (the course's 3-dof AMC) or \"asf\" (each bone's own ASF dofs)",
         ),
     ] {

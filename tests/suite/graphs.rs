@@ -484,7 +484,7 @@ fn video_and_analysis_spec_errors() {
         ),
         (
             video("fps = 30"),
-            "spec.toml:9:1: unknown field `fps`, expected one of `name`, `motion`, `scheme`, `n`, `keys`, `max_error`, `frames`, `stride`, `mp4`, `bvh`, `amc`, `dofs`, `camera`",
+            "spec.toml:9:1: unknown field `fps`, expected one of `name`, `motion`, `scheme`, `n`, `keys`, `max_error`, `frames`, `stride`, `mp4`, `exports`, `bvh`, `amc`, `dofs`, `camera`",
         ),
         (
             analysis("n = []"),

@@ -88,8 +88,17 @@ fn a_whole_report_runs_through_the_library_and_returns_the_files_it_wrote() {
     assert_eq!(video.made, Made::Now);
     assert_eq!(video.files.frames, vec![0, 10, 20, 30, 40]);
     assert!(video.files.mp4.is_some());
-    let exports: Vec<_> = video.files.exports.iter().map(|(format, _)| *format).collect();
-    assert_eq!(exports, ["bvh", "glb"], "the spec's exports, in its order, and no AMC");
+    let exports: Vec<_> = video
+        .files
+        .exports
+        .iter()
+        .map(|(format, _)| *format)
+        .collect();
+    assert_eq!(
+        exports,
+        ["bvh", "glb"],
+        "the spec's exports, in its order, and no AMC"
+    );
     assert!(video.files.exports.iter().all(|(_, path)| path.is_file()));
     assert!(!outcome.thumbnails.is_empty(), "each scheme's worst frame");
     assert!(!outcome.charts.is_empty(), "the summary charts");
