@@ -12,7 +12,7 @@ use crate::formats::file_label;
 use crate::layout::graphs_folder;
 use crate::output::write_bytes_atomically;
 use crate::plot::series::{GraphSeries, SchemeResult, graph_series};
-use crate::plot::{GraphLabels, joint_angle_figure, line_chart_png, line_chart_svg};
+use crate::plot::{GraphLabels, LineFigure, joint_angle_figure, png_of, svg_of};
 use crate::reuse::{OutputKind, Reuse};
 use crate::spec::{AnalysisCase, GraphSpec, Spec};
 use crate::stage::{GraphFiles, Made, Output};
@@ -55,8 +55,12 @@ pub fn write_graph(
 ) -> Result<GraphFiles> {
     let (layout, chart) = joint_angle_figure(&series, labels);
     let files = GraphFiles::in_folder(folder, name);
-    let png_bytes = line_chart_png(&layout, &chart)?;
-    let svg_text = line_chart_svg(&layout, &chart)?;
+    let figure = LineFigure {
+        layout: &layout,
+        chart: &chart,
+    };
+    let png_bytes = png_of(&figure)?;
+    let svg_text = svg_of(&figure)?;
     let csv_text = series.to_csv();
     let contents = [
         png_bytes.as_slice(),

@@ -12,42 +12,12 @@ use crate::analysis::ErrorFigures;
 use crate::headline::{figures_label, figures_n};
 use crate::plot::csv_text::csv_text;
 use crate::plot::{
-    FONT, GRAPH_SIZE, LABEL_FONT_SIZE, PlotError, TICK_FONT_SIZE, TITLE_FONT_SIZE,
-    candidate_colour, encode_png, plot_error, register_fonts,
+    FONT, Figure, GRAPH_SIZE, LABEL_FONT_SIZE, PlotError, TICK_FONT_SIZE, TITLE_FONT_SIZE,
+    candidate_colour, plot_error, png_of, svg_of,
 };
 
 /// How many bones the per-bone chart shows (those with the largest error).
 pub const BONES_SHOWN: usize = 12;
-
-/// A chart that draws on any plotters backend.
-trait Chart {
-    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError>
-    where
-        DB::ErrorType: 'static;
-}
-
-fn png_of(chart: &impl Chart) -> Result<Vec<u8>, PlotError> {
-    register_fonts();
-    let (width, height) = GRAPH_SIZE;
-    let mut pixels = vec![0u8; width as usize * height as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
-        chart.draw_on(&root)?;
-        root.present().map_err(plot_error)?;
-    }
-    encode_png(&pixels, width, height)
-}
-
-fn svg_of(chart: &impl Chart) -> Result<String, PlotError> {
-    register_fonts();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, GRAPH_SIZE).into_drawing_area();
-        chart.draw_on(&root)?;
-        root.present().map_err(plot_error)?;
-    }
-    Ok(svg)
-}
 
 /// RMS (left) and largest (right) joint-position error against N, one line
 /// per scheme, both axes logarithmic: on one motion.
@@ -203,7 +173,11 @@ fn one_two_five(low: f64, high: f64) -> Vec<f64> {
     ticks
 }
 
-impl Chart for ErrorGrowth<'_> {
+impl Figure for ErrorGrowth<'_> {
+    fn size(&self) -> (u32, u32) {
+        GRAPH_SIZE
+    }
+
     fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError>
     where
         DB::ErrorType: 'static,
@@ -282,7 +256,11 @@ impl<'a> BoneErrors<'a> {
     }
 }
 
-impl Chart for BoneErrors<'_> {
+impl Figure for BoneErrors<'_> {
+    fn size(&self) -> (u32, u32) {
+        GRAPH_SIZE
+    }
+
     fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError>
     where
         DB::ErrorType: 'static,

@@ -4,14 +4,15 @@
 //! colours and sizes live here, in one place. The plot layer:
 //!
 //! - [`series`]: a graph's series (the input's and each scheme's angles);
-//! - this module: the joint-angle figure, the keyframe study's figure, and
-//!   the PNG/SVG writers every chart draws through;
+//! - this module: the joint-angle figure and the keyframe study's figure;
+//! - [`writer`]: the one PNG/SVG writer every figure draws through;
 //! - [`charts`]: the report's summary charts;
 //! - [`csv_text`]: the one CSV writer.
 
 pub mod charts;
 pub mod csv_text;
 pub mod series;
+pub mod writer;
 
 use std::sync::Once;
 
@@ -23,6 +24,7 @@ use crate::interpolation::Scheme;
 use crate::schedule::Schedule;
 use csv_text::csv_text;
 use series::GraphSeries;
+pub use writer::{Figure, png_of, svg_of};
 
 /// PNG size of a graph: reads well in a report and on a slide.
 pub const GRAPH_SIZE: (u32, u32) = (1600, 900);
@@ -216,39 +218,23 @@ where
     Ok(())
 }
 
-/// Draws the chart and encodes it as PNG.
-pub fn line_chart_png(layout: &FigureLayout, chart: &LineChart) -> Result<Vec<u8>, PlotError> {
-    register_fonts();
-    let (width, height) = layout.size;
-    let mut pixels = vec![0u8; width as usize * height as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
-        draw(root.clone(), layout, chart)?;
-        root.present().map_err(plot_error)?;
-    }
-    encode_png(&pixels, width, height)
+/// A line chart with its layout: a [`Figure`] for [`png_of`] and [`svg_of`].
+pub struct LineFigure<'a> {
+    pub layout: &'a FigureLayout,
+    pub chart: &'a LineChart,
 }
 
-/// Draws the chart as SVG text.
-pub fn line_chart_svg(layout: &FigureLayout, chart: &LineChart) -> Result<String, PlotError> {
-    register_fonts();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, layout.size).into_drawing_area();
-        draw(root.clone(), layout, chart)?;
-        root.present().map_err(plot_error)?;
+impl Figure for LineFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        self.layout.size
     }
-    Ok(svg)
-}
 
-/// Encodes RGB8 pixels as PNG.
-pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, PlotError> {
-    use image::ImageEncoder;
-    let mut png = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut png)
-        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
-        .map_err(plot_error)?;
-    Ok(png)
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw(root.clone(), self.layout, self.chart)
+    }
 }
 
 /// Labels of a joint-angle graph.
@@ -452,38 +438,14 @@ impl RateDistortion<'_> {
         ]
     }
 
-    fn draw_both<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError>
-    where
-        DB::ErrorType: 'static,
-    {
-        let (left, right) = root.split_horizontally(GRAPH_SIZE.0 / 2);
-        let [(left_layout, left_chart), (right_layout, right_chart)] = self.charts();
-        draw(left, &left_layout, &left_chart)?;
-        draw(right, &right_layout, &right_chart)?;
-        root.present().map_err(plot_error)
-    }
-
     /// The figure as PNG.
     pub fn png(&self) -> Result<Vec<u8>, PlotError> {
-        register_fonts();
-        let (width, height) = GRAPH_SIZE;
-        let mut pixels = vec![0u8; width as usize * height as usize * 3];
-        {
-            let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
-            self.draw_both(root)?;
-        }
-        encode_png(&pixels, width, height)
+        png_of(self)
     }
 
     /// The figure as SVG text.
     pub fn svg(&self) -> Result<String, PlotError> {
-        register_fonts();
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, GRAPH_SIZE).into_drawing_area();
-            self.draw_both(root)?;
-        }
-        Ok(svg)
+        svg_of(self)
     }
 
     /// The points as CSV, one row per scheme and key count.
@@ -511,5 +473,21 @@ impl RateDistortion<'_> {
             ]
         });
         csv_text(&header, rows)
+    }
+}
+
+impl Figure for RateDistortion<'_> {
+    fn size(&self) -> (u32, u32) {
+        GRAPH_SIZE
+    }
+
+    fn draw_on<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (left, right) = root.split_horizontally(GRAPH_SIZE.0 / 2);
+        let [(left_layout, left_chart), (right_layout, right_chart)] = self.charts();
+        draw(left, &left_layout, &left_chart)?;
+        draw(right, &right_layout, &right_chart)
     }
 }

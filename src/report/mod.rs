@@ -11,7 +11,9 @@ pub mod glance;
 pub mod html;
 pub mod markdown;
 pub mod narrative;
+mod phrasing;
 pub mod review;
+pub mod summary_lines;
 
 use std::path::{Path, PathBuf};
 
@@ -627,7 +629,7 @@ impl Report {
             timings: &run.timings,
             headlines: &headlines,
         };
-        let summary = review::summary_lines(&input, &studies);
+        let summary = summary_lines::summary_lines(&input, &studies);
         let mut reviews = review::scheme_reviews(&input);
         add_thumbnails(&mut reviews, run.out, run.thumbnails);
         let mut findings = summary.clone();

@@ -1,10 +1,12 @@
-//! The report at a glance: the three-to-five-line summary, the scheme ×
-//! motion table's rows, and a review of each scheme (how it did, strengths, weaknesses, where it fails and why). Every
-//! sentence is phrased from this run's numbers, like [`super::narrative`]'s.
+//! The review of each scheme: how it did, its strengths and weaknesses,
+//! where it fails and why, and the frame it shows. Every sentence is phrased
+//! from this run's numbers, like [`super::narrative`]'s; the summary lines
+//! at the top are [`super::summary_lines`]'.
 
 use serde::Serialize;
 
 use super::narrative::{euler_failure_cause, largest_input_jump};
+use super::phrasing::{cm_pair, number_list, ordinal, percent_range};
 use crate::analysis::ErrorFigures;
 use crate::candidate::{Candidate, FileCandidate};
 use crate::headline::{
@@ -61,7 +63,7 @@ pub struct ReviewInput<'a> {
 
 impl ReviewInput<'_> {
     /// Every figure of `label` on `motion`, by increasing N.
-    fn series(&self, motion: &str, label: &str) -> Vec<&ErrorFigures> {
+    pub(super) fn series(&self, motion: &str, label: &str) -> Vec<&ErrorFigures> {
         let mut series: Vec<&ErrorFigures> = self
             .errors
             .iter()
@@ -148,17 +150,6 @@ pub fn review(
     }
     dominant_bone_notes(&mut review, input);
     Some(review)
-}
-
-fn ordinal(rank: usize) -> String {
-    let suffix = match (rank % 10, rank % 100) {
-        (1, 11) | (2, 12) | (3, 13) => "th",
-        (1, _) => "st",
-        (2, _) => "nd",
-        (3, _) => "rd",
-        _ => "th",
-    };
-    format!("{rank}{suffix}")
 }
 
 /// 1-based rank of `own` in `group` by RMS joint-position error.
@@ -331,36 +322,6 @@ fn counterpart_notes(review: &mut SchemeReview, input: &ReviewInput<'_>, scheme:
     }
 }
 
-/// Two lengths in cm with as few decimals (two to four) as tell them apart.
-fn cm_pair(a: f64, b: f64) -> (String, String) {
-    let digits = (2..=4)
-        .find(|&digits| format!("{a:.digits$}") != format!("{b:.digits$}"))
-        .unwrap_or(4);
-    (format!("{a:.digits$}"), format!("{b:.digits$}"))
-}
-
-/// "+3%", "−0.4%" (one decimal below 10%), never "-0%".
-fn signed_percent(value: f64) -> String {
-    if value.abs() < 10.0 {
-        format!("{:+.1}%", (value * 10.0).round() / 10.0 + 0.0)
-    } else {
-        format!("{value:+.0}%")
-    }
-}
-
-fn percent_range(low: f64, high: f64) -> String {
-    if low.round() == high.round() {
-        format!("{low:.0}%")
-    } else {
-        format!("{low:.0}–{high:.0}%")
-    }
-}
-
-fn number_list(numbers: impl Iterator<Item = usize>) -> Option<String> {
-    let texts: Vec<String> = numbers.map(|n| n.to_string()).collect();
-    (!texts.is_empty()).then(|| texts.join(", "))
-}
-
 /// Euler against quaternion rotations: the bone where the Euler scheme's worst
 /// angle error most exceeds its quaternion counterpart's, on each headline case.
 fn representation_notes(review: &mut SchemeReview, input: &ReviewInput<'_>, scheme: Scheme) {
@@ -422,7 +383,7 @@ fn representation_notes(review: &mut SchemeReview, input: &ReviewInput<'_>, sche
     }
 }
 
-fn largest_bone_gap<'a>(
+pub(super) fn largest_bone_gap<'a>(
     euler: &'a ErrorFigures,
     quaternion: &'a ErrorFigures,
 ) -> Option<(
@@ -606,220 +567,4 @@ fn long_arc_cause(
         ));
     }
     (!causes.is_empty()).then(|| causes.join(", and "))
-}
-
-/// The three-to-five lines at the top: closest and furthest scheme per
-/// headline case (two at most), the worst Euler failure, the cost, and what
-/// adaptive keys buy.
-pub fn summary_lines(input: &ReviewInput<'_>, studies: &[super::StudySummary]) -> Vec<String> {
-    let mut lines: Vec<String> = input
-        .headlines
-        .iter()
-        .take(2)
-        .filter_map(|headline| closest_line(input, headline))
-        .collect();
-    let more = [
-        euler_line(input),
-        adaptive_line(studies),
-        smooth_line(input),
-        growth_line(input),
-        cost_line(input),
-    ];
-    lines.extend(more.into_iter().flatten());
-    lines.truncate(5);
-    lines
-}
-
-/// What the smooth schemes change against their linear counterparts at the
-/// headline N.
-fn smooth_line(input: &ReviewInput<'_>) -> Option<String> {
-    let mut changes = Vec::new();
-    for headline in input.headlines {
-        let group = at_headline(input.errors, headline);
-        for smooth in &group {
-            let Some(linear) = smooth.scheme.scheme().and_then(Scheme::linear_counterpart) else {
-                continue;
-            };
-            if let Some(base) = scheme_in(&group, linear) {
-                let ratio = smooth.joint_position_cm.rms / base.joint_position_cm.rms.max(1e-12);
-                changes.push(100.0 * (ratio - 1.0));
-            }
-        }
-    }
-    let low = changes.iter().copied().fold(f64::INFINITY, f64::min);
-    let high = changes.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    (!changes.is_empty()).then(|| {
-        format!(
-            "Smooth curves through the keys change the RMS joint-position error by {} to {} against the linear scheme of the same rotation representation (negative: closer to the input).",
-            signed_percent(low),
-            signed_percent(high)
-        )
-    })
-}
-
-/// How fast the error grows from the smallest to the largest analysed N.
-fn growth_line(input: &ReviewInput<'_>) -> Option<String> {
-    let mut factors = Vec::new();
-    let (mut smallest, mut largest) = (usize::MAX, 0);
-    for headline in input.headlines {
-        for scheme in Scheme::ALL {
-            let series = input.series(&headline.motion, scheme.title());
-            if let (Some(first), Some(last)) = (series.first(), series.last())
-                && series.len() > 1
-            {
-                smallest = smallest.min(n_of(first));
-                largest = largest.max(n_of(last));
-                factors.push(last.joint_position_cm.rms / first.joint_position_cm.rms.max(1e-12));
-            }
-        }
-    }
-    let low = factors.iter().copied().fold(f64::INFINITY, f64::min);
-    let high = factors.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    // Keys `largest + 1` frames apart instead of `smallest + 1`.
-    let spacing = (largest + 1) as f64 / (smallest + 1) as f64;
-    let verdict = if low > spacing {
-        "faster than the gap between keys"
-    } else if high < spacing {
-        "slower than the gap between keys"
-    } else {
-        "about as fast as the gap between keys"
-    };
-    (!factors.is_empty()).then(|| {
-        format!(
-            "The error grows {verdict}: from N = {smallest} to N = {largest} (keys {spacing:.1}× as far apart) the RMS joint-position error grows ×{low:.1} to ×{high:.1}, scheme by scheme."
-        )
-    })
-}
-
-fn closest_line(input: &ReviewInput<'_>, headline: &Headline) -> Option<String> {
-    let group = at_headline(input.errors, headline);
-    let by_rms = |x: &&&ErrorFigures, y: &&&ErrorFigures| {
-        x.joint_position_cm.rms.total_cmp(&y.joint_position_cm.rms)
-    };
-    let best = group.iter().min_by(by_rms)?;
-    let worst = group.iter().max_by(by_rms)?;
-    (group.len() > 1).then(|| {
-        format!(
-            "On {} at N = {} ({}), {} keeps the joints closest to the input ({:.2} cm RMS, {:.1} cm at worst) and {} furthest ({:.2} cm RMS, {:.1}× as far).",
-            headline.motion,
-            headline.n,
-            headline.source,
-            figures_label(best),
-            best.joint_position_cm.rms,
-            best.joint_position_cm.max,
-            figures_label(worst),
-            worst.joint_position_cm.rms,
-            worst.joint_position_cm.rms / best.joint_position_cm.rms.max(1e-12)
-        )
-    })
-}
-
-/// The largest gap between an Euler scheme and its quaternion counterpart.
-fn euler_line(input: &ReviewInput<'_>) -> Option<String> {
-    let mut worst: Option<(f64, String)> = None;
-    for headline in input.headlines {
-        let group = at_headline(input.errors, headline);
-        for e in &group {
-            let Some(counterpart) = e.scheme.scheme().and_then(Scheme::quaternion_counterpart)
-            else {
-                continue;
-            };
-            let Some(q) = scheme_in(&group, counterpart) else {
-                continue;
-            };
-            let Some((gap, bone, other)) = largest_bone_gap(e, q) else {
-                continue;
-            };
-            if gap >= 20.0 && worst.as_ref().is_none_or(|(known, _)| gap > *known) {
-                let line = format!(
-                    "Euler angles fail where quaternions do not: {} turns {} {:.0}° away from the input at frame {} of {} (N = {}), where {} stays within {:.0}°.",
-                    e.scheme.title(),
-                    bone.bone,
-                    bone.max_degrees,
-                    bone.max_frame,
-                    headline.motion,
-                    headline.n,
-                    counterpart.title(),
-                    other.max_degrees
-                );
-                worst = Some((gap, line));
-            }
-        }
-    }
-    worst.map(|(_, line)| line)
-}
-
-/// Fastest and slowest scheme on the first timed headline case.
-fn cost_line(input: &ReviewInput<'_>) -> Option<String> {
-    input.headlines.iter().find_map(|headline| {
-        let times: Vec<&SchemeTiming> = input
-            .timings
-            .iter()
-            .filter(|t| t.motion == headline.motion && timing_n(t) == headline.n)
-            .collect();
-        let by_median = |x: &&&SchemeTiming, y: &&&SchemeTiming| x.median_ms.total_cmp(&y.median_ms);
-        let fastest = times.iter().min_by(by_median)?;
-        let slowest = times.iter().max_by(by_median)?;
-        (times.len() > 1).then(|| {
-            format!(
-                "Every scheme is fast: interpolating {}'s {} frames at N = {} takes {:.2} ms with {} up to {:.2} ms with {} ({:.1}× as long).",
-                headline.motion,
-                fastest.frames,
-                headline.n,
-                fastest.median_ms,
-                fastest.scheme.title(),
-                slowest.median_ms,
-                slowest.scheme.title(),
-                slowest.median_ms / fastest.median_ms.max(1e-9)
-            )
-        })
-    })
-}
-
-/// What adaptive keys buy across every study, scheme and key count.
-fn adaptive_line(studies: &[super::StudySummary]) -> Option<String> {
-    let ratios: Vec<f64> = studies
-        .iter()
-        .flat_map(|study| &study.result.points)
-        .map(|p| p.adaptive.rms_cm / p.uniform.rms_cm.max(1e-12))
-        .collect();
-    if ratios.is_empty() {
-        return None;
-    }
-    let low = ratios.iter().copied().fold(f64::INFINITY, f64::min);
-    let high = ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Some(format!(
-        "Keys chosen from the error beat evenly spaced ones: with about as many keys, adaptive keys leave {low:.2}–{high:.2}× the uniform schedule's RMS joint-position error."
-    ))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{cm_pair, ordinal, signed_percent};
-
-    #[test]
-    fn ordinals_read_as_english() {
-        let words: Vec<String> = [1, 2, 3, 4, 11, 12, 13, 21, 22, 101].map(ordinal).into();
-        assert_eq!(
-            words,
-            [
-                "1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "101st"
-            ]
-        );
-    }
-
-    #[test]
-    fn centimetres_get_the_decimals_that_tell_them_apart() {
-        assert_eq!(cm_pair(2.641, 2.72), ("2.64".into(), "2.72".into()));
-        assert_eq!(cm_pair(2.6412, 2.6438), ("2.641".into(), "2.644".into()));
-        assert_eq!(cm_pair(1.0, 1.0), ("1.0000".into(), "1.0000".into()));
-    }
-
-    #[test]
-    fn percentages_carry_a_sign_and_never_read_minus_zero() {
-        assert_eq!(signed_percent(-0.04), "+0.0%");
-        assert_eq!(signed_percent(-5.64), "-5.6%");
-        assert_eq!(signed_percent(3.0), "+3.0%");
-        assert_eq!(signed_percent(-23.4), "-23%");
-    }
 }

@@ -905,3 +905,69 @@ fn a_bvh_file_is_a_spec_motion_and_its_graphs_name_its_channels() {
         );
     }
 }
+
+/// Rows of a rendered frame above its caption (whose text is coloured too).
+const FRAME_ROWS_ABOVE_CAPTION: u32 = 480 - 64;
+
+/// The bounding box (left, top, right, bottom) of a frame PNG's red (input
+/// skeleton) pixels above the caption, if there are any.
+fn red_box(png: &Path) -> Option<[u32; 4]> {
+    let image = image::open(png).unwrap().to_rgb8();
+    let red = |p: &image::Rgb<u8>| {
+        let [r, g, b] = p.0.map(i32::from);
+        r > g + 60 && r > b + 60
+    };
+    let mut found: Option<[u32; 4]> = None;
+    for (x, y, pixel) in image.enumerate_pixels() {
+        if y < FRAME_ROWS_ABOVE_CAPTION && red(pixel) {
+            let b = found.get_or_insert([x, y, x, y]);
+            *b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
+        }
+    }
+    found
+}
+
+#[test]
+fn a_bvh_skeleton_of_any_size_stands_whole_in_its_fitted_camera() {
+    use mocap_interp::camera::CameraMode;
+    use mocap_interp::render::Renderer;
+    use mocap_interp::video::{VideoRequest, make_video};
+    let dir = tempfile::tempdir().unwrap();
+    let bvh = clip_bvh(0, 120, dir.path());
+    let mut renderer = match Renderer::new(640, 480) {
+        Ok(renderer) => renderer,
+        Err(error) => return ci_requires("a graphics adapter", error),
+    };
+    // The same file read in three units: a person 1.6 m, 16 m and 16 cm tall.
+    for unit in [LengthUnit::Cm, LengthUnit::M, LengthUnit::Mm] {
+        let (skeleton, motion) = read_bvh(&bvh, unit.units()).unwrap();
+        let folder = dir.path().join(format!("video-{unit:?}"));
+        let request = VideoRequest {
+            folder: folder.clone(),
+            skeleton: &skeleton,
+            input: &motion,
+            input_label: "clip0.bvh",
+            overlay: None,
+            frames: vec![0, 60, 119],
+            motion_fps: 120.0,
+            write_mp4: false,
+            camera: CameraMode::Course,
+            crop: None,
+        };
+        make_video(&mut renderer, &request, &indicatif::ProgressBar::hidden()).unwrap();
+        for frame in [0, 60, 119] {
+            let png = folder.join(format!("frame-{frame:05}.png"));
+            let [left, top, right, bottom] =
+                red_box(&png).unwrap_or_else(|| panic!("{unit:?}: no skeleton in {png:?}"));
+            let height = bottom - top;
+            assert!(
+                left > 0 && top > 0 && right < 639 && bottom < FRAME_ROWS_ABOVE_CAPTION - 1,
+                "{unit:?} frame {frame}: the skeleton leaves the picture ({left}, {top})–({right}, {bottom})"
+            );
+            assert!(
+                height > 480 / 6,
+                "{unit:?} frame {frame}: the skeleton is {height} px tall, too small to see"
+            );
+        }
+    }
+}
