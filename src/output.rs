@@ -197,10 +197,11 @@ pub fn written_hash(path: &Path) -> Option<WrittenHash> {
 }
 
 /// Hashes a complete temporary file, to be recorded under `destination`.
-fn hash_before_commit(temporary: &Path) -> std::io::Result<WrittenHash> {
+/// A file's size and SHA-256 (hex), read in 64 KiB pieces.
+pub fn hash_file(path: &Path) -> std::io::Result<WrittenHash> {
     use sha2::{Digest, Sha256};
     use std::io::Read;
-    let mut file = File::open(temporary)?;
+    let mut file = File::open(path)?;
     let mut hasher = Sha256::new();
     let mut buffer = vec![0u8; 1 << 16];
     let mut bytes = 0u64;
@@ -401,7 +402,7 @@ impl Destination {
         let mut temporary = self.temporary_file(&folder)?;
         let filled = fill_and_flush(temporary.as_file_mut(), fill).and_then(|()| {
             match RECORD_WRITTEN.load(Ordering::Relaxed) {
-                true => hash_before_commit(temporary.path()).map(Some),
+                true => hash_file(temporary.path()).map(Some),
                 false => Ok(None),
             }
         });

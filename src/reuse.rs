@@ -38,7 +38,7 @@ use sha2::{Digest, Sha256};
 use crate::camera::Camera;
 use crate::candidate::Candidate;
 use crate::layout::manifest_path;
-use crate::output::{OutputError, write_bytes_atomically};
+use crate::output::{OutputError, hash_file, write_bytes_atomically};
 use crate::spec::{AnalysisCase, GraphSpec, Spec, StudySpec, VideoSpec};
 use crate::video::mp4::EncoderOptions;
 use crate::video::mp4_frames_per_second;
@@ -550,23 +550,6 @@ fn read_regular_file(path: &Path) -> std::io::Result<Vec<u8>> {
     let mut bytes = Vec::new();
     file.read_to_end(&mut bytes)?;
     Ok(bytes)
-}
-
-/// A file's size and SHA-256 (hex).
-fn hash_file(path: &Path) -> std::io::Result<(u64, String)> {
-    let mut file = std::fs::File::open(path)?;
-    let mut hasher = Sha256::new();
-    let mut buffer = vec![0u8; 1 << 16];
-    let mut bytes = 0u64;
-    loop {
-        let read = file.read(&mut buffer)?;
-        if read == 0 {
-            break;
-        }
-        hasher.update(&buffer[..read]);
-        bytes += read as u64;
-    }
-    Ok((bytes, format!("{:x}", hasher.finalize())))
 }
 
 /// Whether a recorded file is there with its size and hash.

@@ -239,6 +239,47 @@ fn write_keyframes(path: &Path, keys: &Keyframes) -> Result<()> {
     Ok(())
 }
 
+/// The keyframes the request's schedule gives, and how the output lines
+/// name the schedule ("N = 20", "adaptive keys within 2 cm").
+fn choose_keys(
+    skeleton: &Skeleton,
+    motion: &Motion,
+    request: &Request,
+) -> Result<(Keyframes, String)> {
+    Ok(match &request.schedule {
+        Schedule::Uniform(dropped) => (
+            Keyframes::uniform(motion.frame_count(), *dropped)?,
+            format!("N = {dropped}"),
+        ),
+        Schedule::Explicit(frames) => (
+            Keyframes::explicit(motion.frame_count(), frames.clone()).context("--keyframes")?,
+            "explicit keyframes".to_string(),
+        ),
+        Schedule::Adaptive(budget) => {
+            let selection_started = Instant::now();
+            let progress = stage_bar("adaptive keys", 0);
+            let selection =
+                select_keys_with_progress(skeleton, motion, request.scheme, *budget, &progress);
+            progress.finish_and_clear();
+            let selection = selection?;
+            say!(
+                "chose {} keyframes ({:.1}% of the frames) in {:.0} ms: joint-position error {:.3} cm RMS, {:.2} cm at worst; {}",
+                selection.keys.len(),
+                100.0 * selection.keys.len() as f64 / motion.frame_count() as f64,
+                millis(selection_started.elapsed()),
+                selection.rms_cm,
+                selection.max_cm,
+                selection.claim(*budget)
+            );
+            let setting = match budget {
+                Budget::Keys(count) => format!("{count} adaptive keys"),
+                Budget::MaxErrorCm(bound) => format!("adaptive keys within {bound} cm"),
+            };
+            (selection.keys, setting)
+        }
+    })
+}
+
 pub fn run(mut args: Args) -> Result<()> {
     let started = Instant::now();
     let mut paths = vec![args.skeleton.clone()];
@@ -271,38 +312,7 @@ pub fn run(mut args: Args) -> Result<()> {
         millis(started.elapsed())
     );
 
-    let (keys, setting) = match &request.schedule {
-        Schedule::Uniform(dropped) => (
-            Keyframes::uniform(motion.frame_count(), *dropped)?,
-            format!("N = {dropped}"),
-        ),
-        Schedule::Explicit(frames) => (
-            Keyframes::explicit(motion.frame_count(), frames.clone()).context("--keyframes")?,
-            "explicit keyframes".to_string(),
-        ),
-        Schedule::Adaptive(budget) => {
-            let selection_started = Instant::now();
-            let progress = stage_bar("adaptive keys", 0);
-            let selection =
-                select_keys_with_progress(skeleton, motion, request.scheme, *budget, &progress);
-            progress.finish_and_clear();
-            let selection = selection?;
-            say!(
-                "chose {} keyframes ({:.1}% of the frames) in {:.0} ms: joint-position error {:.3} cm RMS, {:.2} cm at worst; {}",
-                selection.keys.len(),
-                100.0 * selection.keys.len() as f64 / motion.frame_count() as f64,
-                millis(selection_started.elapsed()),
-                selection.rms_cm,
-                selection.max_cm,
-                selection.claim(*budget)
-            );
-            let setting = match budget {
-                Budget::Keys(count) => format!("{count} adaptive keys"),
-                Budget::MaxErrorCm(bound) => format!("adaptive keys within {bound} cm"),
-            };
-            (selection.keys, setting)
-        }
-    };
+    let (keys, setting) = choose_keys(skeleton, motion, &request)?;
     if let Some(path) = &args.keyframes_out {
         ensure_not_an_input(path, &inputs)?;
         write_keyframes(path, &keys)?;

@@ -503,27 +503,7 @@ fn parse_piece(
         open.bones_seen += 1;
         let layout = &bones.layouts[slot];
         let frame_channels = &mut channels[frame_index * per_frame..(frame_index + 1) * per_frame];
-        let mut found = 0;
-        for token in tokens {
-            if found < layout.channels.len() {
-                let value = line.number(token, format_args!("value {} of '{name}'", found + 1))?;
-                if value.abs() > MAX_ABS_VALUE {
-                    return Err(line.error(format_args!(
-                        "value {} of '{name}' is {}, beyond the supported ±{MAX_ABS_VALUE:e}",
-                        found + 1,
-                        format_number(value)
-                    )));
-                }
-                frame_channels[layout.channels[found]] = value;
-            }
-            found += 1;
-        }
-        if found != layout.channels.len() {
-            return Err(line.error(format_args!(
-                "bone '{name}' needs {} values, found {found}",
-                layout.channels.len()
-            )));
-        }
+        read_bone_values(&line, name, tokens, &layout.channels, frame_channels)?;
     }
     Ok(Piece {
         channels,
@@ -532,6 +512,39 @@ fn parse_piece(
         seen_in_frame,
         last_line,
     })
+}
+
+/// Reads a bone line's values (after its name) into the frame's channels
+/// at `slots`: exactly one finite, bounded number per slot.
+fn read_bone_values<'t>(
+    line: &SourceLine<'_>,
+    name: &str,
+    tokens: impl Iterator<Item = &'t str>,
+    slots: &[usize],
+    frame_channels: &mut [f64],
+) -> Result<(), FormatError> {
+    let mut found = 0;
+    for token in tokens {
+        if found < slots.len() {
+            let value = line.number(token, format_args!("value {} of '{name}'", found + 1))?;
+            if value.abs() > MAX_ABS_VALUE {
+                return Err(line.error(format_args!(
+                    "value {} of '{name}' is {}, beyond the supported ±{MAX_ABS_VALUE:e}",
+                    found + 1,
+                    format_number(value)
+                )));
+            }
+            frame_channels[slots[found]] = value;
+        }
+        found += 1;
+    }
+    if found != slots.len() {
+        return Err(line.error(format_args!(
+            "bone '{name}' needs {} values, found {found}",
+            slots.len()
+        )));
+    }
+    Ok(())
 }
 
 fn unknown_bone(line: &SourceLine<'_>, name: &str, skeleton: &Skeleton) -> FormatError {

@@ -43,6 +43,22 @@ fn run_bounded(args: &[&str], envs: &[(&str, &str)], limit: Duration) -> Output 
     child.wait_with_output().unwrap()
 }
 
+/// `report SPEC --data DATA --out OUT --only graphs`, bounded as
+/// [`run_bounded`] bounds it.
+fn report_graphs(spec: &Path, data: &Path, out: &Path) -> Output {
+    let args = [
+        "report",
+        &text(spec),
+        "--data",
+        &text(data),
+        "--out",
+        &text(out),
+        "--only",
+        "graphs",
+    ];
+    run_bounded(&args, &[], Duration::from_secs(120))
+}
+
 fn run_asf() -> PathBuf {
     data_file("09-run.asf.gz")
 }
@@ -393,20 +409,7 @@ fn a_fifo_candidate_is_read_once_and_hashed_as_read() {
         })
     };
     let out = data.path().join("out");
-    let output = run_bounded(
-        &[
-            "report",
-            &text(&spec),
-            "--data",
-            &text(data.path()),
-            "--out",
-            &text(&out),
-            "--only",
-            "graphs",
-        ],
-        &[],
-        Duration::from_secs(120),
-    );
+    let output = report_graphs(&spec, data.path(), &out);
     writer.join().unwrap();
     assert!(output.status.success(), "{}", stderr(&output));
     assert!(out.join("graphs/g.csv").is_file());
@@ -421,20 +424,7 @@ fn a_fifo_manifest_is_never_waited_on() {
     let out = data.path().join("out");
     std::fs::create_dir_all(&out).unwrap();
     make_fifo(&out.join(".mocap-interp-manifest.json"));
-    let output = run_bounded(
-        &[
-            "report",
-            &text(&spec),
-            "--data",
-            &text(data.path()),
-            "--out",
-            &text(&out),
-            "--only",
-            "graphs",
-        ],
-        &[],
-        Duration::from_secs(120),
-    );
+    let output = report_graphs(&spec, data.path(), &out);
     assert!(output.status.success(), "{}", stderr(&output));
     let said = String::from_utf8_lossy(&output.stdout);
     assert!(said.contains("is not a regular file"), "{said}");
@@ -454,17 +444,7 @@ fn a_second_run_into_a_locked_output_folder_is_refused() {
     let mut lock = std::fs::File::create(out.join(".mocap-interp.lock")).unwrap();
     assert!(FileExt::try_lock_exclusive(&lock).unwrap());
     writeln!(lock, "4242").unwrap();
-    let args = [
-        "report",
-        &text(&spec),
-        "--data",
-        &text(data.path()),
-        "--out",
-        &text(&out),
-        "--only",
-        "graphs",
-    ];
-    let output = run_bounded(&args, &[], Duration::from_secs(120));
+    let output = report_graphs(&spec, data.path(), &out);
     let message = assert_clean_failure(&output);
     assert!(
         message.contains(&format!(
@@ -475,7 +455,7 @@ fn a_second_run_into_a_locked_output_folder_is_refused() {
     );
     assert!(!out.join("graphs").exists(), "nothing is written");
     FileExt::unlock(&lock).unwrap();
-    let output = run_bounded(&args, &[], Duration::from_secs(120));
+    let output = report_graphs(&spec, data.path(), &out);
     assert!(output.status.success(), "{}", stderr(&output));
 }
 
