@@ -194,13 +194,34 @@ impl Problem<'_> {
         if is_exact(self.scheme) {
             return self.exact(budget);
         }
-        let local = self.local_search(budget, None);
-        let Some(linear) = self.scheme.linear_counterpart().filter(|&s| is_exact(s)) else {
-            return local.selection(Proof::Heuristic, None);
+        let Some(linear) = self.exact_counterpart() else {
+            return self
+                .local_search(budget, None)
+                .selection(Proof::Heuristic, None);
         };
         let mut linear_problem = Problem::new(self.skeleton, self.motion, linear);
         linear_problem.progress = self.progress.clone();
         let seed = linear_problem.select(budget)?.keys.frames().to_vec();
+        self.select_from_seed(budget, seed)
+    }
+
+    /// The exact scheme whose keys a smooth scheme's search starts from
+    /// (its linear counterpart), if there is one.
+    pub fn exact_counterpart(&self) -> Option<Scheme> {
+        self.scheme.linear_counterpart().filter(|&s| is_exact(s))
+    }
+
+    /// [`Problem::select`] for a scheme that is not exact, given the exact
+    /// keys of its [`Problem::exact_counterpart`] for the same budget (a
+    /// keyframe study has them already): the better of the local search from
+    /// the two end frames and from `seed`.
+    pub fn select_from_seed(
+        &self,
+        budget: Budget,
+        seed: Vec<usize>,
+    ) -> Result<Selection, SelectionError> {
+        check_budget(self.frame_count(), budget)?;
+        let local = self.local_search(budget, None);
         let seeded = self.local_search(budget, Some(seed));
         let better = match budget {
             Budget::Keys(_) => {

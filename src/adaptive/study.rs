@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Budget, Problem, Proof, SelectionError};
+use super::{Budget, Problem, Proof, Selection, SelectionError, is_exact};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::skeleton::Skeleton;
@@ -102,43 +102,86 @@ pub fn keyframe_study_with_progress(
         .par_iter()
         .map(|&scheme| Problem::new(skeleton, motion, scheme))
         .collect();
-    let jobs: Vec<(&Problem<'_>, usize)> = problems
+    let cases: Vec<(&Problem<'_>, Budget)> = problems
         .iter()
-        .flat_map(|problem| key_counts.iter().map(move |&count| (problem, count)))
-        .collect();
-    let points = jobs
-        .par_iter()
-        .map(|&(problem, count)| {
-            let result = key_count_result(problem, count);
-            progress.inc(1);
-            result
+        .flat_map(|problem| {
+            let counts = key_counts.iter().map(|&count| Budget::Keys(count));
+            let bounds = bounds_cm.iter().map(|&bound| Budget::MaxErrorCm(bound));
+            counts.chain(bounds).map(move |budget| (problem, budget))
         })
-        .collect::<Result<_, SelectionError>>()?;
-    let bound_jobs: Vec<(&Problem<'_>, f64)> = problems
-        .iter()
-        .flat_map(|problem| bounds_cm.iter().map(move |&bound| (problem, bound)))
         .collect();
-    let bounds = bound_jobs
-        .par_iter()
-        .map(|&(problem, bound_cm)| {
-            let adaptive = problem.select(Budget::MaxErrorCm(bound_cm))?;
-            progress.inc(1);
-            Ok(BoundKeys {
+    let selections = select_all(&cases, progress)?;
+    let mut points = Vec::new();
+    let mut bounds = Vec::new();
+    for (&(problem, budget), adaptive) in cases.iter().zip(selections) {
+        match budget {
+            Budget::Keys(count) => points.push(key_count_result(problem, count, &adaptive)?),
+            Budget::MaxErrorCm(bound_cm) => bounds.push(BoundKeys {
                 scheme: problem.scheme,
                 bound_cm,
                 adaptive: adaptive.keys.len(),
                 proof: adaptive.proof,
                 uniform: uniform_within(problem, bound_cm)?,
-            })
-        })
-        .collect::<Result<_, SelectionError>>()?;
+            }),
+        }
+    }
     Ok(StudyResult { points, bounds })
 }
 
+/// Every case's selection, in the order of `cases`: the exact schemes'
+/// first (in parallel), then the others, each starting from its exact
+/// counterpart's keys for the same budget where the study has them (so no
+/// exact search runs twice).
+fn select_all(
+    cases: &[(&Problem<'_>, Budget)],
+    progress: &indicatif::ProgressBar,
+) -> Result<Vec<Selection>, SelectionError> {
+    let cases_where_exact_is = |exact: bool| {
+        cases
+            .par_iter()
+            .enumerate()
+            .filter(move |(_, (problem, _))| is_exact(problem.scheme) == exact)
+            .map(|(index, &(problem, budget))| (index, problem, budget))
+    };
+    let exact: Vec<(usize, Selection)> = cases_where_exact_is(true)
+        .map(|(index, problem, budget)| {
+            let selection = problem.select(budget)?;
+            progress.inc(1);
+            Ok((index, selection))
+        })
+        .collect::<Result<_, SelectionError>>()?;
+    let seed = |scheme: Scheme, budget: Budget| {
+        exact.iter().find_map(|(index, selection)| {
+            let (problem, case_budget) = cases[*index];
+            (problem.scheme == scheme && case_budget == budget)
+                .then(|| selection.keys.frames().to_vec())
+        })
+    };
+    let others: Vec<(usize, Selection)> = cases_where_exact_is(false)
+        .map(|(index, problem, budget)| {
+            let seeded = problem
+                .exact_counterpart()
+                .and_then(|linear| seed(linear, budget));
+            let selection = match seeded {
+                Some(keys) => problem.select_from_seed(budget, keys)?,
+                None => problem.select(budget)?,
+            };
+            progress.inc(1);
+            Ok((index, selection))
+        })
+        .collect::<Result<_, SelectionError>>()?;
+    let mut all: Vec<(usize, Selection)> = exact.into_iter().chain(others).collect();
+    all.sort_by_key(|(index, _)| *index);
+    Ok(all.into_iter().map(|(_, selection)| selection).collect())
+}
+
 /// Adaptive keys at `count` against the uniform schedule with the closest count.
-fn key_count_result(problem: &Problem<'_>, count: usize) -> Result<KeyCountResult, SelectionError> {
+fn key_count_result(
+    problem: &Problem<'_>,
+    count: usize,
+    adaptive: &Selection,
+) -> Result<KeyCountResult, SelectionError> {
     let frames = problem.frame_count();
-    let adaptive = problem.select(Budget::Keys(count))?;
     let uniform_n = n_for_key_count(frames, count);
     let uniform_keys = Keyframes::uniform(frames, uniform_n)?;
     let uniform = problem.error_of(&uniform_keys)?;
