@@ -5,14 +5,18 @@
 //! forward kinematics from rotation matrices, and compared with the input's
 //! joint positions.
 
+use std::cell::Cell;
+
 use glam::{DMat3, DQuat, DVec3};
 
 use crate::interpolation::euler::LinearCurve;
 use crate::interpolation::{
-    ChannelCurve, KeySpacing, RotationRule, Scheme, SchemeInfo, SegmentPoint,
+    ChannelCurve, ChannelRule, KeySpacing, QuaternionRule, RotationRule, Scheme, SchemeInfo,
+    SegmentPoint,
 };
 use crate::kinematics::{BonePlacement, Kinematics};
 use crate::motion::Motion;
+use crate::rotation::{Axis, AxisOrder};
 use crate::skeleton::{ROOT, Skeleton};
 
 /// A frame's joint-position error: every point (each ASF bone's end point,
@@ -26,6 +30,54 @@ pub struct FrameError {
     pub max: f64,
 }
 
+/// Buffers one thread reuses from segment to segment ([`Problem::scratch`]):
+/// the frames last interpolated, their translations and rotation matrices,
+/// and room for forward kinematics.
+#[derive(Default)]
+pub struct Scratch {
+    points: Vec<SegmentPoint>,
+    keys: Vec<f64>,
+    values: Vec<f64>,
+    eulers: Vec<DVec3>,
+    quaternion_keys: Vec<DQuat>,
+    quaternions: Vec<DQuat>,
+    /// Translations, point-major over slots.
+    translations: Vec<DVec3>,
+    /// Rotation matrices `M_b`, point-major over the moving bones.
+    rotations: Vec<DMat3>,
+    /// `M_b` of the bones without dofs: the identity.
+    local: Vec<DMat3>,
+    placements: Cell<Vec<BonePlacement>>,
+}
+
+/// One axis's rotation ([`Axis::rotation`]), kept for the last angle asked.
+struct AxisTurn {
+    axis: Axis,
+    degrees: Option<f64>,
+    matrix: DMat3,
+}
+
+impl AxisTurn {
+    fn new(axis: Axis) -> AxisTurn {
+        AxisTurn {
+            axis,
+            degrees: None,
+            matrix: DMat3::IDENTITY,
+        }
+    }
+
+    /// `axis.rotation(degrees)`, computed again only for another angle
+    /// (bit for bit).
+    #[inline]
+    fn matrix(&mut self, degrees: f64) -> DMat3 {
+        if self.degrees.map(f64::to_bits) != Some(degrees.to_bits()) {
+            self.matrix = self.axis.rotation(degrees);
+            self.degrees = Some(degrees);
+        }
+        self.matrix
+    }
+}
+
 /// What every segment evaluation reads: the input, posed once.
 pub struct Problem<'a> {
     pub skeleton: &'a Skeleton,
@@ -36,6 +88,8 @@ pub struct Problem<'a> {
     centimetres: f64,
     /// Bones that have dofs (the others never turn).
     moving: Vec<usize>,
+    /// Each bone's index in `moving`, if it has dofs.
+    slot_of: Vec<Option<usize>>,
     /// Input point positions, frame-major (`frame * points + point`).
     input_positions: Vec<DVec3>,
     /// Input rotations as quaternions, frame-major over `moving` (quaternion
@@ -59,6 +113,10 @@ impl<'a> Problem<'a> {
         let moving: Vec<usize> = (0..bones)
             .filter(|&bone| skeleton.bone(bone).has_dofs())
             .collect();
+        let mut slot_of = vec![None; bones];
+        for (slot, &bone) in moving.iter().enumerate() {
+            slot_of[bone] = Some(slot);
+        }
         let input_rotations = if scheme.uses_quaternions() {
             (0..motion.frame_count())
                 .flat_map(|frame| {
@@ -78,6 +136,7 @@ impl<'a> Problem<'a> {
             kinematics,
             centimetres: skeleton.units.centimetres_per_unit(),
             moving,
+            slot_of,
             input_positions,
             input_rotations,
             progress: None,
@@ -107,8 +166,11 @@ impl<'a> Problem<'a> {
     /// on their two keys alone (reach 0, see [`Scheme::reach`]): what exact
     /// selection evaluates.
     pub fn pair_errors(&self, start: usize, end: usize, frames: &[usize]) -> Vec<FrameError> {
-        debug_assert_eq!(self.scheme.reach(), 0);
-        self.window_errors(&[start, end], 0, frames)
+        let mut scratch = self.scratch();
+        self.interpolate_pair(start, end, frames, &mut scratch);
+        (0..frames.len())
+            .map(|index| self.interpolated_error(index, &scratch))
+            .collect()
     }
 
     /// The root point's position at `frame` in centimetres (the root is one
@@ -128,112 +190,189 @@ impl<'a> Problem<'a> {
     /// The errors of `frames` inside segment `segment` of the key `window`
     /// (the segment's two keys and the scheme's reach either side).
     fn window_errors(&self, window: &[usize], segment: usize, frames: &[usize]) -> Vec<FrameError> {
+        let mut scratch = self.scratch();
+        self.interpolate_window(window, segment, frames, &mut scratch);
+        (0..frames.len())
+            .map(|index| self.interpolated_error(index, &scratch))
+            .collect()
+    }
+
+    /// Buffers for [`Problem::interpolate_pair`], sized for this problem.
+    pub fn scratch(&self) -> Scratch {
+        Scratch {
+            local: vec![DMat3::IDENTITY; self.motion.bone_count()],
+            ..Scratch::default()
+        }
+    }
+
+    /// Interpolates `frames` (strictly between `start` and `end`) into
+    /// `scratch` when `start` and `end` are consecutive keys and the scheme's
+    /// segments depend on their two keys alone (reach 0): what exact
+    /// selection evaluates. [`Problem::interpolated_error`] then poses them.
+    pub fn interpolate_pair(
+        &self,
+        start: usize,
+        end: usize,
+        frames: &[usize],
+        scratch: &mut Scratch,
+    ) {
+        debug_assert_eq!(self.scheme.reach(), 0);
+        self.interpolate_window(&[start, end], 0, frames, scratch);
+    }
+
+    /// Interpolates `frames` inside segment `segment` of the key `window`
+    /// into `scratch`: every translation and moving bone's rotation matrix.
+    fn interpolate_window(
+        &self,
+        window: &[usize],
+        segment: usize,
+        frames: &[usize],
+        scratch: &mut Scratch,
+    ) {
         let (start, end) = (window[segment], window[segment + 1]);
         let spacing = KeySpacing::at_frames(window);
         let span = (end - start) as f64;
-        let points: Vec<SegmentPoint> = frames
-            .iter()
-            .map(|&frame| SegmentPoint {
+        scratch.points.clear();
+        scratch
+            .points
+            .extend(frames.iter().map(|&frame| SegmentPoint {
                 frame,
                 segment,
                 t: (frame - start) as f64 / span,
-            })
-            .collect();
-        let translations = self.translations(window, &spacing, &points);
-        let rotations = self.rotations(window, &spacing, &points);
+            }));
+        self.translations(window, &spacing, scratch);
+        match self.info.rotations {
+            RotationRule::EulerChannels(rule) => {
+                self.euler_rotations(rule, window, &spacing, scratch)
+            }
+            RotationRule::Quaternions(rule) => {
+                self.quaternion_rotations(rule, window, &spacing, scratch)
+            }
+        }
+    }
+
+    /// The error of the `index`-th frame of the last interpolation into
+    /// `scratch`, posed by forward kinematics.
+    pub fn interpolated_error(&self, index: usize, scratch: &Scratch) -> FrameError {
         let moving_count = self.moving.len();
-        let mut placements = Vec::with_capacity(self.motion.bone_count());
-        let mut local = vec![DMat3::IDENTITY; self.motion.bone_count()];
-        points
-            .iter()
-            .enumerate()
-            .map(|(index, point)| {
-                for (slot, &bone) in self.moving.iter().enumerate() {
-                    local[bone] = rotations[index * moving_count + slot];
-                }
-                let translated = &translations[index * self.motion.translation_count()..];
-                self.kinematics.solve_rotations_into(
-                    |slot| translated[slot],
-                    |bone| local[bone],
-                    &mut placements,
-                );
-                self.compare(point.frame, &placements)
-            })
-            .collect()
+        let rotations = &scratch.rotations[index * moving_count..(index + 1) * moving_count];
+        let translated = &scratch.translations[index * self.motion.translation_count()..];
+        let mut placements = scratch.placements.take();
+        self.kinematics.solve_rotations_into(
+            |slot| translated[slot],
+            |bone| match self.slot_of[bone] {
+                Some(slot) => rotations[slot],
+                None => scratch.local[bone],
+            },
+            &mut placements,
+        );
+        let error = self.compare(scratch.points[index].frame, &placements);
+        scratch.placements.set(placements);
+        error
     }
 
     /// Every translated joint's translation at each point, point-major.
-    fn translations(
-        &self,
-        window: &[usize],
-        spacing: &KeySpacing,
-        points: &[SegmentPoint],
-    ) -> Vec<DVec3> {
+    fn translations(&self, window: &[usize], spacing: &KeySpacing, scratch: &mut Scratch) {
         let slots = self.motion.translation_count();
-        let mut result = vec![DVec3::ZERO; points.len() * slots];
-        let mut values = Vec::with_capacity(points.len());
+        let points = &scratch.points;
+        scratch.translations.clear();
+        scratch
+            .translations
+            .resize(points.len() * slots, DVec3::ZERO);
         for channel in 0..self.motion.translation_channels() {
-            let keys = self.channel_keys(window, channel);
+            let keys = self.channel_keys(window, channel, &mut scratch.keys);
             self.info
                 .translation
-                .evaluate(&keys, spacing, points, &mut values);
-            for (index, &value) in values.iter().enumerate() {
-                result[index * slots + channel / 3][channel % 3] = value;
+                .evaluate(keys, spacing, points, &mut scratch.values);
+            for (index, &value) in scratch.values.iter().enumerate() {
+                scratch.translations[index * slots + channel / 3][channel % 3] = value;
             }
         }
-        result
     }
 
-    /// Each moving bone's rotation matrix `M_b` at each point, point-major.
-    fn rotations(
+    /// Each moving bone's rotation matrix `M_b` at each point, point-major,
+    /// for Euler channels: [`AxisOrder::matrix`], each axis's rotation
+    /// reused while its angle stays the same (a channel without a dof).
+    fn euler_rotations(
         &self,
+        rule: ChannelRule,
         window: &[usize],
         spacing: &KeySpacing,
-        points: &[SegmentPoint],
-    ) -> Vec<DMat3> {
-        let moving_count = self.moving.len();
-        let mut result = vec![DMat3::IDENTITY; points.len() * moving_count];
-        match self.info.rotations {
-            RotationRule::EulerChannels(rule) => {
-                let mut eulers = vec![DVec3::ZERO; points.len()];
-                let mut values = Vec::with_capacity(points.len());
-                for (slot, &bone) in self.moving.iter().enumerate() {
-                    let order = self.motion.layout().joint(bone).order;
-                    for axis in 0..3 {
-                        let keys =
-                            self.channel_keys(window, self.motion.rotation_channel(bone) + axis);
-                        rule.evaluate(&keys, spacing, points, &mut values);
-                        for (euler, &value) in eulers.iter_mut().zip(&values) {
-                            euler[axis] = value;
-                        }
-                    }
-                    for (index, euler) in eulers.iter().enumerate() {
-                        result[index * moving_count + slot] = order.matrix(*euler);
-                    }
+        scratch: &mut Scratch,
+    ) {
+        let (moving_count, count) = (self.moving.len(), scratch.points.len());
+        scratch.rotations.clear();
+        scratch
+            .rotations
+            .resize(count * moving_count, DMat3::IDENTITY);
+        scratch.eulers.resize(count, DVec3::ZERO);
+        for (slot, &bone) in self.moving.iter().enumerate() {
+            for axis in 0..3 {
+                let channel = self.motion.rotation_channel(bone) + axis;
+                let keys = self.channel_keys(window, channel, &mut scratch.keys);
+                rule.evaluate(keys, spacing, &scratch.points, &mut scratch.values);
+                for (euler, &value) in scratch.eulers.iter_mut().zip(&scratch.values) {
+                    euler[axis] = value;
                 }
             }
-            RotationRule::Quaternions(rule) => {
-                let mut quaternions = Vec::with_capacity(points.len());
-                for slot in 0..moving_count {
-                    let keys: Vec<DQuat> = window
-                        .iter()
-                        .map(|&frame| self.input_rotations[frame * moving_count + slot])
-                        .collect();
-                    rule.evaluate(&keys, spacing, points, &mut quaternions);
-                    for (index, quaternion) in quaternions.iter().enumerate() {
-                        result[index * moving_count + slot] = DMat3::from_quat(*quaternion);
-                    }
-                }
+            let AxisOrder([first, second, third]) = self.motion.layout().joint(bone).order;
+            let mut turns = [first, second, third].map(AxisTurn::new);
+            for (index, euler) in scratch.eulers[..count].iter().enumerate() {
+                let matrix = turns[2].matrix(euler[third.index()])
+                    * turns[1].matrix(euler[second.index()])
+                    * turns[0].matrix(euler[first.index()]);
+                scratch.rotations[index * moving_count + slot] = matrix;
             }
         }
-        result
     }
 
-    fn channel_keys(&self, window: &[usize], channel: usize) -> Vec<f64> {
-        window
-            .iter()
-            .map(|&frame| self.motion.channel(frame, channel))
-            .collect()
+    /// Each moving bone's rotation matrix at each point, point-major, for a
+    /// quaternion curve.
+    fn quaternion_rotations(
+        &self,
+        rule: QuaternionRule,
+        window: &[usize],
+        spacing: &KeySpacing,
+        scratch: &mut Scratch,
+    ) {
+        let (moving_count, count) = (self.moving.len(), scratch.points.len());
+        scratch.rotations.clear();
+        scratch
+            .rotations
+            .resize(count * moving_count, DMat3::IDENTITY);
+        for slot in 0..moving_count {
+            scratch.quaternion_keys.clear();
+            scratch.quaternion_keys.extend(
+                window
+                    .iter()
+                    .map(|&frame| self.input_rotations[frame * moving_count + slot]),
+            );
+            rule.evaluate(
+                &scratch.quaternion_keys,
+                spacing,
+                &scratch.points,
+                &mut scratch.quaternions,
+            );
+            for (index, quaternion) in scratch.quaternions.iter().enumerate() {
+                scratch.rotations[index * moving_count + slot] = DMat3::from_quat(*quaternion);
+            }
+        }
+    }
+
+    /// One channel's values at the `window` keys, in `keys`.
+    fn channel_keys<'k>(
+        &self,
+        window: &[usize],
+        channel: usize,
+        keys: &'k mut Vec<f64>,
+    ) -> &'k [f64] {
+        keys.clear();
+        keys.extend(
+            window
+                .iter()
+                .map(|&frame| self.motion.channel(frame, channel)),
+        );
+        keys
     }
 
     /// The frame's error, from its interpolated placements.

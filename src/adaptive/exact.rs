@@ -28,6 +28,7 @@
 
 use rayon::prelude::*;
 
+use super::evaluate::Scratch;
 use super::{FrameError, Problem};
 use crate::interpolation::Scheme;
 
@@ -156,6 +157,12 @@ impl RootBound {
     }
 
     /// Whether the root point alone puts some frame of the segment over
+    /// `bound` cm: [`RootBound::rules_out_max`], or its worst frame.
+    pub fn rules_out(&self, start: usize, end: usize, bound: f64) -> bool {
+        self.rules_out_max(start, end, bound) || self.worst(start, end) > bound + ROOT_MARGIN
+    }
+
+    /// Whether the root point alone puts some frame of the segment over
     /// `bound` cm: at the middle frame, or on average over the segment.
     pub fn rules_out_max(&self, start: usize, end: usize, bound: f64) -> bool {
         if end - start < 2 {
@@ -198,29 +205,44 @@ fn segment_within(
     start: usize,
     end: usize,
     limits: Limits,
+    scratch: &mut Scratch,
+) -> Option<FrameError> {
+    if end - start >= 2 && root.is_some_and(|root| root.rules_out(start, end, limits.worst)) {
+        return None;
+    }
+    frames_within(problem, start, end, limits, scratch)
+}
+
+/// [`segment_within`] past the root bound: every frame by forward
+/// kinematics, in bisection order (middle, quarters, eighths, …),
+/// interpolated in batches of 1, 2, 4, … and stopping at the first frame
+/// that puts the running totals over `limits` (they only grow, so where it
+/// stops changes nothing but the time).
+fn frames_within(
+    problem: &Problem<'_>,
+    start: usize,
+    end: usize,
+    limits: Limits,
+    scratch: &mut Scratch,
 ) -> Option<FrameError> {
     if end - start < 2 {
         return Some(FrameError::default());
     }
-    if root.is_some_and(|root| root.rules_out_max(start, end, limits.worst)) {
-        return None;
-    }
-    if root.is_some_and(|root| root.worst(start, end) > limits.worst + ROOT_MARGIN) {
-        return None;
-    }
-    // The frames in bisection order (middle, quarters, eighths, …), in
-    // batches of 1, 2, 4, … so that a segment over the limits stops early.
     let order = bisection_order(start, end);
     let mut total = FrameError::default();
+    let mut within = |error: FrameError| {
+        total.squared += error.squared;
+        total.max = total.max.max(error.max);
+        total.max <= limits.worst && total.squared <= limits.squared
+    };
     let mut done = 0;
     while done < order.len() {
         let batch = &order[done..(2 * done + 1).min(order.len())];
-        for error in problem.pair_errors(start, end, batch) {
-            total.squared += error.squared;
-            total.max = total.max.max(error.max);
-        }
-        if total.max > limits.worst || total.squared > limits.squared {
-            return None;
+        problem.interpolate_pair(start, end, batch, scratch);
+        for index in 0..batch.len() {
+            if !within(problem.interpolated_error(index, scratch)) {
+                return None;
+            }
         }
         done += batch.len();
     }
@@ -256,24 +278,28 @@ fn segments_within(problem: &Problem<'_>, limits: Limits, cap: Option<usize>) ->
     }
     let by_start: Vec<Vec<(usize, Segment)>> = (0..frames - 1)
         .into_par_iter()
-        .map(|start| {
-            if let Some(progress) = &problem.progress {
-                progress.inc(1);
-            }
-            let last = cap.map_or(frames - 1, |cap| (start + cap).min(frames - 1));
-            (start + 1..=last)
-                .filter_map(|end| {
-                    let error = segment_within(problem, root.as_ref(), start, end, limits)?;
-                    Some((
-                        end,
-                        Segment {
-                            start,
-                            squared: error.squared,
-                        },
-                    ))
-                })
-                .collect()
-        })
+        .map_init(
+            || problem.scratch(),
+            |scratch, start| {
+                if let Some(progress) = &problem.progress {
+                    progress.inc(1);
+                }
+                let last = cap.map_or(frames - 1, |cap| (start + cap).min(frames - 1));
+                (start + 1..=last)
+                    .filter_map(|end| {
+                        let error =
+                            segment_within(problem, root.as_ref(), start, end, limits, scratch)?;
+                        Some((
+                            end,
+                            Segment {
+                                start,
+                                squared: error.squared,
+                            },
+                        ))
+                    })
+                    .collect()
+            },
+        )
         .collect();
     let mut by_end = vec![Vec::new(); frames];
     for (end, segment) in by_start.into_iter().flatten() {
@@ -285,30 +311,221 @@ fn segments_within(problem: &Problem<'_>, limits: Limits, cap: Option<usize>) ->
 /// The fewest keys that keep every joint of every frame within `bound` cm
 /// (among as few, the least summed squared error), for a scheme where
 /// [`is_exact`] holds.
+///
+/// The same path as a shortest path over every feasible segment, found
+/// with fewer evaluations: first the fewest keys from frame 0 to each
+/// frame and from each frame to the last, by breadth-first sweeps that stop
+/// at a frame's first feasible segment; then the least summed squared error
+/// over the frames on some shortest path only (see [`least_squared_path`]).
 pub fn fewest_keys(problem: &Problem<'_>, bound: f64) -> Vec<usize> {
     let limits = Limits {
         worst: bound,
         squared: f64::INFINITY,
     };
-    let segments = segments_within(problem, limits, None);
-    // best[j]: (keys, summed squared error) of the best path from 0 to j.
+    let root = RootBound::new(problem);
+    let search = Search {
+        problem,
+        limits,
+        candidates: Candidates::new(problem, root.as_ref(), bound),
+    };
     let frames = problem.frame_count();
-    let mut best = vec![(usize::MAX, f64::INFINITY); frames];
-    let mut previous = vec![0usize; frames];
-    best[0] = (1, 0.0);
-    for end in 1..frames {
-        for segment in &segments[end] {
-            let (keys, squared) = best[segment.start];
-            let candidate = (keys + 1, squared + segment.squared);
-            if candidate.0 < best[end].0
-                || (candidate.0 == best[end].0 && candidate.1 < best[end].1)
-            {
-                best[end] = candidate;
-                previous[end] = segment.start;
+    if let Some(progress) = &problem.progress {
+        progress.set_length(3 * (frames as u64 - 1));
+        progress.set_position(0);
+        progress.set_message(format!("fewest keys, {}", problem.scheme));
+    }
+    let from_first = search.key_counts(Direction::FromFirst);
+    let to_last = search.key_counts(Direction::ToLast);
+    let fewest = from_first[frames - 1];
+    let on_path: Vec<bool> = (0..frames)
+        .map(|frame| from_first[frame] + to_last[frame] == fewest + 1)
+        .collect();
+    search.least_squared_path(&from_first, &on_path)
+}
+
+/// What the bound search reads: the problem, its limits, and the segments
+/// the root bound leaves.
+struct Search<'p> {
+    problem: &'p Problem<'p>,
+    limits: Limits,
+    candidates: Candidates,
+}
+
+/// The segments two or more frames long that the root bound does not rule
+/// out, by start (their ends, increasing) and by end (their starts,
+/// increasing). A segment one frame long has no inside frame: always
+/// feasible, with no error.
+struct Candidates {
+    ends: Vec<Vec<u32>>,
+    starts: Vec<Vec<u32>>,
+}
+
+impl Candidates {
+    fn new(problem: &Problem<'_>, root: Option<&RootBound>, bound: f64) -> Candidates {
+        let frames = problem.frame_count();
+        let ends: Vec<Vec<u32>> = (0..frames)
+            .into_par_iter()
+            .map(|start| {
+                (start + 2..frames)
+                    .filter(|&end| !root.is_some_and(|root| root.rules_out(start, end, bound)))
+                    .map(|end| end as u32)
+                    .collect()
+            })
+            .collect();
+        let mut starts = vec![Vec::new(); frames];
+        for (start, list) in ends.iter().enumerate() {
+            for &end in list {
+                starts[end as usize].push(start as u32);
             }
         }
+        Candidates { ends, starts }
     }
-    path_to(&previous, frames - 1)
+
+    /// The frames a segment from `frame` may reach (`FromFirst`: its ends)
+    /// or come from (`ToLast`: its starts), nearest first.
+    fn neighbours(&self, frame: usize, direction: Direction) -> Vec<usize> {
+        let (near, list) = match direction {
+            Direction::FromFirst => (frame + 1, &self.ends[frame]),
+            Direction::ToLast => (frame.wrapping_sub(1), &self.starts[frame]),
+        };
+        let mut all: Vec<usize> = list.iter().map(|&other| other as usize).collect();
+        if direction == Direction::ToLast {
+            all.reverse();
+        }
+        if near < self.ends.len() {
+            all.insert(0, near);
+        }
+        all
+    }
+}
+
+/// Which way [`Search::key_counts`] counts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Direction {
+    /// Keys from frame 0 to each frame.
+    FromFirst,
+    /// Keys from each frame to the last.
+    ToLast,
+}
+
+impl Search<'_> {
+    /// The fewest keys of a feasible path from frame 0 to each frame
+    /// (`FromFirst`) or from each frame to the last (`ToLast`), both ends
+    /// counted: breadth first, a level of keys at a time. A frame not yet
+    /// reached is reached from the level before by the first feasible
+    /// segment found (the shortest tried first); no other is evaluated.
+    fn key_counts(&self, direction: Direction) -> Vec<usize> {
+        let frames = self.problem.frame_count();
+        let origin = match direction {
+            Direction::FromFirst => 0,
+            Direction::ToLast => frames - 1,
+        };
+        let mut counts = vec![0usize; frames];
+        counts[origin] = 1;
+        let mut level = vec![origin];
+        while !level.is_empty() {
+            let keys = counts[level[0]] + 1;
+            // Each frame not yet reached, with the level's frames that may reach it.
+            let mut sources = std::collections::BTreeMap::<usize, Vec<usize>>::new();
+            for &frame in &level {
+                for other in self.candidates.neighbours(frame, direction) {
+                    if counts[other] == 0 {
+                        sources.entry(other).or_default().push(frame);
+                    }
+                }
+            }
+            let sources: Vec<(usize, Vec<usize>)> = sources.into_iter().collect();
+            level = sources
+                .par_iter()
+                .map_init(
+                    || self.problem.scratch(),
+                    |scratch, (target, from)| {
+                        let mut from = from.clone();
+                        from.sort_by_key(|&source| source.abs_diff(*target));
+                        let feasible = |&source: &usize| {
+                            let (start, end) = (source.min(*target), source.max(*target));
+                            frames_within(self.problem, start, end, self.limits, scratch).is_some()
+                        };
+                        from.iter().any(feasible).then_some(*target)
+                    },
+                )
+                .flatten()
+                .collect();
+            for &frame in &level {
+                counts[frame] = keys;
+            }
+            if let Some(progress) = &self.problem.progress {
+                progress.inc(level.len() as u64);
+            }
+        }
+        counts
+    }
+
+    /// Among the paths of the fewest keys, the one of least summed squared
+    /// error (of equal ones, at each frame the one from the earliest key):
+    /// the shortest path's recurrence, over the frames on some shortest path
+    /// only (`on_path`, with `counts` the keys from frame 0). The best path
+    /// to such a frame comes from frames one key nearer frame 0, and each of
+    /// those with a feasible segment to it is on a shortest path too; so
+    /// these frames' best paths are the ones over every segment, and the
+    /// last frame's is the answer.
+    fn least_squared_path(&self, counts: &[usize], on_path: &[bool]) -> Vec<usize> {
+        let frames = self.problem.frame_count();
+        let fewest = counts[frames - 1];
+        let mut levels = vec![Vec::new(); fewest + 1];
+        for frame in (0..frames).filter(|&frame| on_path[frame]) {
+            levels[counts[frame]].push(frame);
+        }
+        let mut best = vec![f64::INFINITY; frames];
+        let mut previous = vec![0usize; frames];
+        best[0] = 0.0;
+        for (keys, level) in levels.iter().enumerate().skip(2) {
+            let segments =
+                self.segments_into(level, |start| on_path[start] && counts[start] == keys - 1);
+            for (&(end, start), squared) in segments.iter().zip(self.squared_errors(&segments)) {
+                let Some(squared) = squared else { continue };
+                let candidate = best[start] + squared;
+                if candidate < best[end] {
+                    best[end] = candidate;
+                    previous[end] = start;
+                }
+            }
+            if let Some(progress) = &self.problem.progress {
+                progress.inc(level.len() as u64);
+            }
+        }
+        path_to(&previous, frames - 1)
+    }
+}
+
+impl Search<'_> {
+    /// The candidate segments (end, start) into the frames `ends` from the
+    /// starts `from` allows, by end and then start.
+    fn segments_into(&self, ends: &[usize], from: impl Fn(usize) -> bool) -> Vec<(usize, usize)> {
+        let mut segments = Vec::new();
+        for &end in ends {
+            let mut starts = self.candidates.neighbours(end, Direction::ToLast);
+            starts.retain(|&start| from(start));
+            starts.sort_unstable();
+            segments.extend(starts.into_iter().map(|start| (end, start)));
+        }
+        segments
+    }
+
+    /// Each segment's summed squared error, or `None` where it breaks the
+    /// limits (in parallel).
+    fn squared_errors(&self, segments: &[(usize, usize)]) -> Vec<Option<f64>> {
+        segments
+            .par_iter()
+            .map_init(
+                || self.problem.scratch(),
+                |scratch, &(end, start)| {
+                    frames_within(self.problem, start, end, self.limits, scratch)
+                        .map(|error| error.squared)
+                },
+            )
+            .collect()
+    }
 }
 
 /// How far apart keys may be for [`least_squared_error`]; a placement with a
