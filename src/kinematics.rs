@@ -260,3 +260,94 @@ impl Kinematics {
             .collect()
     }
 }
+
+/// Forward kinematics of an ASF skeleton in each joint's own axis frame, for
+/// evaluating many poses fast: with `V_j = W_j · C_j`,
+/// `V_j = V_p · (C_p⁻¹ · C_j) · M_j` (`V_root = C · M`) and the segment's end
+/// `p_j = p_p + V_j · (C_j⁻¹ · v_j)`. In exact arithmetic these are
+/// [`Kinematics::solve_rotations_into`]'s positions, with one matrix product
+/// fewer per joint and `M_j` applied axis by axis by the caller; they round
+/// differently (by about 1e-15 of the skeleton's size).
+#[derive(Clone, Debug)]
+pub struct AxisChain {
+    /// Parents first.
+    joints: Vec<ChainJoint>,
+    /// Each End Site's joint and its offset in the joint's axis frame.
+    end_sites: Vec<(usize, DVec3)>,
+    bones: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct ChainJoint {
+    bone: usize,
+    parent: Option<usize>,
+    /// `C_p⁻¹ · C_j` (the root: `C`).
+    relative: DMat3,
+    /// `C_j⁻¹ · v_j`.
+    segment: DVec3,
+}
+
+impl Kinematics {
+    /// The [`AxisChain`] of an ASF skeleton; `None` for BVH, whose segments
+    /// turn with the parent's frame.
+    pub fn axis_chain(&self) -> Option<AxisChain> {
+        if self.segment_frame != SegmentFrame::Own {
+            return None;
+        }
+        let joints = self
+            .parents_first
+            .iter()
+            .map(|&bone| {
+                let (axis, inverse) = self.axis[bone]?;
+                let relative = match self.parent[bone] {
+                    Some(parent) => self.axis[parent]?.1 * axis,
+                    None => axis,
+                };
+                Some(ChainJoint {
+                    bone,
+                    parent: self.parent[bone],
+                    relative,
+                    segment: inverse * self.rest_vector[bone],
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        let end_sites = self
+            .end_sites
+            .iter()
+            .map(|&(joint, offset)| Some((joint, self.axis[joint]?.1 * offset)))
+            .collect::<Option<Vec<_>>>()?;
+        Some(AxisChain {
+            joints,
+            end_sites,
+            bones: self.parent.len(),
+        })
+    }
+}
+
+impl AxisChain {
+    /// Every point's position (joints by index, then End Sites) into `ends`
+    /// for the root translation `translation`, where `turn(bone, m)` is
+    /// `m · M_bone`; `frames` holds each joint's `V`.
+    pub fn solve(
+        &self,
+        translation: DVec3,
+        mut turn: impl FnMut(usize, DMat3) -> DMat3,
+        frames: &mut Vec<DMat3>,
+        ends: &mut Vec<DVec3>,
+    ) {
+        frames.resize(self.bones, DMat3::IDENTITY);
+        ends.resize(self.bones + self.end_sites.len(), DVec3::ZERO);
+        for joint in &self.joints {
+            let (base, start) = match joint.parent {
+                Some(parent) => (frames[parent] * joint.relative, ends[parent]),
+                None => (joint.relative, translation),
+            };
+            let frame = turn(joint.bone, base);
+            frames[joint.bone] = frame;
+            ends[joint.bone] = start + frame * joint.segment;
+        }
+        for (site, &(joint, offset)) in self.end_sites.iter().enumerate() {
+            ends[self.bones + site] = ends[joint] + frames[joint] * offset;
+        }
+    }
+}

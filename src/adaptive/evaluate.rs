@@ -9,14 +9,15 @@ use std::cell::Cell;
 
 use glam::{DMat3, DQuat, DVec3};
 
-use crate::interpolation::euler::LinearCurve;
+use crate::interpolation::euler::{LinearCurve, lerp};
+use crate::interpolation::quaternion::SlerpCurve;
 use crate::interpolation::{
-    ChannelCurve, ChannelRule, KeySpacing, QuaternionRule, RotationRule, Scheme, SchemeInfo,
-    SegmentPoint,
+    ChannelCurve, ChannelRule, KeySpacing, QuaternionRule, RotationCurve, RotationRule, Scheme,
+    SchemeInfo, SegmentPoint,
 };
-use crate::kinematics::{BonePlacement, Kinematics};
+use crate::kinematics::{AxisChain, BonePlacement, Kinematics};
 use crate::motion::Motion;
-use crate::rotation::{Axis, AxisOrder};
+use crate::rotation::{Axis, AxisOrder, SlerpArc};
 use crate::skeleton::{ROOT, Skeleton};
 
 /// A frame's joint-position error: every point (each ASF bone's end point,
@@ -48,6 +49,23 @@ pub struct Scratch {
     /// `M_b` of the bones without dofs: the identity.
     local: Vec<DMat3>,
     placements: Cell<Vec<BonePlacement>>,
+    /// The fast kernel's segment: root translation keys, per moving bone
+    /// its angles' keys (radians, in its axis order) or its arc, and room
+    /// for a pose.
+    fast_translation: [DVec3; 2],
+    fast_angles: Vec<[AngleKeys; 3]>,
+    fast_arcs: Vec<SlerpArc>,
+    fast_turns: Vec<[(f64, f64); 3]>,
+    fast_frames: Vec<DMat3>,
+    fast_ends: Vec<DVec3>,
+}
+
+/// One Euler angle's keys on a segment, radians; `None` where both are 0
+/// (no turn at all).
+#[derive(Clone, Copy, Debug)]
+struct AngleKeys {
+    axis: Axis,
+    keys: Option<(f64, f64)>,
 }
 
 /// One axis's rotation ([`Axis::rotation`]), kept for the last angle asked.
@@ -95,6 +113,8 @@ pub struct Problem<'a> {
     /// Input rotations as quaternions, frame-major over `moving` (quaternion
     /// schemes only).
     input_rotations: Vec<DQuat>,
+    /// The fast kernel, where the scheme and skeleton allow it.
+    fast: Option<Fast>,
     /// Where the exact search counts the first keys it has done, if anywhere.
     pub progress: Option<indicatif::ProgressBar>,
 }
@@ -128,7 +148,9 @@ impl<'a> Problem<'a> {
         } else {
             Vec::new()
         };
+        let fast = Fast::new(&kinematics, scheme.info());
         Problem {
+            fast,
             skeleton,
             motion,
             scheme,
@@ -391,5 +413,231 @@ impl<'a> Problem<'a> {
     /// Points per frame (for RMS over points and frames).
     pub fn joints_per_frame(&self) -> usize {
         self.kinematics.point_count()
+    }
+}
+
+/// How far the fast kernel's point distances may be from the reference's,
+/// cm. The two differ only by rounding (a reassociated matrix chain, about
+/// 1e-12 cm on a human skeleton); a decision clear by this much is the
+/// reference's decision.
+pub const FAST_MARGIN_CM: f64 = 1e-6;
+
+/// What the fast kernel says of a segment against a bound on every joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FastCheck {
+    /// Some frame is over the bound by more than [`FAST_MARGIN_CM`].
+    Over,
+    /// Every frame is within the bound by more than the margin; the summed
+    /// squared error is within `margin` cm² of the reference's.
+    Within { squared: f64, margin: f64 },
+    /// Too near the bound to tell: ask the reference.
+    Near,
+}
+
+/// The fast kernel for linear Euler and SLERP on ASF skeletons: the same
+/// interpolated rotations, posed by [`AxisChain`] with each Euler axis
+/// applied as its own rotation.
+struct Fast {
+    chain: AxisChain,
+    slerp: bool,
+}
+
+impl Fast {
+    fn new(kinematics: &Kinematics, info: &SchemeInfo) -> Option<Fast> {
+        if info.translation.curve != LinearCurve::NAME {
+            return None;
+        }
+        let slerp = match info.rotations {
+            RotationRule::EulerChannels(rule) if rule.curve == LinearCurve::NAME => false,
+            RotationRule::Quaternions(rule) if rule.curve == SlerpCurve::NAME => true,
+            _ => return None,
+        };
+        Some(Fast {
+            chain: kinematics.axis_chain()?,
+            slerp,
+        })
+    }
+}
+
+impl Problem<'_> {
+    /// The fast kernel's verdict on segment (`start`, `end`) against
+    /// `bound` cm (frames in order, the middle first), or `None` where the
+    /// scheme or skeleton has no fast kernel.
+    pub fn fast_check(
+        &self,
+        start: usize,
+        end: usize,
+        bound: f64,
+        scratch: &mut Scratch,
+    ) -> Option<FastCheck> {
+        let fast = self.fast.as_ref()?;
+        self.fast_prepare(fast, start, end, scratch);
+        let middle = (start + end) / 2;
+        let frames = std::iter::once(middle).chain((start + 1..end).filter(|&f| f != middle));
+        let mut total = FrameError::default();
+        for frame in frames {
+            let error = self.fast_error(fast, start, end, frame, scratch);
+            if error.max > bound + FAST_MARGIN_CM {
+                return Some(FastCheck::Over);
+            }
+            total.squared += error.squared;
+            total.max = total.max.max(error.max);
+        }
+        if total.max > bound - FAST_MARGIN_CM {
+            return Some(FastCheck::Near);
+        }
+        // |d² − d'²| ≤ 2·d·δ + δ² per point, and the sums' own rounding.
+        let points = ((end - start - 1) * self.joints_per_frame()) as f64;
+        let per_point = 2.0 * bound * FAST_MARGIN_CM + FAST_MARGIN_CM * FAST_MARGIN_CM;
+        Some(FastCheck::Within {
+            squared: total.squared,
+            margin: points * per_point + 1e-12 * (1.0 + total.squared),
+        })
+    }
+
+    /// The fast kernel's keys for segment (`start`, `end`).
+    fn fast_prepare(&self, fast: &Fast, start: usize, end: usize, scratch: &mut Scratch) {
+        let pose = |frame: usize| self.motion.pose(frame);
+        scratch.fast_translation = [pose(start).translation(0), pose(end).translation(0)];
+        let moving_count = self.moving.len();
+        scratch.fast_turns.resize(moving_count, [(0.0, 1.0); 3]);
+        if fast.slerp {
+            scratch.fast_arcs.clear();
+            scratch.fast_arcs.extend((0..moving_count).map(|slot| {
+                let key = |frame: usize| self.input_rotations[frame * moving_count + slot];
+                SlerpArc::new(key(start), key(end))
+            }));
+            return;
+        }
+        scratch.fast_angles.clear();
+        scratch.fast_angles.extend(self.moving.iter().map(|&bone| {
+            let (from, to) = (pose(start).rotation(bone), pose(end).rotation(bone));
+            let AxisOrder(axes) = self.motion.layout().joint(bone).order;
+            axes.map(|axis| {
+                let (a, b) = (from[axis.index()], to[axis.index()]);
+                AngleKeys {
+                    axis,
+                    keys: (a != 0.0 || b != 0.0).then_some((a, b)),
+                }
+            })
+        }));
+    }
+
+    /// Frame `frame`'s error by the fast kernel.
+    fn fast_error(
+        &self,
+        fast: &Fast,
+        start: usize,
+        end: usize,
+        frame: usize,
+        scratch: &mut Scratch,
+    ) -> FrameError {
+        let t = (frame - start) as f64 / (end - start) as f64;
+        let [from, to] = scratch.fast_translation;
+        let translation = from + (to - from) * t;
+        let mut frames = std::mem::take(&mut scratch.fast_frames);
+        let mut ends = std::mem::take(&mut scratch.fast_ends);
+        if fast.slerp {
+            let arcs = &scratch.fast_arcs;
+            let turn = |slot: usize, m: DMat3| m * DMat3::from_quat(arcs[slot].at(t));
+            fast.chain
+                .solve(translation, self.fast_turn(turn), &mut frames, &mut ends);
+        } else {
+            for (turns, angles) in scratch.fast_turns.iter_mut().zip(&scratch.fast_angles) {
+                for (turn, angle) in turns.iter_mut().zip(angles) {
+                    *turn = match angle.keys {
+                        Some((a, b)) => lerp(a, b, t).to_radians().sin_cos(),
+                        None => (0.0, 1.0),
+                    };
+                }
+            }
+            let (turns, angles) = (&scratch.fast_turns, &scratch.fast_angles);
+            let turn = |slot: usize, m: DMat3| euler_turn(m, &angles[slot], &turns[slot]);
+            fast.chain
+                .solve(translation, self.fast_turn(turn), &mut frames, &mut ends);
+        }
+        let error = self.compare_points(frame, &ends);
+        scratch.fast_frames = frames;
+        scratch.fast_ends = ends;
+        error
+    }
+
+    /// `turn` by moving slot, as [`AxisChain::solve`] asks it by bone.
+    fn fast_turn(&self, turn: impl Fn(usize, DMat3) -> DMat3) -> impl FnMut(usize, DMat3) -> DMat3 {
+        move |bone, m| match self.slot_of[bone] {
+            Some(slot) => turn(slot, m),
+            None => m,
+        }
+    }
+
+    /// The frame's error from its points' positions.
+    fn compare_points(&self, frame: usize, ends: &[DVec3]) -> FrameError {
+        let points = ends.len();
+        let input = &self.input_positions[frame * points..(frame + 1) * points];
+        let mut error = FrameError::default();
+        for (end, expected) in ends.iter().zip(input) {
+            let distance = (*end - *expected).length() * self.centimetres;
+            error.squared += distance * distance;
+            error.max = error.max.max(distance);
+        }
+        error
+    }
+}
+
+/// `m · M` for `M = R_third · R_second · R_first` (angles' sines and cosines
+/// by position in the axis order), one axis at a time; an axis that never
+/// turns is skipped.
+fn euler_turn(m: DMat3, angles: &[AngleKeys; 3], turns: &[(f64, f64); 3]) -> DMat3 {
+    let mut m = m;
+    for k in (0..3).rev() {
+        if angles[k].keys.is_some() {
+            m = axis_turn(m, angles[k].axis, turns[k]);
+        }
+    }
+    m
+}
+
+/// `m · R_axis(θ)` from `(sin θ, cos θ)`: two columns mixed, one kept.
+fn axis_turn(m: DMat3, axis: Axis, (s, c): (f64, f64)) -> DMat3 {
+    let (x, y, z) = (m.x_axis, m.y_axis, m.z_axis);
+    match axis {
+        Axis::X => DMat3::from_cols(x, y * c + z * s, z * c - y * s),
+        Axis::Y => DMat3::from_cols(x * c - z * s, y, x * s + z * c),
+        Axis::Z => DMat3::from_cols(x * c + y * s, y * c - x * s, z),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formats::{read_amc, read_asf};
+
+    /// Every frame of a few segments of the dance, both exact schemes: the
+    /// fast kernel's errors are the reference's to far within its margin.
+    #[test]
+    fn adaptive_fast_kernel_agrees_with_the_reference_far_within_its_margin() {
+        let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+        let skeleton = read_asf(data.join("131-dance.asf.gz")).unwrap();
+        let motion = read_amc(data.join("131_04-dance.amc.gz"), &skeleton).unwrap();
+        for scheme in [Scheme::LinearEuler, Scheme::Slerp] {
+            let problem = Problem::new(&skeleton, &motion, scheme);
+            let fast = problem.fast.as_ref().expect("a fast kernel for ASF");
+            let mut scratch = problem.scratch();
+            for (start, end) in [(0, 40), (100, 107), (500, 700), (1000, 1085)] {
+                let frames: Vec<usize> = (start + 1..end).collect();
+                let reference = problem.pair_errors(start, end, &frames);
+                problem.fast_prepare(fast, start, end, &mut scratch);
+                for (&frame, expected) in frames.iter().zip(&reference) {
+                    let error = problem.fast_error(fast, start, end, frame, &mut scratch);
+                    let slack = 1e-3 * FAST_MARGIN_CM;
+                    assert!((error.max - expected.max).abs() < slack, "{scheme} {frame}");
+                    let squared = (error.squared - expected.squared).abs();
+                    assert!(
+                        squared < slack * (1.0 + expected.squared),
+                        "{scheme} {frame}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -28,7 +28,7 @@
 
 use rayon::prelude::*;
 
-use super::evaluate::Scratch;
+use super::evaluate::{FastCheck, Scratch};
 use super::{FrameError, Problem};
 use crate::interpolation::Scheme;
 
@@ -442,11 +442,11 @@ impl Search<'_> {
                     |scratch, (target, from)| {
                         let mut from = from.clone();
                         from.sort_by_key(|&source| source.abs_diff(*target));
-                        let feasible = |&source: &usize| {
+                        let mut feasible = |&source: &usize| {
                             let (start, end) = (source.min(*target), source.max(*target));
-                            frames_within(self.problem, start, end, self.limits, scratch).is_some()
+                            self.feasible(start, end, scratch)
                         };
-                        from.iter().any(feasible).then_some(*target)
+                        from.iter().any(&mut feasible).then_some(*target)
                     },
                 )
                 .flatten()
@@ -482,11 +482,24 @@ impl Search<'_> {
         for (keys, level) in levels.iter().enumerate().skip(2) {
             let segments =
                 self.segments_into(level, |start| on_path[start] && counts[start] == keys - 1);
-            for (&(end, start), squared) in segments.iter().zip(self.squared_errors(&segments)) {
-                let Some(squared) = squared else { continue };
-                let candidate = best[start] + squared;
-                if candidate < best[end] {
-                    best[end] = candidate;
+            let outcomes = self.outcomes(&segments);
+            let mut groups: Vec<(usize, Vec<(usize, Outcome)>)> = Vec::new();
+            for (&(end, start), outcome) in segments.iter().zip(outcomes) {
+                match groups.last_mut() {
+                    Some((last, group)) if *last == end => group.push((start, outcome)),
+                    _ => groups.push((end, vec![(start, outcome)])),
+                }
+            }
+            let winners: Vec<Option<(usize, f64)>> = groups
+                .par_iter()
+                .map_init(
+                    || self.problem.scratch(),
+                    |scratch, (end, candidates)| self.winner(*end, candidates, &best, scratch),
+                )
+                .collect();
+            for (&(end, _), winner) in groups.iter().zip(winners) {
+                if let Some((start, total)) = winner {
+                    best[end] = total;
                     previous[end] = start;
                 }
             }
@@ -512,19 +525,130 @@ impl Search<'_> {
         segments
     }
 
-    /// Each segment's summed squared error, or `None` where it breaks the
-    /// limits (in parallel).
-    fn squared_errors(&self, segments: &[(usize, usize)]) -> Vec<Option<f64>> {
+    /// Whether segment (`start`, `end`) keeps every joint within the bound:
+    /// by the fast kernel where it tells clearly, else by the reference.
+    fn feasible(&self, start: usize, end: usize, scratch: &mut Scratch) -> bool {
+        if end - start < 2 {
+            return true;
+        }
+        match self
+            .problem
+            .fast_check(start, end, self.limits.worst, scratch)
+        {
+            Some(FastCheck::Over) => false,
+            Some(FastCheck::Within { .. }) => true,
+            Some(FastCheck::Near) | None => {
+                frames_within(self.problem, start, end, self.limits, scratch).is_some()
+            }
+        }
+    }
+
+    /// What is known of each segment's error (in parallel): the fast
+    /// kernel's estimate where it tells clearly, else the reference's.
+    fn outcomes(&self, segments: &[(usize, usize)]) -> Vec<Outcome> {
         segments
             .par_iter()
             .map_init(
                 || self.problem.scratch(),
                 |scratch, &(end, start)| {
-                    frames_within(self.problem, start, end, self.limits, scratch)
-                        .map(|error| error.squared)
+                    if end - start < 2 {
+                        return Outcome::Exact(0.0);
+                    }
+                    match self
+                        .problem
+                        .fast_check(start, end, self.limits.worst, scratch)
+                    {
+                        Some(FastCheck::Over) => Outcome::Out,
+                        Some(FastCheck::Within { squared, margin }) => {
+                            Outcome::Estimate { squared, margin }
+                        }
+                        Some(FastCheck::Near) | None => {
+                            match frames_within(self.problem, start, end, self.limits, scratch) {
+                                Some(error) => Outcome::Exact(error.squared),
+                                None => Outcome::Out,
+                            }
+                        }
+                    }
                 },
             )
             .collect()
+    }
+
+    /// The start of the least total into `end` (`best` at the start plus
+    /// the segment's summed squared error) among `candidates` (increasing
+    /// starts), the earliest of equal ones: what the recurrence over every
+    /// segment picks, with the reference's sums. A candidate whose estimate
+    /// is surely above another's total is passed over; the others are
+    /// evaluated by the reference. `None` if none is feasible.
+    fn winner(
+        &self,
+        end: usize,
+        candidates: &[(usize, Outcome)],
+        best: &[f64],
+        scratch: &mut Scratch,
+    ) -> Option<(usize, f64)> {
+        let ranges: Vec<Option<(f64, f64)>> = candidates
+            .iter()
+            .map(|&(start, outcome)| outcome.total_range(best[start]))
+            .collect();
+        let ceiling = ranges
+            .iter()
+            .flatten()
+            .map(|range| range.1)
+            .fold(f64::INFINITY, f64::min);
+        // Passing over relies on the margins; should they ever fail, every
+        // candidate is evaluated.
+        for ceiling in [ceiling, f64::INFINITY] {
+            let mut winner: Option<(usize, f64)> = None;
+            for (&(start, outcome), range) in candidates.iter().zip(&ranges) {
+                if !range.is_some_and(|(low, _)| low <= ceiling) {
+                    continue;
+                }
+                let squared = match outcome {
+                    Outcome::Exact(squared) => Some(squared),
+                    _ => frames_within(self.problem, start, end, self.limits, scratch)
+                        .map(|error| error.squared),
+                };
+                let Some(total) = squared.map(|squared| best[start] + squared) else {
+                    continue;
+                };
+                if winner.is_none_or(|(_, least)| total < least) {
+                    winner = Some((start, total));
+                }
+            }
+            if winner.is_some() {
+                return winner;
+            }
+        }
+        None
+    }
+}
+
+/// What is known of a segment's summed squared error.
+#[derive(Clone, Copy, Debug)]
+enum Outcome {
+    /// Some frame breaks the limits.
+    Out,
+    /// The reference's sum.
+    Exact(f64),
+    /// Within the limits; the fast kernel's sum, within `margin` of the
+    /// reference's.
+    Estimate { squared: f64, margin: f64 },
+}
+
+impl Outcome {
+    /// The range the total `before + squared` lies in, as the reference
+    /// adds it; `None` when out.
+    fn total_range(self, before: f64) -> Option<(f64, f64)> {
+        match self {
+            Outcome::Out => None,
+            Outcome::Exact(squared) => Some((before + squared, before + squared)),
+            Outcome::Estimate { squared, margin } => {
+                let total = before + squared;
+                let margin = margin + 1e-12 * total.abs();
+                Some((total - margin, total + margin))
+            }
+        }
     }
 }
 
