@@ -17,7 +17,7 @@ use crate::interpolation::{
 };
 use crate::kinematics::{AxisChain, BonePlacement, Kinematics};
 use crate::motion::Motion;
-use crate::rotation::{Axis, AxisOrder, SlerpArc};
+use crate::rotation::{Axis, AxisOrder, SlerpArc, same_hemisphere};
 use crate::skeleton::{ROOT, Skeleton};
 
 /// A frame's joint-position error: every point (each ASF bone's end point,
@@ -54,8 +54,9 @@ pub struct Scratch {
     /// for a pose.
     fast_translation: [DVec3; 2],
     fast_angles: Vec<[AngleKeys; 3]>,
-    fast_arcs: Vec<SlerpArc>,
-    fast_turns: Vec<[(f64, f64); 3]>,
+    fast_arcs: Vec<ArcKeys>,
+    /// Per Euler angle (three a bone) or per arc, its turn at this frame.
+    fast_rotors: Vec<Rotor>,
     fast_frames: Vec<DMat3>,
     fast_ends: Vec<DVec3>,
 }
@@ -461,8 +462,8 @@ impl Fast {
 
 impl Problem<'_> {
     /// The fast kernel's verdict on segment (`start`, `end`) against
-    /// `bound` cm (frames in order, the middle first), or `None` where the
-    /// scheme or skeleton has no fast kernel.
+    /// `bound` cm (the middle frame first, then the others in order), or
+    /// `None` where the scheme or skeleton has no fast kernel.
     pub fn fast_check(
         &self,
         start: usize,
@@ -473,15 +474,21 @@ impl Problem<'_> {
         let fast = self.fast.as_ref()?;
         self.fast_prepare(fast, start, end, scratch);
         let middle = (start + end) / 2;
-        let frames = std::iter::once(middle).chain((start + 1..end).filter(|&f| f != middle));
-        let mut total = FrameError::default();
-        for frame in frames {
-            let error = self.fast_error(fast, start, end, frame, scratch);
-            if error.max > bound + FAST_MARGIN_CM {
-                return Some(FastCheck::Over);
-            }
-            total.squared += error.squared;
-            total.max = total.max.max(error.max);
+        self.fast_seed(fast, start, end, middle, scratch);
+        let mut total = self.fast_error(fast, start, end, middle, scratch);
+        let mut over = total.max > bound + FAST_MARGIN_CM;
+        if !over {
+            self.fast_sweep(fast, start, end, scratch, |frame, error| {
+                if frame != middle {
+                    total.squared += error.squared;
+                    total.max = total.max.max(error.max);
+                }
+                over = total.max > bound + FAST_MARGIN_CM;
+                !over
+            });
+        }
+        if over {
+            return Some(FastCheck::Over);
         }
         if total.max > bound - FAST_MARGIN_CM {
             return Some(FastCheck::Near);
@@ -495,18 +502,47 @@ impl Problem<'_> {
         })
     }
 
+    /// Every frame inside the segment in order, posed by the fast kernel
+    /// (its turns stepped from frame to frame, seeded afresh every
+    /// [`RESEED`] frames), until `visit` says stop.
+    fn fast_sweep(
+        &self,
+        fast: &Fast,
+        start: usize,
+        end: usize,
+        scratch: &mut Scratch,
+        mut visit: impl FnMut(usize, FrameError) -> bool,
+    ) {
+        for frame in start + 1..end {
+            if (frame - start - 1).is_multiple_of(RESEED) {
+                self.fast_seed(fast, start, end, frame, scratch);
+            } else {
+                scratch.fast_rotors.iter_mut().for_each(Rotor::step);
+            }
+            if !visit(frame, self.fast_error(fast, start, end, frame, scratch)) {
+                return;
+            }
+        }
+    }
+
     /// The fast kernel's keys for segment (`start`, `end`).
     fn fast_prepare(&self, fast: &Fast, start: usize, end: usize, scratch: &mut Scratch) {
         let pose = |frame: usize| self.motion.pose(frame);
         scratch.fast_translation = [pose(start).translation(0), pose(end).translation(0)];
-        let moving_count = self.moving.len();
-        scratch.fast_turns.resize(moving_count, [(0.0, 1.0); 3]);
+        let span = (end - start) as f64;
+        scratch.fast_rotors.clear();
         if fast.slerp {
+            let moving_count = self.moving.len();
             scratch.fast_arcs.clear();
             scratch.fast_arcs.extend((0..moving_count).map(|slot| {
                 let key = |frame: usize| self.input_rotations[frame * moving_count + slot];
-                SlerpArc::new(key(start), key(end))
+                ArcKeys::new(key(start), key(end))
             }));
+            let steps = scratch
+                .fast_arcs
+                .iter()
+                .map(|arc| arc.theta.unwrap_or(0.0) / span);
+            scratch.fast_rotors.extend(steps.map(Rotor::new));
             return;
         }
         scratch.fast_angles.clear();
@@ -521,9 +557,43 @@ impl Problem<'_> {
                 }
             })
         }));
+        let steps = scratch
+            .fast_angles
+            .iter()
+            .flatten()
+            .map(|angle| match angle.keys {
+                Some((a, b)) => (b - a).to_radians() / span,
+                None => 0.0,
+            });
+        scratch.fast_rotors.extend(steps.map(Rotor::new));
     }
 
-    /// Frame `frame`'s error by the fast kernel.
+    /// Sets every turn to its value at `frame` (sine and cosine of the
+    /// interpolated angle).
+    fn fast_seed(
+        &self,
+        fast: &Fast,
+        start: usize,
+        end: usize,
+        frame: usize,
+        scratch: &mut Scratch,
+    ) {
+        let t = (frame - start) as f64 / (end - start) as f64;
+        if fast.slerp {
+            for (rotor, arc) in scratch.fast_rotors.iter_mut().zip(&scratch.fast_arcs) {
+                rotor.seed(t * arc.theta.unwrap_or(0.0));
+            }
+            return;
+        }
+        let angles = scratch.fast_angles.iter().flatten();
+        for (rotor, angle) in scratch.fast_rotors.iter_mut().zip(angles) {
+            if let Some((a, b)) = angle.keys {
+                rotor.seed(lerp(a, b, t).to_radians());
+            }
+        }
+    }
+
+    /// Frame `frame`'s error by the fast kernel, from its turns as they are.
     fn fast_error(
         &self,
         fast: &Fast,
@@ -537,22 +607,18 @@ impl Problem<'_> {
         let translation = from + (to - from) * t;
         let mut frames = std::mem::take(&mut scratch.fast_frames);
         let mut ends = std::mem::take(&mut scratch.fast_ends);
+        let rotors = &scratch.fast_rotors;
         if fast.slerp {
             let arcs = &scratch.fast_arcs;
-            let turn = |slot: usize, m: DMat3| m * DMat3::from_quat(arcs[slot].at(t));
+            let turn =
+                |slot: usize, m: DMat3| m * DMat3::from_quat(arcs[slot].at(t, &rotors[slot]));
             fast.chain
                 .solve(translation, self.fast_turn(turn), &mut frames, &mut ends);
         } else {
-            for (turns, angles) in scratch.fast_turns.iter_mut().zip(&scratch.fast_angles) {
-                for (turn, angle) in turns.iter_mut().zip(angles) {
-                    *turn = match angle.keys {
-                        Some((a, b)) => lerp(a, b, t).to_radians().sin_cos(),
-                        None => (0.0, 1.0),
-                    };
-                }
-            }
-            let (turns, angles) = (&scratch.fast_turns, &scratch.fast_angles);
-            let turn = |slot: usize, m: DMat3| euler_turn(m, &angles[slot], &turns[slot]);
+            let angles = &scratch.fast_angles;
+            let turn = |slot: usize, m: DMat3| {
+                euler_turn(m, &angles[slot], &rotors[3 * slot..3 * slot + 3])
+            };
             fast.chain
                 .solve(translation, self.fast_turn(turn), &mut frames, &mut ends);
         }
@@ -584,14 +650,92 @@ impl Problem<'_> {
     }
 }
 
+/// How many frames the fast kernel steps its turns before computing them
+/// afresh: the drift of stepping stays a few dozen roundings.
+const RESEED: usize = 32;
+
+/// The sine and cosine of an angle that grows by a fixed step per frame,
+/// stepped by the angle-sum formulas (no `sin_cos` per frame).
+#[derive(Clone, Copy, Debug)]
+struct Rotor {
+    sin: f64,
+    cos: f64,
+    step_sin: f64,
+    step_cos: f64,
+}
+
+impl Rotor {
+    fn new(step: f64) -> Rotor {
+        let (step_sin, step_cos) = step.sin_cos();
+        Rotor {
+            sin: 0.0,
+            cos: 1.0,
+            step_sin,
+            step_cos,
+        }
+    }
+
+    fn seed(&mut self, angle: f64) {
+        (self.sin, self.cos) = angle.sin_cos();
+    }
+
+    fn step(&mut self) {
+        let (sin, cos) = (self.sin, self.cos);
+        self.sin = sin * self.step_cos + cos * self.step_sin;
+        self.cos = cos * self.step_cos - sin * self.step_sin;
+    }
+}
+
+/// One bone's arc on a segment: the reference [`SlerpArc`], and where the
+/// arc is neither tiny nor a half turn, its angle θ and what
+/// `sin((1−u)θ)/sin θ · from + sin(uθ)/sin θ · to` needs besides `uθ`.
+struct ArcKeys {
+    arc: SlerpArc,
+    from: DQuat,
+    to: DQuat,
+    theta: Option<f64>,
+    cos_theta: f64,
+    inverse_sin: f64,
+}
+
+impl ArcKeys {
+    fn new(from: DQuat, to: DQuat) -> ArcKeys {
+        let arc = SlerpArc::new(from, to);
+        let to = same_hemisphere(to, from);
+        let (half_cos, half_sin) = ((from + to).length(), (from - to).length());
+        let theta = 2.0 * half_sin.atan2(half_cos);
+        // Far from SlerpArc's own special cases (nlerp, opposite keys).
+        let regular = half_cos > 1e-6 && theta > 1e-6;
+        let (sin_theta, cos_theta) = theta.sin_cos();
+        ArcKeys {
+            arc,
+            from,
+            to,
+            theta: regular.then_some(theta),
+            cos_theta,
+            inverse_sin: 1.0 / sin_theta,
+        }
+    }
+
+    /// The rotation at `t`, `rotor` holding the sine and cosine of `tθ`.
+    fn at(&self, t: f64, rotor: &Rotor) -> DQuat {
+        if self.theta.is_none() {
+            return self.arc.at(t);
+        }
+        let to_weight = rotor.sin * self.inverse_sin;
+        let from_weight = rotor.cos - self.cos_theta * to_weight;
+        self.from * from_weight + self.to * to_weight
+    }
+}
+
 /// `m · M` for `M = R_third · R_second · R_first` (angles' sines and cosines
 /// by position in the axis order), one axis at a time; an axis that never
 /// turns is skipped.
-fn euler_turn(m: DMat3, angles: &[AngleKeys; 3], turns: &[(f64, f64); 3]) -> DMat3 {
+fn euler_turn(m: DMat3, angles: &[AngleKeys; 3], turns: &[Rotor]) -> DMat3 {
     let mut m = m;
     for k in (0..3).rev() {
         if angles[k].keys.is_some() {
-            m = axis_turn(m, angles[k].axis, turns[k]);
+            m = axis_turn(m, angles[k].axis, (turns[k].sin, turns[k].cos));
         }
     }
     m
@@ -627,8 +771,9 @@ mod tests {
                 let frames: Vec<usize> = (start + 1..end).collect();
                 let reference = problem.pair_errors(start, end, &frames);
                 problem.fast_prepare(fast, start, end, &mut scratch);
-                for (&frame, expected) in frames.iter().zip(&reference) {
-                    let error = problem.fast_error(fast, start, end, frame, &mut scratch);
+                let mut checked = 0;
+                problem.fast_sweep(fast, start, end, &mut scratch, |frame, error| {
+                    let expected = reference[frame - start - 1];
                     let slack = 1e-3 * FAST_MARGIN_CM;
                     assert!((error.max - expected.max).abs() < slack, "{scheme} {frame}");
                     let squared = (error.squared - expected.squared).abs();
@@ -636,7 +781,10 @@ mod tests {
                         squared < slack * (1.0 + expected.squared),
                         "{scheme} {frame}"
                     );
-                }
+                    checked += 1;
+                    true
+                });
+                assert_eq!(checked, frames.len());
             }
         }
     }
