@@ -281,8 +281,9 @@ pub struct AxisChain {
 struct ChainJoint {
     bone: usize,
     parent: Option<usize>,
-    /// `C_p⁻¹ · C_j` (the root: `C`).
-    relative: DMat3,
+    /// `C_p⁻¹ · C_j` (the root: `C`); `None` for the identity, where the
+    /// joint's axis frame is its parent's.
+    relative: Option<DMat3>,
     /// `C_j⁻¹ · v_j`.
     segment: DVec3,
 }
@@ -300,8 +301,11 @@ impl Kinematics {
             .map(|&bone| {
                 let (axis, inverse) = self.axis[bone]?;
                 let relative = match self.parent[bone] {
-                    Some(parent) => self.axis[parent]?.1 * axis,
-                    None => axis,
+                    Some(parent) => {
+                        let (parent_axis, parent_inverse) = self.axis[parent]?;
+                        (parent_axis != axis).then_some(parent_inverse * axis)
+                    }
+                    None => Some(axis),
                 };
                 Some(ChainJoint {
                     bone,
@@ -338,9 +342,14 @@ impl AxisChain {
         frames.resize(self.bones, DMat3::IDENTITY);
         ends.resize(self.bones + self.end_sites.len(), DVec3::ZERO);
         for joint in &self.joints {
-            let (base, start) = match joint.parent {
-                Some(parent) => (frames[parent] * joint.relative, ends[parent]),
-                None => (joint.relative, translation),
+            let (parent_frame, start) = match joint.parent {
+                Some(parent) => (frames[parent], ends[parent]),
+                None => (DMat3::IDENTITY, translation),
+            };
+            let base = match joint.relative {
+                Some(relative) if joint.parent.is_some() => parent_frame * relative,
+                Some(relative) => relative,
+                None => parent_frame,
             };
             let frame = turn(joint.bone, base);
             frames[joint.bone] = frame;

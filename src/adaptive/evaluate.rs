@@ -55,8 +55,10 @@ pub struct Scratch {
     fast_translation: [DVec3; 2],
     fast_angles: Vec<[AngleKeys; 3]>,
     fast_arcs: Vec<ArcKeys>,
-    /// Per Euler angle (three a bone) or per arc, its turn at this frame.
+    /// Per Euler angle (three a bone) or per arc, its turn at this frame
+    /// and its step per frame, radians (set up once the middle frame passes).
     fast_rotors: Vec<Rotor>,
+    fast_steps: Vec<f64>,
     fast_frames: Vec<DMat3>,
     fast_ends: Vec<DVec3>,
 }
@@ -513,6 +515,9 @@ impl Problem<'_> {
         scratch: &mut Scratch,
         mut visit: impl FnMut(usize, FrameError) -> bool,
     ) {
+        for (rotor, &step) in scratch.fast_rotors.iter_mut().zip(&scratch.fast_steps) {
+            rotor.set_step(step);
+        }
         for frame in start + 1..end {
             if (frame - start - 1).is_multiple_of(RESEED) {
                 self.fast_seed(fast, start, end, frame, scratch);
@@ -531,6 +536,7 @@ impl Problem<'_> {
         scratch.fast_translation = [pose(start).translation(0), pose(end).translation(0)];
         let span = (end - start) as f64;
         scratch.fast_rotors.clear();
+        scratch.fast_steps.clear();
         if fast.slerp {
             let moving_count = self.moving.len();
             scratch.fast_arcs.clear();
@@ -542,7 +548,8 @@ impl Problem<'_> {
                 .fast_arcs
                 .iter()
                 .map(|arc| arc.theta.unwrap_or(0.0) / span);
-            scratch.fast_rotors.extend(steps.map(Rotor::new));
+            scratch.fast_steps.extend(steps);
+            scratch.fast_rotors.resize(moving_count, Rotor::default());
             return;
         }
         scratch.fast_angles.clear();
@@ -565,7 +572,9 @@ impl Problem<'_> {
                 Some((a, b)) => (b - a).to_radians() / span,
                 None => 0.0,
             });
-        scratch.fast_rotors.extend(steps.map(Rotor::new));
+        scratch.fast_steps.extend(steps);
+        let rotors = scratch.fast_steps.len();
+        scratch.fast_rotors.resize(rotors, Rotor::default());
     }
 
     /// Sets every turn to its value at `frame` (sine and cosine of the
@@ -656,7 +665,7 @@ const RESEED: usize = 32;
 
 /// The sine and cosine of an angle that grows by a fixed step per frame,
 /// stepped by the angle-sum formulas (no `sin_cos` per frame).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Rotor {
     sin: f64,
     cos: f64,
@@ -665,14 +674,8 @@ struct Rotor {
 }
 
 impl Rotor {
-    fn new(step: f64) -> Rotor {
-        let (step_sin, step_cos) = step.sin_cos();
-        Rotor {
-            sin: 0.0,
-            cos: 1.0,
-            step_sin,
-            step_cos,
-        }
+    fn set_step(&mut self, step: f64) {
+        (self.step_sin, self.step_cos) = step.sin_cos();
     }
 
     fn seed(&mut self, angle: f64) {
