@@ -5,14 +5,19 @@
 //! forward kinematics from rotation matrices, and compared with the input's
 //! joint positions.
 
+use std::cell::Cell;
+
 use glam::{DMat3, DQuat, DVec3};
 
-use crate::interpolation::euler::LinearCurve;
+use crate::interpolation::euler::{LinearCurve, lerp};
+use crate::interpolation::quaternion::SlerpCurve;
 use crate::interpolation::{
-    ChannelCurve, KeySpacing, RotationRule, Scheme, SchemeInfo, SegmentPoint,
+    ChannelCurve, ChannelRule, KeySpacing, QuaternionRule, RotationCurve, RotationRule, Scheme,
+    SchemeInfo, SegmentPoint,
 };
-use crate::kinematics::{BonePlacement, Kinematics};
+use crate::kinematics::{AxisChain, BonePlacement, Kinematics};
 use crate::motion::Motion;
+use crate::rotation::{Axis, AxisOrder, SlerpArc, same_hemisphere};
 use crate::skeleton::{ROOT, Skeleton};
 
 /// A frame's joint-position error: every point (each ASF bone's end point,
@@ -26,6 +31,74 @@ pub struct FrameError {
     pub max: f64,
 }
 
+/// Buffers one thread reuses from segment to segment ([`Problem::scratch`]):
+/// the frames last interpolated, their translations and rotation matrices,
+/// and room for forward kinematics.
+#[derive(Default)]
+pub struct Scratch {
+    points: Vec<SegmentPoint>,
+    keys: Vec<f64>,
+    values: Vec<f64>,
+    eulers: Vec<DVec3>,
+    quaternion_keys: Vec<DQuat>,
+    quaternions: Vec<DQuat>,
+    /// Translations, point-major over slots.
+    translations: Vec<DVec3>,
+    /// Rotation matrices `M_b`, point-major over the moving bones.
+    rotations: Vec<DMat3>,
+    /// `M_b` of the bones without dofs: the identity.
+    local: Vec<DMat3>,
+    placements: Cell<Vec<BonePlacement>>,
+    /// The fast kernel's segment: root translation keys, per moving bone
+    /// its angles' keys (radians, in its axis order) or its arc, and room
+    /// for a pose.
+    fast_translation: [DVec3; 2],
+    fast_angles: Vec<[AngleKeys; 3]>,
+    fast_arcs: Vec<ArcKeys>,
+    /// Per Euler angle (three a bone) or per arc, its turn at this frame
+    /// and its step per frame, radians (set up once the middle frame passes).
+    fast_rotors: Vec<Rotor>,
+    fast_steps: Vec<f64>,
+    fast_frames: Vec<DMat3>,
+    fast_ends: Vec<DVec3>,
+}
+
+/// One Euler angle's keys on a segment, radians; `None` where both are 0
+/// (no turn at all).
+#[derive(Clone, Copy, Debug)]
+struct AngleKeys {
+    axis: Axis,
+    keys: Option<(f64, f64)>,
+}
+
+/// One axis's rotation ([`Axis::rotation`]), kept for the last angle asked.
+struct AxisTurn {
+    axis: Axis,
+    degrees: Option<f64>,
+    matrix: DMat3,
+}
+
+impl AxisTurn {
+    fn new(axis: Axis) -> AxisTurn {
+        AxisTurn {
+            axis,
+            degrees: None,
+            matrix: DMat3::IDENTITY,
+        }
+    }
+
+    /// `axis.rotation(degrees)`, computed again only for another angle
+    /// (bit for bit).
+    #[inline]
+    fn matrix(&mut self, degrees: f64) -> DMat3 {
+        if self.degrees.map(f64::to_bits) != Some(degrees.to_bits()) {
+            self.matrix = self.axis.rotation(degrees);
+            self.degrees = Some(degrees);
+        }
+        self.matrix
+    }
+}
+
 /// What every segment evaluation reads: the input, posed once.
 pub struct Problem<'a> {
     pub skeleton: &'a Skeleton,
@@ -36,11 +109,15 @@ pub struct Problem<'a> {
     centimetres: f64,
     /// Bones that have dofs (the others never turn).
     moving: Vec<usize>,
+    /// Each bone's index in `moving`, if it has dofs.
+    slot_of: Vec<Option<usize>>,
     /// Input point positions, frame-major (`frame * points + point`).
     input_positions: Vec<DVec3>,
     /// Input rotations as quaternions, frame-major over `moving` (quaternion
     /// schemes only).
     input_rotations: Vec<DQuat>,
+    /// The fast kernel, where the scheme and skeleton allow it.
+    fast: Option<Fast>,
     /// Where the exact search counts the first keys it has done, if anywhere.
     pub progress: Option<indicatif::ProgressBar>,
 }
@@ -59,6 +136,10 @@ impl<'a> Problem<'a> {
         let moving: Vec<usize> = (0..bones)
             .filter(|&bone| skeleton.bone(bone).has_dofs())
             .collect();
+        let mut slot_of = vec![None; bones];
+        for (slot, &bone) in moving.iter().enumerate() {
+            slot_of[bone] = Some(slot);
+        }
         let input_rotations = if scheme.uses_quaternions() {
             (0..motion.frame_count())
                 .flat_map(|frame| {
@@ -70,7 +151,9 @@ impl<'a> Problem<'a> {
         } else {
             Vec::new()
         };
+        let fast = Fast::new(&kinematics, scheme.info());
         Problem {
+            fast,
             skeleton,
             motion,
             scheme,
@@ -78,6 +161,7 @@ impl<'a> Problem<'a> {
             kinematics,
             centimetres: skeleton.units.centimetres_per_unit(),
             moving,
+            slot_of,
             input_positions,
             input_rotations,
             progress: None,
@@ -107,8 +191,11 @@ impl<'a> Problem<'a> {
     /// on their two keys alone (reach 0, see [`Scheme::reach`]): what exact
     /// selection evaluates.
     pub fn pair_errors(&self, start: usize, end: usize, frames: &[usize]) -> Vec<FrameError> {
-        debug_assert_eq!(self.scheme.reach(), 0);
-        self.window_errors(&[start, end], 0, frames)
+        let mut scratch = self.scratch();
+        self.interpolate_pair(start, end, frames, &mut scratch);
+        (0..frames.len())
+            .map(|index| self.interpolated_error(index, &scratch))
+            .collect()
     }
 
     /// The root point's position at `frame` in centimetres (the root is one
@@ -128,112 +215,189 @@ impl<'a> Problem<'a> {
     /// The errors of `frames` inside segment `segment` of the key `window`
     /// (the segment's two keys and the scheme's reach either side).
     fn window_errors(&self, window: &[usize], segment: usize, frames: &[usize]) -> Vec<FrameError> {
+        let mut scratch = self.scratch();
+        self.interpolate_window(window, segment, frames, &mut scratch);
+        (0..frames.len())
+            .map(|index| self.interpolated_error(index, &scratch))
+            .collect()
+    }
+
+    /// Buffers for [`Problem::interpolate_pair`], sized for this problem.
+    pub fn scratch(&self) -> Scratch {
+        Scratch {
+            local: vec![DMat3::IDENTITY; self.motion.bone_count()],
+            ..Scratch::default()
+        }
+    }
+
+    /// Interpolates `frames` (strictly between `start` and `end`) into
+    /// `scratch` when `start` and `end` are consecutive keys and the scheme's
+    /// segments depend on their two keys alone (reach 0): what exact
+    /// selection evaluates. [`Problem::interpolated_error`] then poses them.
+    pub fn interpolate_pair(
+        &self,
+        start: usize,
+        end: usize,
+        frames: &[usize],
+        scratch: &mut Scratch,
+    ) {
+        debug_assert_eq!(self.scheme.reach(), 0);
+        self.interpolate_window(&[start, end], 0, frames, scratch);
+    }
+
+    /// Interpolates `frames` inside segment `segment` of the key `window`
+    /// into `scratch`: every translation and moving bone's rotation matrix.
+    fn interpolate_window(
+        &self,
+        window: &[usize],
+        segment: usize,
+        frames: &[usize],
+        scratch: &mut Scratch,
+    ) {
         let (start, end) = (window[segment], window[segment + 1]);
         let spacing = KeySpacing::at_frames(window);
         let span = (end - start) as f64;
-        let points: Vec<SegmentPoint> = frames
-            .iter()
-            .map(|&frame| SegmentPoint {
+        scratch.points.clear();
+        scratch
+            .points
+            .extend(frames.iter().map(|&frame| SegmentPoint {
                 frame,
                 segment,
                 t: (frame - start) as f64 / span,
-            })
-            .collect();
-        let translations = self.translations(window, &spacing, &points);
-        let rotations = self.rotations(window, &spacing, &points);
+            }));
+        self.translations(window, &spacing, scratch);
+        match self.info.rotations {
+            RotationRule::EulerChannels(rule) => {
+                self.euler_rotations(rule, window, &spacing, scratch)
+            }
+            RotationRule::Quaternions(rule) => {
+                self.quaternion_rotations(rule, window, &spacing, scratch)
+            }
+        }
+    }
+
+    /// The error of the `index`-th frame of the last interpolation into
+    /// `scratch`, posed by forward kinematics.
+    pub fn interpolated_error(&self, index: usize, scratch: &Scratch) -> FrameError {
         let moving_count = self.moving.len();
-        let mut placements = Vec::with_capacity(self.motion.bone_count());
-        let mut local = vec![DMat3::IDENTITY; self.motion.bone_count()];
-        points
-            .iter()
-            .enumerate()
-            .map(|(index, point)| {
-                for (slot, &bone) in self.moving.iter().enumerate() {
-                    local[bone] = rotations[index * moving_count + slot];
-                }
-                let translated = &translations[index * self.motion.translation_count()..];
-                self.kinematics.solve_rotations_into(
-                    |slot| translated[slot],
-                    |bone| local[bone],
-                    &mut placements,
-                );
-                self.compare(point.frame, &placements)
-            })
-            .collect()
+        let rotations = &scratch.rotations[index * moving_count..(index + 1) * moving_count];
+        let translated = &scratch.translations[index * self.motion.translation_count()..];
+        let mut placements = scratch.placements.take();
+        self.kinematics.solve_rotations_into(
+            |slot| translated[slot],
+            |bone| match self.slot_of[bone] {
+                Some(slot) => rotations[slot],
+                None => scratch.local[bone],
+            },
+            &mut placements,
+        );
+        let error = self.compare(scratch.points[index].frame, &placements);
+        scratch.placements.set(placements);
+        error
     }
 
     /// Every translated joint's translation at each point, point-major.
-    fn translations(
-        &self,
-        window: &[usize],
-        spacing: &KeySpacing,
-        points: &[SegmentPoint],
-    ) -> Vec<DVec3> {
+    fn translations(&self, window: &[usize], spacing: &KeySpacing, scratch: &mut Scratch) {
         let slots = self.motion.translation_count();
-        let mut result = vec![DVec3::ZERO; points.len() * slots];
-        let mut values = Vec::with_capacity(points.len());
+        let points = &scratch.points;
+        scratch.translations.clear();
+        scratch
+            .translations
+            .resize(points.len() * slots, DVec3::ZERO);
         for channel in 0..self.motion.translation_channels() {
-            let keys = self.channel_keys(window, channel);
+            let keys = self.channel_keys(window, channel, &mut scratch.keys);
             self.info
                 .translation
-                .evaluate(&keys, spacing, points, &mut values);
-            for (index, &value) in values.iter().enumerate() {
-                result[index * slots + channel / 3][channel % 3] = value;
+                .evaluate(keys, spacing, points, &mut scratch.values);
+            for (index, &value) in scratch.values.iter().enumerate() {
+                scratch.translations[index * slots + channel / 3][channel % 3] = value;
             }
         }
-        result
     }
 
-    /// Each moving bone's rotation matrix `M_b` at each point, point-major.
-    fn rotations(
+    /// Each moving bone's rotation matrix `M_b` at each point, point-major,
+    /// for Euler channels: [`AxisOrder::matrix`], each axis's rotation
+    /// reused while its angle stays the same (a channel without a dof).
+    fn euler_rotations(
         &self,
+        rule: ChannelRule,
         window: &[usize],
         spacing: &KeySpacing,
-        points: &[SegmentPoint],
-    ) -> Vec<DMat3> {
-        let moving_count = self.moving.len();
-        let mut result = vec![DMat3::IDENTITY; points.len() * moving_count];
-        match self.info.rotations {
-            RotationRule::EulerChannels(rule) => {
-                let mut eulers = vec![DVec3::ZERO; points.len()];
-                let mut values = Vec::with_capacity(points.len());
-                for (slot, &bone) in self.moving.iter().enumerate() {
-                    let order = self.motion.layout().joint(bone).order;
-                    for axis in 0..3 {
-                        let keys =
-                            self.channel_keys(window, self.motion.rotation_channel(bone) + axis);
-                        rule.evaluate(&keys, spacing, points, &mut values);
-                        for (euler, &value) in eulers.iter_mut().zip(&values) {
-                            euler[axis] = value;
-                        }
-                    }
-                    for (index, euler) in eulers.iter().enumerate() {
-                        result[index * moving_count + slot] = order.matrix(*euler);
-                    }
+        scratch: &mut Scratch,
+    ) {
+        let (moving_count, count) = (self.moving.len(), scratch.points.len());
+        scratch.rotations.clear();
+        scratch
+            .rotations
+            .resize(count * moving_count, DMat3::IDENTITY);
+        scratch.eulers.resize(count, DVec3::ZERO);
+        for (slot, &bone) in self.moving.iter().enumerate() {
+            for axis in 0..3 {
+                let channel = self.motion.rotation_channel(bone) + axis;
+                let keys = self.channel_keys(window, channel, &mut scratch.keys);
+                rule.evaluate(keys, spacing, &scratch.points, &mut scratch.values);
+                for (euler, &value) in scratch.eulers.iter_mut().zip(&scratch.values) {
+                    euler[axis] = value;
                 }
             }
-            RotationRule::Quaternions(rule) => {
-                let mut quaternions = Vec::with_capacity(points.len());
-                for slot in 0..moving_count {
-                    let keys: Vec<DQuat> = window
-                        .iter()
-                        .map(|&frame| self.input_rotations[frame * moving_count + slot])
-                        .collect();
-                    rule.evaluate(&keys, spacing, points, &mut quaternions);
-                    for (index, quaternion) in quaternions.iter().enumerate() {
-                        result[index * moving_count + slot] = DMat3::from_quat(*quaternion);
-                    }
-                }
+            let AxisOrder([first, second, third]) = self.motion.layout().joint(bone).order;
+            let mut turns = [first, second, third].map(AxisTurn::new);
+            for (index, euler) in scratch.eulers[..count].iter().enumerate() {
+                let matrix = turns[2].matrix(euler[third.index()])
+                    * turns[1].matrix(euler[second.index()])
+                    * turns[0].matrix(euler[first.index()]);
+                scratch.rotations[index * moving_count + slot] = matrix;
             }
         }
-        result
     }
 
-    fn channel_keys(&self, window: &[usize], channel: usize) -> Vec<f64> {
-        window
-            .iter()
-            .map(|&frame| self.motion.channel(frame, channel))
-            .collect()
+    /// Each moving bone's rotation matrix at each point, point-major, for a
+    /// quaternion curve.
+    fn quaternion_rotations(
+        &self,
+        rule: QuaternionRule,
+        window: &[usize],
+        spacing: &KeySpacing,
+        scratch: &mut Scratch,
+    ) {
+        let (moving_count, count) = (self.moving.len(), scratch.points.len());
+        scratch.rotations.clear();
+        scratch
+            .rotations
+            .resize(count * moving_count, DMat3::IDENTITY);
+        for slot in 0..moving_count {
+            scratch.quaternion_keys.clear();
+            scratch.quaternion_keys.extend(
+                window
+                    .iter()
+                    .map(|&frame| self.input_rotations[frame * moving_count + slot]),
+            );
+            rule.evaluate(
+                &scratch.quaternion_keys,
+                spacing,
+                &scratch.points,
+                &mut scratch.quaternions,
+            );
+            for (index, quaternion) in scratch.quaternions.iter().enumerate() {
+                scratch.rotations[index * moving_count + slot] = DMat3::from_quat(*quaternion);
+            }
+        }
+    }
+
+    /// One channel's values at the `window` keys, in `keys`.
+    fn channel_keys<'k>(
+        &self,
+        window: &[usize],
+        channel: usize,
+        keys: &'k mut Vec<f64>,
+    ) -> &'k [f64] {
+        keys.clear();
+        keys.extend(
+            window
+                .iter()
+                .map(|&frame| self.motion.channel(frame, channel)),
+        );
+        keys
     }
 
     /// The frame's error, from its interpolated placements.
@@ -252,5 +416,379 @@ impl<'a> Problem<'a> {
     /// Points per frame (for RMS over points and frames).
     pub fn joints_per_frame(&self) -> usize {
         self.kinematics.point_count()
+    }
+}
+
+/// How far the fast kernel's point distances may be from the reference's,
+/// cm. The two differ only by rounding (a reassociated matrix chain, about
+/// 1e-12 cm on a human skeleton); a decision clear by this much is the
+/// reference's decision.
+pub const FAST_MARGIN_CM: f64 = 1e-6;
+
+/// What the fast kernel says of a segment against a bound on every joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FastCheck {
+    /// Some frame is over the bound by more than [`FAST_MARGIN_CM`].
+    Over,
+    /// Every frame is within the bound by more than the margin; the summed
+    /// squared error is within `margin` cm² of the reference's.
+    Within { squared: f64, margin: f64 },
+    /// Too near the bound to tell: ask the reference.
+    Near,
+}
+
+/// The fast kernel for linear Euler and SLERP on ASF skeletons: the same
+/// interpolated rotations, posed by [`AxisChain`] with each Euler axis
+/// applied as its own rotation.
+struct Fast {
+    chain: AxisChain,
+    slerp: bool,
+}
+
+impl Fast {
+    fn new(kinematics: &Kinematics, info: &SchemeInfo) -> Option<Fast> {
+        if info.translation.curve != LinearCurve::NAME {
+            return None;
+        }
+        let slerp = match info.rotations {
+            RotationRule::EulerChannels(rule) if rule.curve == LinearCurve::NAME => false,
+            RotationRule::Quaternions(rule) if rule.curve == SlerpCurve::NAME => true,
+            _ => return None,
+        };
+        Some(Fast {
+            chain: kinematics.axis_chain()?,
+            slerp,
+        })
+    }
+}
+
+impl Problem<'_> {
+    /// The fast kernel's verdict on segment (`start`, `end`) against
+    /// `bound` cm (the middle frame first, then the others in order), or
+    /// `None` where the scheme or skeleton has no fast kernel.
+    pub fn fast_check(
+        &self,
+        start: usize,
+        end: usize,
+        bound: f64,
+        scratch: &mut Scratch,
+    ) -> Option<FastCheck> {
+        let fast = self.fast.as_ref()?;
+        self.fast_prepare(fast, start, end, scratch);
+        let middle = (start + end) / 2;
+        self.fast_seed(fast, start, end, middle, scratch);
+        let mut total = self.fast_error(fast, start, end, middle, scratch);
+        let mut over = total.max > bound + FAST_MARGIN_CM;
+        if !over {
+            self.fast_sweep(fast, start, end, scratch, |frame, error| {
+                if frame != middle {
+                    total.squared += error.squared;
+                    total.max = total.max.max(error.max);
+                }
+                over = total.max > bound + FAST_MARGIN_CM;
+                !over
+            });
+        }
+        if over {
+            return Some(FastCheck::Over);
+        }
+        if total.max > bound - FAST_MARGIN_CM {
+            return Some(FastCheck::Near);
+        }
+        // |d² − d'²| ≤ 2·d·δ + δ² per point, and the sums' own rounding.
+        let points = ((end - start - 1) * self.joints_per_frame()) as f64;
+        let per_point = 2.0 * bound * FAST_MARGIN_CM + FAST_MARGIN_CM * FAST_MARGIN_CM;
+        Some(FastCheck::Within {
+            squared: total.squared,
+            margin: points * per_point + 1e-12 * (1.0 + total.squared),
+        })
+    }
+
+    /// Every frame inside the segment in order, posed by the fast kernel
+    /// (its turns stepped from frame to frame, seeded afresh every
+    /// [`RESEED`] frames), until `visit` says stop.
+    fn fast_sweep(
+        &self,
+        fast: &Fast,
+        start: usize,
+        end: usize,
+        scratch: &mut Scratch,
+        mut visit: impl FnMut(usize, FrameError) -> bool,
+    ) {
+        for (rotor, &step) in scratch.fast_rotors.iter_mut().zip(&scratch.fast_steps) {
+            rotor.set_step(step);
+        }
+        for frame in start + 1..end {
+            if (frame - start - 1).is_multiple_of(RESEED) {
+                self.fast_seed(fast, start, end, frame, scratch);
+            } else {
+                scratch.fast_rotors.iter_mut().for_each(Rotor::step);
+            }
+            if !visit(frame, self.fast_error(fast, start, end, frame, scratch)) {
+                return;
+            }
+        }
+    }
+
+    /// The fast kernel's keys for segment (`start`, `end`).
+    fn fast_prepare(&self, fast: &Fast, start: usize, end: usize, scratch: &mut Scratch) {
+        let pose = |frame: usize| self.motion.pose(frame);
+        scratch.fast_translation = [pose(start).translation(0), pose(end).translation(0)];
+        let span = (end - start) as f64;
+        scratch.fast_rotors.clear();
+        scratch.fast_steps.clear();
+        if fast.slerp {
+            let moving_count = self.moving.len();
+            scratch.fast_arcs.clear();
+            scratch.fast_arcs.extend((0..moving_count).map(|slot| {
+                let key = |frame: usize| self.input_rotations[frame * moving_count + slot];
+                ArcKeys::new(key(start), key(end))
+            }));
+            let steps = scratch
+                .fast_arcs
+                .iter()
+                .map(|arc| arc.theta.unwrap_or(0.0) / span);
+            scratch.fast_steps.extend(steps);
+            scratch.fast_rotors.resize(moving_count, Rotor::default());
+            return;
+        }
+        scratch.fast_angles.clear();
+        scratch.fast_angles.extend(self.moving.iter().map(|&bone| {
+            let (from, to) = (pose(start).rotation(bone), pose(end).rotation(bone));
+            let AxisOrder(axes) = self.motion.layout().joint(bone).order;
+            axes.map(|axis| {
+                let (a, b) = (from[axis.index()], to[axis.index()]);
+                AngleKeys {
+                    axis,
+                    keys: (a != 0.0 || b != 0.0).then_some((a, b)),
+                }
+            })
+        }));
+        let steps = scratch
+            .fast_angles
+            .iter()
+            .flatten()
+            .map(|angle| match angle.keys {
+                Some((a, b)) => (b - a).to_radians() / span,
+                None => 0.0,
+            });
+        scratch.fast_steps.extend(steps);
+        let rotors = scratch.fast_steps.len();
+        scratch.fast_rotors.resize(rotors, Rotor::default());
+    }
+
+    /// Sets every turn to its value at `frame` (sine and cosine of the
+    /// interpolated angle).
+    fn fast_seed(
+        &self,
+        fast: &Fast,
+        start: usize,
+        end: usize,
+        frame: usize,
+        scratch: &mut Scratch,
+    ) {
+        let t = (frame - start) as f64 / (end - start) as f64;
+        if fast.slerp {
+            for (rotor, arc) in scratch.fast_rotors.iter_mut().zip(&scratch.fast_arcs) {
+                rotor.seed(t * arc.theta.unwrap_or(0.0));
+            }
+            return;
+        }
+        let angles = scratch.fast_angles.iter().flatten();
+        for (rotor, angle) in scratch.fast_rotors.iter_mut().zip(angles) {
+            if let Some((a, b)) = angle.keys {
+                rotor.seed(lerp(a, b, t).to_radians());
+            }
+        }
+    }
+
+    /// Frame `frame`'s error by the fast kernel, from its turns as they are.
+    fn fast_error(
+        &self,
+        fast: &Fast,
+        start: usize,
+        end: usize,
+        frame: usize,
+        scratch: &mut Scratch,
+    ) -> FrameError {
+        let t = (frame - start) as f64 / (end - start) as f64;
+        let [from, to] = scratch.fast_translation;
+        let translation = from + (to - from) * t;
+        let mut frames = std::mem::take(&mut scratch.fast_frames);
+        let mut ends = std::mem::take(&mut scratch.fast_ends);
+        let rotors = &scratch.fast_rotors;
+        if fast.slerp {
+            let arcs = &scratch.fast_arcs;
+            let turn =
+                |slot: usize, m: DMat3| m * DMat3::from_quat(arcs[slot].at(t, &rotors[slot]));
+            fast.chain
+                .solve(translation, self.fast_turn(turn), &mut frames, &mut ends);
+        } else {
+            let angles = &scratch.fast_angles;
+            let turn = |slot: usize, m: DMat3| {
+                euler_turn(m, &angles[slot], &rotors[3 * slot..3 * slot + 3])
+            };
+            fast.chain
+                .solve(translation, self.fast_turn(turn), &mut frames, &mut ends);
+        }
+        let error = self.compare_points(frame, &ends);
+        scratch.fast_frames = frames;
+        scratch.fast_ends = ends;
+        error
+    }
+
+    /// `turn` by moving slot, as [`AxisChain::solve`] asks it by bone.
+    fn fast_turn(&self, turn: impl Fn(usize, DMat3) -> DMat3) -> impl FnMut(usize, DMat3) -> DMat3 {
+        move |bone, m| match self.slot_of[bone] {
+            Some(slot) => turn(slot, m),
+            None => m,
+        }
+    }
+
+    /// The frame's error from its points' positions.
+    fn compare_points(&self, frame: usize, ends: &[DVec3]) -> FrameError {
+        let points = ends.len();
+        let input = &self.input_positions[frame * points..(frame + 1) * points];
+        let mut error = FrameError::default();
+        for (end, expected) in ends.iter().zip(input) {
+            let distance = (*end - *expected).length() * self.centimetres;
+            error.squared += distance * distance;
+            error.max = error.max.max(distance);
+        }
+        error
+    }
+}
+
+/// How many frames the fast kernel steps its turns before computing them
+/// afresh: the drift of stepping stays a few dozen roundings.
+const RESEED: usize = 32;
+
+/// The sine and cosine of an angle that grows by a fixed step per frame,
+/// stepped by the angle-sum formulas (no `sin_cos` per frame).
+#[derive(Clone, Copy, Debug, Default)]
+struct Rotor {
+    sin: f64,
+    cos: f64,
+    step_sin: f64,
+    step_cos: f64,
+}
+
+impl Rotor {
+    fn set_step(&mut self, step: f64) {
+        (self.step_sin, self.step_cos) = step.sin_cos();
+    }
+
+    fn seed(&mut self, angle: f64) {
+        (self.sin, self.cos) = angle.sin_cos();
+    }
+
+    fn step(&mut self) {
+        let (sin, cos) = (self.sin, self.cos);
+        self.sin = sin * self.step_cos + cos * self.step_sin;
+        self.cos = cos * self.step_cos - sin * self.step_sin;
+    }
+}
+
+/// One bone's arc on a segment: the reference [`SlerpArc`], and where the
+/// arc is neither tiny nor a half turn, its angle θ and what
+/// `sin((1−u)θ)/sin θ · from + sin(uθ)/sin θ · to` needs besides `uθ`.
+struct ArcKeys {
+    arc: SlerpArc,
+    from: DQuat,
+    to: DQuat,
+    theta: Option<f64>,
+    cos_theta: f64,
+    inverse_sin: f64,
+}
+
+impl ArcKeys {
+    fn new(from: DQuat, to: DQuat) -> ArcKeys {
+        let arc = SlerpArc::new(from, to);
+        let to = same_hemisphere(to, from);
+        let (half_cos, half_sin) = ((from + to).length(), (from - to).length());
+        let theta = 2.0 * half_sin.atan2(half_cos);
+        // Far from SlerpArc's own special cases (nlerp, opposite keys).
+        let regular = half_cos > 1e-6 && theta > 1e-6;
+        let (sin_theta, cos_theta) = theta.sin_cos();
+        ArcKeys {
+            arc,
+            from,
+            to,
+            theta: regular.then_some(theta),
+            cos_theta,
+            inverse_sin: 1.0 / sin_theta,
+        }
+    }
+
+    /// The rotation at `t`, `rotor` holding the sine and cosine of `tθ`.
+    fn at(&self, t: f64, rotor: &Rotor) -> DQuat {
+        if self.theta.is_none() {
+            return self.arc.at(t);
+        }
+        let to_weight = rotor.sin * self.inverse_sin;
+        let from_weight = rotor.cos - self.cos_theta * to_weight;
+        self.from * from_weight + self.to * to_weight
+    }
+}
+
+/// `m · M` for `M = R_third · R_second · R_first` (angles' sines and cosines
+/// by position in the axis order), one axis at a time; an axis that never
+/// turns is skipped.
+fn euler_turn(m: DMat3, angles: &[AngleKeys; 3], turns: &[Rotor]) -> DMat3 {
+    let mut m = m;
+    for k in (0..3).rev() {
+        if angles[k].keys.is_some() {
+            m = axis_turn(m, angles[k].axis, (turns[k].sin, turns[k].cos));
+        }
+    }
+    m
+}
+
+/// `m · R_axis(θ)` from `(sin θ, cos θ)`: two columns mixed, one kept.
+fn axis_turn(m: DMat3, axis: Axis, (s, c): (f64, f64)) -> DMat3 {
+    let (x, y, z) = (m.x_axis, m.y_axis, m.z_axis);
+    match axis {
+        Axis::X => DMat3::from_cols(x, y * c + z * s, z * c - y * s),
+        Axis::Y => DMat3::from_cols(x * c - z * s, y, x * s + z * c),
+        Axis::Z => DMat3::from_cols(x * c + y * s, y * c - x * s, z),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formats::{read_amc, read_asf};
+
+    /// Every frame of a few segments of the dance, both exact schemes: the
+    /// fast kernel's errors are the reference's to far within its margin.
+    #[test]
+    fn adaptive_fast_kernel_agrees_with_the_reference_far_within_its_margin() {
+        let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+        let skeleton = read_asf(data.join("131-dance.asf.gz")).unwrap();
+        let motion = read_amc(data.join("131_04-dance.amc.gz"), &skeleton).unwrap();
+        for scheme in [Scheme::LinearEuler, Scheme::Slerp] {
+            let problem = Problem::new(&skeleton, &motion, scheme);
+            let fast = problem.fast.as_ref().expect("a fast kernel for ASF");
+            let mut scratch = problem.scratch();
+            for (start, end) in [(0, 40), (100, 107), (500, 700), (1000, 1085)] {
+                let frames: Vec<usize> = (start + 1..end).collect();
+                let reference = problem.pair_errors(start, end, &frames);
+                problem.fast_prepare(fast, start, end, &mut scratch);
+                let mut checked = 0;
+                problem.fast_sweep(fast, start, end, &mut scratch, |frame, error| {
+                    let expected = reference[frame - start - 1];
+                    let slack = 1e-3 * FAST_MARGIN_CM;
+                    assert!((error.max - expected.max).abs() < slack, "{scheme} {frame}");
+                    let squared = (error.squared - expected.squared).abs();
+                    assert!(
+                        squared < slack * (1.0 + expected.squared),
+                        "{scheme} {frame}"
+                    );
+                    checked += 1;
+                    true
+                });
+                assert_eq!(checked, frames.len());
+            }
+        }
     }
 }
