@@ -6,7 +6,6 @@
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use crate::util::*;
 use mocap_interp::formats::{bvh_text, read_amc, read_asf};
@@ -122,42 +121,6 @@ fn angles_stay_continuous_across_the_half_turn() {
     assert_eq!(root, [0.0, 100.0, 200.0, 300.0]);
 }
 
-/// bvhio's reading of a BVH file: the names of its points and, per frame,
-/// their positions (cm); `None` where bvhio is missing outside CI.
-fn read_with_bvhio(bvh: &Path) -> Option<(Vec<String>, Vec<Vec<f64>>)> {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/bvh_positions.py");
-    let output = Command::new("python3")
-        .arg(&script)
-        .arg(bvh)
-        .output()
-        .expect("python3 is needed for the BVH check (scripts/install-deps)");
-    match output.status.code() {
-        Some(0) => {}
-        Some(3) => {
-            ci_requires("bvhio", stderr(&output).trim());
-            return None;
-        }
-        _ => panic!(
-            "bvh_positions.py failed on {}: {}",
-            bvh.display(),
-            stderr(&output)
-        ),
-    }
-    let text = String::from_utf8(output.stdout).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().expect("a header line");
-    let names: Vec<String> = header
-        .strip_prefix("joints ")
-        .expect("the header names the joints")
-        .split(' ')
-        .map(str::to_string)
-        .collect();
-    let frames = lines
-        .map(|line| line.split(' ').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    Some((names, frames))
-}
-
 /// Where the project's forward kinematics puts each point bvhio names (a
 /// joint is its bone's start, `NAME/end` its end), in cm.
 fn expected_points(skeleton: &Skeleton, motion: &Motion, names: &[String]) -> Vec<Vec<f64>> {
@@ -207,7 +170,7 @@ fn check_clip(index: usize, dir: &Path) -> Option<(f64, String)> {
         path_str(&bvh),
     ]);
     assert!(output.status.success(), "{amc}: {}", stderr(&output));
-    let (names, read) = read_with_bvhio(&bvh)?;
+    let (names, read) = bvhio_positions(&bvh)?;
     let (skeleton, motion) = read_cmu(index);
     let leaves = skeleton
         .bones()

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use crate::util::{CMU_MOTIONS, ci_requires, data_file, mocap_interp, read_cmu};
+use crate::util::{CMU_MOTIONS, bvhio_positions, ci_requires, data_file, mocap_interp, read_cmu};
 use mocap_interp::formats::gltf::{node_names, node_positions_cm};
 use mocap_interp::formats::{bvh_text, parse_bvh, read_bvh};
 use mocap_interp::rotation::rotation_angle_between;
@@ -193,29 +193,6 @@ fn variants(dir: &Path, source: &Path) -> Option<Vec<PathBuf>> {
     Some(files)
 }
 
-/// bvhio's points (tests/reference/bvh_positions.py): names, per frame.
-fn bvhio_points(file: &Path) -> Option<(Vec<String>, Vec<Vec<f64>>)> {
-    let script = repository("tests/reference/bvh_positions.py");
-    let text = run_tool(
-        "python3",
-        &[script.to_str().unwrap(), file.to_str().unwrap()],
-        Some(3),
-    )?;
-    let mut lines = text.lines();
-    let names = lines
-        .next()
-        .unwrap()
-        .strip_prefix("joints ")
-        .unwrap()
-        .split(' ')
-        .map(str::to_string)
-        .collect();
-    let frames = lines
-        .map(|line| line.split(' ').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    Some((names, frames))
-}
-
 #[test]
 fn every_layout_reads_as_bvhio_reads_it() {
     let dir = tempfile::tempdir().unwrap();
@@ -226,7 +203,7 @@ fn every_layout_reads_as_bvhio_reads_it() {
     for file in files {
         let (skeleton, motion) = read_bvh(&file, LengthUnit::Cm.units()).unwrap();
         let ours = points_by_name(&skeleton, &motion);
-        let Some((names, frames)) = bvhio_points(&file) else {
+        let Some((names, frames)) = bvhio_positions(&file) else {
             return;
         };
         assert_eq!(frames.len(), motion.frame_count(), "{}", file.display());

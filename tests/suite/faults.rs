@@ -67,6 +67,24 @@ fn run_amc() -> PathBuf {
     data_file("09_06-run.amc.gz")
 }
 
+/// `interpolate` of the run clip (SLERP, N = 10) into `output`, with its
+/// keyframes into `keyframes_out`.
+fn interpolate_run_with_keyframes_out(output: &Path, keyframes_out: &Path) -> Output {
+    mocap_interp(&[
+        "interpolate",
+        &text(&run_asf()),
+        &text(&run_amc()),
+        "--method",
+        "slerp",
+        "-n",
+        "10",
+        "-o",
+        &text(output),
+        "--keyframes-out",
+        &text(keyframes_out),
+    ])
+}
+
 /// A failed command: exit 1, one `error:` line, no panic or backtrace.
 fn assert_clean_failure(output: &Output) -> String {
     let message = stderr(output);
@@ -246,19 +264,7 @@ fn keyframes_out_over_the_output_is_refused_before_writing() {
     #[cfg(unix)]
     std::os::unix::fs::symlink(&same, &link).unwrap();
     for keyframes_out in [&same, &link] {
-        let output = mocap_interp(&[
-            "interpolate",
-            &text(&run_asf()),
-            &text(&run_amc()),
-            "--method",
-            "slerp",
-            "-n",
-            "10",
-            "-o",
-            &text(&same),
-            "--keyframes-out",
-            &text(keyframes_out),
-        ]);
+        let output = interpolate_run_with_keyframes_out(&same, keyframes_out);
         let message = assert_clean_failure(&output);
         assert!(message.contains("is the output file"), "{message}");
         assert!(!same.exists(), "nothing is written");
@@ -269,19 +275,8 @@ fn keyframes_out_over_the_output_is_refused_before_writing() {
 #[test]
 fn keyframes_out_on_a_full_device_names_it_once() {
     let dir = tempfile::tempdir().unwrap();
-    let output = mocap_interp(&[
-        "interpolate",
-        &text(&run_asf()),
-        &text(&run_amc()),
-        "--method",
-        "slerp",
-        "-n",
-        "10",
-        "-o",
-        &text(&dir.path().join("out.amc")),
-        "--keyframes-out",
-        "/dev/full",
-    ]);
+    let output =
+        interpolate_run_with_keyframes_out(&dir.path().join("out.amc"), Path::new("/dev/full"));
     let message = assert_clean_failure(&output);
     assert_eq!(message.matches("/dev/full").count(), 1, "{message}");
     assert!(message.contains("No space left on device"), "{message}");

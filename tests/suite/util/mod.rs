@@ -152,3 +152,39 @@ pub fn mocap_interp(args: &[&str]) -> Output {
 pub fn mocap_interp_ok(args: &[&str]) -> Output {
     TestCommand::new(args).succeeds()
 }
+
+/// bvhio's reading of a BVH file: the names of its points and, per frame,
+/// their positions (cm); `None` where bvhio is missing outside CI.
+pub fn bvhio_positions(bvh: &Path) -> Option<(Vec<String>, Vec<Vec<f64>>)> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/bvh_positions.py");
+    let output = Command::new("python3")
+        .arg(&script)
+        .arg(bvh)
+        .output()
+        .expect("python3 is needed for the BVH check (scripts/install-deps)");
+    match output.status.code() {
+        Some(0) => {}
+        Some(3) => {
+            ci_requires("bvhio", stderr(&output).trim());
+            return None;
+        }
+        _ => panic!(
+            "bvh_positions.py failed on {}: {}",
+            bvh.display(),
+            stderr(&output)
+        ),
+    }
+    let text = String::from_utf8(output.stdout).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().expect("a header line");
+    let names: Vec<String> = header
+        .strip_prefix("joints ")
+        .expect("the header names the joints")
+        .split(' ')
+        .map(str::to_string)
+        .collect();
+    let frames = lines
+        .map(|line| line.split(' ').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    Some((names, frames))
+}
