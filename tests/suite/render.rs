@@ -661,16 +661,11 @@ fn a_full_disk_during_a_video_ends_the_run_and_leaves_nothing() {
 
     // The report's videos stage: the same, through its own renderer.
     let spec = tempfile::tempdir().unwrap();
-    let spec_path = spec.path().join("video.toml");
-    std::fs::write(
-        &spec_path,
-        format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
-             [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 10\n",
-            data_dir().display().to_string()
-        ),
-    )
-    .unwrap();
+    let spec_path = run_spec(
+        spec.path(),
+        "video.toml",
+        "[[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 10\n",
+    );
     let out = disk.path().join("out");
     let output = mocap_interp_within(
         &[
@@ -874,16 +869,11 @@ fn the_report_strips_and_thumbnails_are_close_ups_of_both_skeletons() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let spec_path = dir.path().join("strip.toml");
-    std::fs::write(
-        &spec_path,
-        format!(
-            "data = {:?}\n[[motion]]\nname = \"run\"\nskeleton = \"09-run.asf.gz\"\nmotion = \"09_06-run.amc.gz\"\n\n\
-             [[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"linear-euler\"\nn = 20\nmp4 = false\n",
-            data_dir().display().to_string()
-        ),
-    )
-    .unwrap();
+    let spec_path = run_spec(
+        dir.path(),
+        "strip.toml",
+        "[[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"linear-euler\"\nn = 20\nmp4 = false\n",
+    );
     let out = dir.path().join("out");
     let output = mocap_interp(&[
         "report",
@@ -936,4 +926,13 @@ fn the_report_strips_and_thumbnails_are_close_ups_of_both_skeletons() {
         .collect();
     let thumbnail = image::open(&thumbnails[0]).unwrap();
     assert!(thumbnail.width() < WIDTH * 3 / 4, "a close-up thumbnail");
+}
+
+/// Writes `<dir>/<name>`: the run clip (data from the repository) and
+/// `tables` (a `[[video]]`, …); returns its path.
+fn run_spec(dir: &Path, name: &str, tables: &str) -> PathBuf {
+    let path = dir.join(name);
+    let data = data_dir().display().to_string();
+    std::fs::write(&path, format!("data = {data:?}\n{RUN_MOTION}\n{tables}")).unwrap();
+    path
 }
