@@ -3,7 +3,15 @@
 //! the window of keys it depends on (its two keys and the scheme's reach
 //! either side, which gives exactly the values of the whole curve), posed by
 //! forward kinematics from rotation matrices, and compared with the input's
-//! joint positions.
+//! joint positions. Per-thread buffers ([`Scratch`]) keep a segment's
+//! evaluation free of allocations of its own.
+//!
+//! For exact selection's bound search this module also owns a fast kernel
+//! (linear Euler and SLERP on ASF skeletons, [`Problem::fast_check`]): the
+//! same interpolation, posed in the joints' axis frames
+//! ([`crate::kinematics::AxisChain`]) with sines and cosines stepped from
+//! frame to frame. It rounds differently from the reference, so it only
+//! answers what is clear by [`FAST_MARGIN_CM`].
 
 use std::cell::Cell;
 

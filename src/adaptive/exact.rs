@@ -12,19 +12,31 @@
 //!   than the local search's ([`super::Problem::select`]), so that the
 //!   result never leaves a worse joint than before.
 //!
-//! Segments are evaluated once per selection, in parallel over their first
-//! key. A segment is ruled out as soon as one frame is over the limit (the
+//! A segment is ruled out as soon as one frame is over the limit (the
 //! middle frame first), and before any forward kinematics when the root
 //! point alone is over it: the root translation is linear between the keys,
 //! so the root point's error at the middle frame and its mean square over
-//! the segment are exact in O(1) from prefix sums ([`RootBound`]). Every
-//! segment of the motion is so either evaluated or ruled out: the bound case
-//! needs no cap on a segment's length. For K keys the segments evaluated are
-//! capped at [`Cap`] frames; the result is proven optimal when every longer
-//! segment is ruled out by the root bound against the result itself, and
-//! said to be optimal only among gaps up to the cap otherwise. A K-key
-//! search whose cap would take more than [`WORK_LIMIT`] frame evaluations
-//! is not run: the local search's keys stand, labelled heuristic.
+//! the segment are exact in O(1) from prefix sums ([`RootBound`]).
+//!
+//! The bound search ([`fewest_keys`]) finds the shortest path without
+//! evaluating every feasible segment: breadth-first sweeps count the fewest
+//! keys from frame 0 and to the last frame (a frame stops at its first
+//! feasible segment), and the least-squared-error recurrence then runs over
+//! the frames on some shortest path only. Its segments are judged by the
+//! fast kernel ([`Problem::fast_check`]) where that is clear by far more
+//! than its rounding, and by the reference evaluation otherwise; every best
+//! total and tie is summed by the reference, so the keys are the ones the
+//! recurrence over every segment gives. Any segment of the motion, at any
+//! length, is so either judged or ruled out by the root bound: the bound
+//! case needs no cap on a segment's length.
+//!
+//! The K-key search evaluates every segment up to [`Cap`] frames once, in
+//! parallel over their first key, by the reference; the result is proven
+//! optimal when every longer segment is ruled out by the root bound against
+//! the result itself, and said to be optimal only among gaps up to the cap
+//! otherwise. A K-key search whose cap would take more than [`WORK_LIMIT`]
+//! frame evaluations is not run: the local search's keys stand, labelled
+//! heuristic.
 
 use rayon::prelude::*;
 
