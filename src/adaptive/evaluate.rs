@@ -71,6 +71,14 @@ pub struct Scratch {
     fast_ends: Vec<DVec3>,
 }
 
+impl Scratch {
+    /// `len` identity rotations, ready to be filled point-major.
+    fn reset_rotations(&mut self, len: usize) {
+        self.rotations.clear();
+        self.rotations.resize(len, DMat3::IDENTITY);
+    }
+}
+
 /// One Euler angle's keys on a segment, radians; `None` where both are 0
 /// (no turn at all).
 #[derive(Clone, Copy, Debug)]
@@ -334,10 +342,7 @@ impl<'a> Problem<'a> {
         scratch: &mut Scratch,
     ) {
         let (moving_count, count) = (self.moving.len(), scratch.points.len());
-        scratch.rotations.clear();
-        scratch
-            .rotations
-            .resize(count * moving_count, DMat3::IDENTITY);
+        scratch.reset_rotations(count * moving_count);
         scratch.eulers.resize(count, DVec3::ZERO);
         for (slot, &bone) in self.moving.iter().enumerate() {
             for axis in 0..3 {
@@ -369,10 +374,7 @@ impl<'a> Problem<'a> {
         scratch: &mut Scratch,
     ) {
         let (moving_count, count) = (self.moving.len(), scratch.points.len());
-        scratch.rotations.clear();
-        scratch
-            .rotations
-            .resize(count * moving_count, DMat3::IDENTITY);
+        scratch.reset_rotations(count * moving_count);
         for slot in 0..moving_count {
             scratch.quaternion_keys.clear();
             scratch.quaternion_keys.extend(

@@ -113,26 +113,45 @@ pub fn bvh_text(skeleton: &Skeleton, motion: &Motion) -> String {
     .expect("writing to a String cannot fail");
     let values = channel_values(skeleton, motion, &joint_order);
     let per_frame = 3 + 3 * joint_order.len();
-    let blocks: Vec<String> = values
-        .par_chunks(per_frame * FRAMES_PER_BLOCK)
+    text.push_str(&frame_lines(
+        motion.frame_count(),
+        DECIMALS,
+        |frame, out| {
+            out.extend_from_slice(&values[frame * per_frame..(frame + 1) * per_frame]);
+        },
+    ));
+    text
+}
+
+/// The MOTION section's frame lines, made in parallel blocks of
+/// [`FRAMES_PER_BLOCK`] frames: frame `f`'s values are what `values` puts
+/// in its buffer, each written with `decimals` decimals.
+fn frame_lines(
+    frame_count: usize,
+    decimals: usize,
+    values: impl Fn(usize, &mut Vec<f64>) + Sync,
+) -> String {
+    let frames: Vec<usize> = (0..frame_count).collect();
+    let blocks: Vec<String> = frames
+        .par_chunks(FRAMES_PER_BLOCK)
         .map(|block| {
-            let mut lines = String::with_capacity(block.len() * 12);
-            for frame in block.chunks_exact(per_frame) {
-                for (index, &value) in frame.iter().enumerate() {
+            let mut lines = String::new();
+            let mut frame_values = Vec::new();
+            for &frame in block {
+                frame_values.clear();
+                values(frame, &mut frame_values);
+                for (index, &value) in frame_values.iter().enumerate() {
                     if index > 0 {
                         lines.push(' ');
                     }
-                    push_fixed(&mut lines, value);
+                    push_decimals(&mut lines, value, decimals);
                 }
                 lines.push('\n');
             }
             lines
         })
         .collect();
-    for block in blocks {
-        text.push_str(&block);
-    }
-    text
+    blocks.concat()
 }
 
 /// Writes the joint for `bone` and, inside it, its children (or its End
@@ -295,28 +314,14 @@ fn same_layout_text(skeleton: &Skeleton, motion: &Motion) -> String {
     )
     .expect("writing to a String cannot fail");
     let sources = channel_sources(skeleton, motion);
-    let decimals = skeleton.decimals;
-    let blocks: Vec<String> = (0..motion.frame_count())
-        .collect::<Vec<_>>()
-        .par_chunks(FRAMES_PER_BLOCK)
-        .map(|frames| {
-            let mut lines = String::with_capacity(frames.len() * sources.len() * 10);
-            for &frame in frames {
-                let values = motion.pose(frame).channels();
-                for (index, &source) in sources.iter().enumerate() {
-                    if index > 0 {
-                        lines.push(' ');
-                    }
-                    push_decimals(&mut lines, values[source], decimals);
-                }
-                lines.push('\n');
-            }
-            lines
-        })
-        .collect();
-    for block in blocks {
-        text.push_str(&block);
-    }
+    text.push_str(&frame_lines(
+        motion.frame_count(),
+        skeleton.decimals,
+        |frame, out| {
+            let values = motion.pose(frame).channels();
+            out.extend(sources.iter().map(|&source| values[source]));
+        },
+    ));
     text
 }
 

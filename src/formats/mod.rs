@@ -52,17 +52,20 @@ impl MotionFormat {
     /// The format an export name stands for (a spec's `exports = [...]`):
     /// `bvh`, `amc` (in `layout`), `glb` or `gltf`.
     pub fn of_name(name: &str, layout: DofLayout) -> Option<MotionFormat> {
-        match name {
-            "bvh" => Some(MotionFormat::Bvh),
-            "amc" => Some(MotionFormat::Amc(layout)),
-            "glb" => Some(MotionFormat::Gltf(GltfContainer::Binary)),
-            "gltf" => Some(MotionFormat::Gltf(GltfContainer::Json)),
-            _ => None,
-        }
+        Self::all(layout)
+            .into_iter()
+            .find(|format| format.name() == name)
     }
 
-    /// Every export name, for messages.
-    pub const NAMES: [&'static str; 4] = ["bvh", "amc", "glb", "gltf"];
+    /// Every format (AMC in `layout`), in the order messages list them.
+    pub fn all(layout: DofLayout) -> [MotionFormat; 4] {
+        [
+            MotionFormat::Bvh,
+            MotionFormat::Amc(layout),
+            MotionFormat::Gltf(GltfContainer::Binary),
+            MotionFormat::Gltf(GltfContainer::Json),
+        ]
+    }
 
     /// Its short name (and a file's extension): `amc`, `bvh`, `glb` or `gltf`.
     pub fn name(self) -> &'static str {

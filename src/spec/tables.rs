@@ -213,7 +213,9 @@ pub(super) fn check_exports(
                 at,
                 format_args!(
                     "unknown export \"{name}\": expected {}",
-                    MotionFormat::NAMES.map(|n| format!("\"{n}\"")).join(", ")
+                    MotionFormat::all(layout)
+                        .map(|f| format!("\"{}\"", f.name()))
+                        .join(", ")
                 ),
             )
         })?;
