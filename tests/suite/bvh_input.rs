@@ -424,81 +424,73 @@ fn crlf_tabs_and_frame_time_spacing_read_as_plain_text() {
     assert_eq!(parse(&crlf).unwrap().1, plain);
 }
 
+/// Reading `text` as `walk.bvh` fails at `line`, the message naming the file
+/// and line first and saying `words`.
+fn assert_error_at(what: &str, text: &str, line: usize, words: &str) {
+    let error = parse_bvh(Path::new("walk.bvh"), text, LengthUnit::Cm.units()).expect_err(what);
+    let message = error.to_string();
+    assert_eq!(error.line(), Some(line), "{what}: {message}");
+    assert!(
+        message.starts_with(&format!("walk.bvh:{line}: ")),
+        "{what}: {message}"
+    );
+    assert!(message.contains(words), "{what}: {message}");
+}
+
 #[test]
 fn each_malformed_file_is_an_error_naming_its_line() {
-    let cases: [(&str, String, usize, &str); 10] = [
-        (
-            "unbalanced }",
-            TWO_JOINTS.replacen("\t}\n}\n", "\t}\n}\n}\n", 1),
-            16,
-            "unbalanced",
-        ),
-        (
-            "missing }",
-            TWO_JOINTS.replacen("\t}\n}\n", "\t}\n", 1),
-            15,
-            "unbalanced",
-        ),
+    // (what, the text in TWO_JOINTS, what it becomes, line, words)
+    let edits: [(&str, &str, &str, usize, &str); 9] = [
+        ("unbalanced }", "\t}\n}\n", "\t}\n}\n}\n", 16, "unbalanced"),
+        ("missing }", "\t}\n}\n", "\t}\n", 15, "unbalanced"),
         (
             "unknown channel",
-            TWO_JOINTS.replace("Yrotation Xposition", "Yrotation Wposition"),
+            "Yrotation Xposition",
+            "Yrotation Wposition",
             9,
             "unknown channel 'Wposition'",
         ),
         (
             "few values",
-            TWO_JOINTS.replace("4 5 6 11 21 31 41 6 51", "4 5 6 11 21 31 41 6"),
+            "4 5 6 11 21 31 41 6 51",
+            "4 5 6 11 21 31 41 6",
             20,
             "8 values, expected 9",
         ),
         (
             "many values",
-            TWO_JOINTS.replace("4 5 6 11 21 31 41 6 51", "4 5 6 11 21 31 41 6 51 7"),
+            "4 5 6 11 21 31 41 6 51",
+            "4 5 6 11 21 31 41 6 51 7",
             20,
             "10 values, expected 9",
         ),
-        (
-            "few frames",
-            TWO_JOINTS.replace("Frames: 2", "Frames: 3"),
-            17,
-            "Frames says 3",
-        ),
+        ("few frames", "Frames: 2", "Frames: 3", 17, "Frames says 3"),
         (
             "many frames",
-            TWO_JOINTS.replace("Frames: 2", "Frames: 1"),
+            "Frames: 2",
+            "Frames: 1",
             20,
             "more frame lines",
         ),
-        (
-            "non-finite",
-            TWO_JOINTS.replace("4 5 6 11", "4 5 nan 11"),
-            20,
-            "finite",
-        ),
+        ("non-finite", "4 5 6 11", "4 5 nan 11", 20, "finite"),
         (
             "duplicate",
-            TWO_JOINTS.replace("mixamorig:Spine", "Hips"),
+            "mixamorig:Spine",
+            "Hips",
             6,
             "a second joint named 'Hips'",
         ),
-        (
-            "no joint",
-            "HIERARCHY\nMOTION\nFrames: 0\nFrame Time: 0.01\n".to_string(),
-            2,
-            "no joint",
-        ),
     ];
-    for (what, text, line, words) in cases {
-        let error =
-            parse_bvh(Path::new("walk.bvh"), &text, LengthUnit::Cm.units()).expect_err(what);
-        let message = error.to_string();
-        assert_eq!(error.line(), Some(line), "{what}: {message}");
-        assert!(
-            message.starts_with(&format!("walk.bvh:{line}: ")),
-            "{what}: {message}"
+    for (what, from, to, line, words) in edits {
+        assert_eq!(
+            TWO_JOINTS.matches(from).count(),
+            1,
+            "{what}: one place to edit"
         );
-        assert!(message.contains(words), "{what}: {message}");
+        assert_error_at(what, &TWO_JOINTS.replacen(from, to, 1), line, words);
     }
+    let no_joint = "HIERARCHY\nMOTION\nFrames: 0\nFrame Time: 0.01\n";
+    assert_error_at("no joint", no_joint, 2, "no joint");
 }
 
 #[test]
