@@ -44,23 +44,14 @@ fn keyed_motion(key_values: &[f64], frame_count: usize) -> Motion {
 
 const KEYS: [f64; 4] = [0.0, 10.0, 40.0, 90.0];
 
-#[test]
-fn linear_euler_golden_numbers() {
+/// [`keyed_motion`] of [`KEYS`] over 10 frames, interpolated at N = 2.
+fn keyed_result(scheme: Scheme) -> Motion {
     let motion = keyed_motion(&KEYS, 10);
-    let keys = Keyframes::uniform(10, 2).unwrap();
-    let result = interpolate(&motion, &keys, Scheme::LinearEuler);
-    let expected = [
-        0.0,
-        10.0 / 3.0,
-        20.0 / 3.0,
-        10.0,
-        20.0,
-        30.0,
-        40.0,
-        170.0 / 3.0,
-        220.0 / 3.0,
-        90.0,
-    ];
+    interpolate(&motion, &Keyframes::uniform(10, 2).unwrap(), scheme)
+}
+
+/// Root tx and arm rz of `result` are `expected`, frame by frame.
+fn assert_tx_and_arm_rz(result: &Motion, expected: &[f64]) {
     for (frame, &value) in expected.iter().enumerate() {
         assert_close(
             result.pose(frame).root_translation().x,
@@ -73,6 +64,24 @@ fn linear_euler_golden_numbers() {
             &format!("arm rz at frame {frame}"),
         );
     }
+}
+
+#[test]
+fn linear_euler_golden_numbers() {
+    let result = keyed_result(Scheme::LinearEuler);
+    let expected = [
+        0.0,
+        10.0 / 3.0,
+        20.0 / 3.0,
+        10.0,
+        20.0,
+        30.0,
+        40.0,
+        170.0 / 3.0,
+        220.0 / 3.0,
+        90.0,
+    ];
+    assert_tx_and_arm_rz(&result, &expected);
 }
 
 /// Control points by hand: a0 = −20/3, a1 = 50/3, b1 = 10/3, a2 = 160/3,
@@ -107,24 +116,8 @@ fn bezier_euler_golden_numbers() {
             );
         }
     }
-    let motion = keyed_motion(&KEYS, 10);
-    let result = interpolate(
-        &motion,
-        &Keyframes::uniform(10, 2).unwrap(),
-        Scheme::BezierEuler,
-    );
-    for (frame, &value) in BEZIER_EXPECTED.iter().enumerate() {
-        assert_close(
-            result.pose(frame).root_translation().x,
-            value,
-            &format!("tx at frame {frame}"),
-        );
-        assert_close(
-            result.pose(frame).rotation(ARM).z,
-            value,
-            &format!("arm rz at frame {frame}"),
-        );
-    }
+    let result = keyed_result(Scheme::BezierEuler);
+    assert_tx_and_arm_rz(&result, &BEZIER_EXPECTED);
 }
 
 #[test]
@@ -132,12 +125,7 @@ fn bezier_slerp_about_one_axis_matches_bezier_euler() {
     // About a single axis every Double, Bisect and slerp stays on one great
     // circle and is linear in the angle, so Bezier SLERP of rz equals the
     // Euler Bezier of rz: the same golden numbers.
-    let motion = keyed_motion(&KEYS, 10);
-    let result = interpolate(
-        &motion,
-        &Keyframes::uniform(10, 2).unwrap(),
-        Scheme::BezierSlerp,
-    );
+    let result = keyed_result(Scheme::BezierSlerp);
     for (frame, &value) in BEZIER_EXPECTED.iter().enumerate() {
         let rotation = result.pose(frame).rotation(ARM);
         assert_close(rotation.z, value, &format!("arm rz at frame {frame}"));
