@@ -232,22 +232,17 @@ fn invalid_construction_is_an_error() {
             Err(VideoError::InvalidFrameRate(_))
         ));
     }
-    let bad = EncoderOptions {
-        bitrate_bps: 0,
-        keyframe_interval: 120,
-    };
-    assert!(matches!(
-        Mp4Encoder::with_options(640, 480, 120, bad),
-        Err(VideoError::InvalidOption(_))
-    ));
-    let bad = EncoderOptions {
-        bitrate_bps: 1_000_000,
-        keyframe_interval: 0,
-    };
-    assert!(matches!(
-        Mp4Encoder::with_options(640, 480, 120, bad),
-        Err(VideoError::InvalidOption(_))
-    ));
+    // A zero bitrate, and a zero keyframe interval.
+    for (bitrate_bps, keyframe_interval) in [(0, 120), (1_000_000, 0)] {
+        let bad = EncoderOptions {
+            bitrate_bps,
+            keyframe_interval,
+        };
+        assert!(matches!(
+            Mp4Encoder::with_options(640, 480, 120, bad),
+            Err(VideoError::InvalidOption(_))
+        ));
+    }
 }
 
 #[test]
