@@ -4,8 +4,8 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
+use std::time::Duration;
 
 use crate::util::*;
 
@@ -23,24 +23,8 @@ fn run_bounded(args: &[&str], envs: &[(&str, &str)], limit: Duration) -> Output 
         .arg("ulimit -v 8388608; exec \"$0\" \"$@\"")
         .arg(env!("CARGO_BIN_EXE_mocap-interp"))
         .args(args)
-        .envs(envs.iter().copied())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
-    let mut child = command.spawn().expect("the binary runs");
-    let started = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if started.elapsed() > limit {
-            child.kill().unwrap();
-            let output = child.wait_with_output().unwrap();
-            panic!(
-                "mocap-interp {args:?} ran past {limit:?}; stderr: {}",
-                stderr(&output)
-            );
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
+        .envs(envs.iter().copied());
+    output_within(&mut command, limit)
 }
 
 /// `report SPEC --data DATA --out OUT --only graphs`, bounded as
@@ -354,6 +338,29 @@ fn graph_spec(file: &str) -> String {
     )
 }
 
+/// A graphs run in a [`data_with_mine`] folder: `spec.toml` there holds
+/// [`graph_spec`] of one file, and the outputs go to `out/` (not made).
+struct GraphRun {
+    data: tempfile::TempDir,
+    spec: PathBuf,
+    out: PathBuf,
+}
+
+impl GraphRun {
+    fn new(file: &str) -> Self {
+        let data = data_with_mine();
+        let spec = data.path().join("spec.toml");
+        std::fs::write(&spec, graph_spec(file)).unwrap();
+        let out = data.path().join("out");
+        GraphRun { data, spec, out }
+    }
+
+    /// [`report_graphs`] of it.
+    fn report(&self) -> Output {
+        report_graphs(&self.spec, self.data.path(), &self.out)
+    }
+}
+
 #[test]
 fn a_candidates_thumbnail_folder_is_checked_before_anything_is_written() {
     let data = data_with_mine();
@@ -387,12 +394,10 @@ fn make_fifo(path: &Path) {
 #[cfg(unix)]
 #[test]
 fn a_fifo_candidate_is_read_once_and_hashed_as_read() {
-    let data = data_with_mine();
-    let fifo = data.path().join("pipe.amc");
+    let run = GraphRun::new("pipe.amc");
+    let fifo = run.data.path().join("pipe.amc");
     make_fifo(&fifo);
-    let spec = data.path().join("spec.toml");
-    std::fs::write(&spec, graph_spec("pipe.amc")).unwrap();
-    let bytes = std::fs::read(data.path().join("mine.amc")).unwrap();
+    let bytes = std::fs::read(run.data.path().join("mine.amc")).unwrap();
     let writer = {
         let fifo = fifo.clone();
         std::thread::spawn(move || {
@@ -403,23 +408,19 @@ fn a_fifo_candidate_is_read_once_and_hashed_as_read() {
                 .and_then(|mut pipe| pipe.write_all(&bytes));
         })
     };
-    let out = data.path().join("out");
-    let output = report_graphs(&spec, data.path(), &out);
+    let output = run.report();
     writer.join().unwrap();
     assert!(output.status.success(), "{}", stderr(&output));
-    assert!(out.join("graphs/g.csv").is_file());
+    assert!(run.out.join("graphs/g.csv").is_file());
 }
 
 #[cfg(unix)]
 #[test]
 fn a_fifo_manifest_is_never_waited_on() {
-    let data = data_with_mine();
-    let spec = data.path().join("spec.toml");
-    std::fs::write(&spec, graph_spec("mine.amc")).unwrap();
-    let out = data.path().join("out");
-    std::fs::create_dir_all(&out).unwrap();
-    make_fifo(&out.join(".mocap-interp-manifest.json"));
-    let output = report_graphs(&spec, data.path(), &out);
+    let run = GraphRun::new("mine.amc");
+    std::fs::create_dir_all(&run.out).unwrap();
+    make_fifo(&run.out.join(".mocap-interp-manifest.json"));
+    let output = run.report();
     assert!(output.status.success(), "{}", stderr(&output));
     let said = String::from_utf8_lossy(&output.stdout);
     assert!(said.contains("is not a regular file"), "{said}");
@@ -430,46 +431,44 @@ fn a_fifo_manifest_is_never_waited_on() {
 #[test]
 fn a_second_run_into_a_locked_output_folder_is_refused() {
     use fs4::fs_std::FileExt;
-    let data = data_with_mine();
-    let spec = data.path().join("spec.toml");
-    std::fs::write(&spec, graph_spec("mine.amc")).unwrap();
-    let out = data.path().join("out");
-    std::fs::create_dir_all(&out).unwrap();
+    let run = GraphRun::new("mine.amc");
+    std::fs::create_dir_all(&run.out).unwrap();
     // Another run holds the lock (here this test, with a pid written in).
-    let mut lock = std::fs::File::create(out.join(".mocap-interp.lock")).unwrap();
+    let mut lock = std::fs::File::create(run.out.join(".mocap-interp.lock")).unwrap();
     assert!(FileExt::try_lock_exclusive(&lock).unwrap());
     writeln!(lock, "4242").unwrap();
-    let output = report_graphs(&spec, data.path(), &out);
+    let output = run.report();
     let message = assert_clean_failure(&output);
     assert!(
         message.contains(&format!(
             "another mocap-interp run is writing to {}/ (pid 4242)",
-            out.display()
+            run.out.display()
         )),
         "{message}"
     );
-    assert!(!out.join("graphs").exists(), "nothing is written");
+    assert!(!run.out.join("graphs").exists(), "nothing is written");
     FileExt::unlock(&lock).unwrap();
-    let output = report_graphs(&spec, data.path(), &out);
+    let output = run.report();
     assert!(output.status.success(), "{}", stderr(&output));
 }
 
 #[test]
 fn a_failed_run_leaves_no_lock_file_and_no_output_folder() {
-    let data = data_with_mine();
-    let spec = data.path().join("spec.toml");
-    std::fs::write(&spec, graph_spec("missing.amc")).unwrap();
-    let out = data.path().join("out");
+    let run = GraphRun::new("missing.amc");
     let output = mocap_interp(&[
         "report",
-        &text(&spec),
+        &text(&run.spec),
         "--data",
-        &text(data.path()),
+        &text(run.data.path()),
         "--out",
-        &text(&out),
+        &text(&run.out),
     ]);
     assert_clean_failure(&output);
-    assert!(!out.exists(), "the failed run made {}", out.display());
+    assert!(
+        !run.out.exists(),
+        "the failed run made {}",
+        run.out.display()
+    );
 }
 
 // ----------------------------------------------- item 10: symlinks

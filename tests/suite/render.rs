@@ -81,6 +81,20 @@ fn draw(
     renderer.render(&instances).unwrap()
 }
 
+impl Scene {
+    /// Frame `frame` drawn as the overlay shows it: the input in red, the
+    /// interpolation over it in green.
+    fn draw_overlay(&self, renderer: &mut Renderer, frame: usize) -> Vec<u8> {
+        let input = self.kinematics.solve(self.input.pose(frame));
+        let interpolated = self.kinematics.solve(self.interpolated.pose(frame));
+        draw(
+            renderer,
+            &self.skeleton,
+            &[(&input, INPUT_STYLE), (&interpolated, INTERPOLATED_STYLE)],
+        )
+    }
+}
+
 fn is_red(pixel: &[u8]) -> bool {
     let (r, g, b) = (pixel[0] as i32, pixel[1] as i32, pixel[2] as i32);
     r > g + 60 && r > b + 60
@@ -189,13 +203,7 @@ fn golden_images() {
         ("dance-700-bezier-euler-overlay", 700),
         ("dance-693-keyframe-overlay", 693),
     ] {
-        let input = scene.kinematics.solve(scene.input.pose(frame));
-        let interpolated = scene.kinematics.solve(scene.interpolated.pose(frame));
-        let rgba = draw(
-            &mut renderer,
-            &scene.skeleton,
-            &[(&input, INPUT_STYLE), (&interpolated, INTERPOLATED_STYLE)],
-        );
+        let rgba = scene.draw_overlay(&mut renderer, frame);
         assert_golden(name, &adapter, &rgba);
     }
 }
@@ -269,24 +277,11 @@ fn overlay_shows_red_where_the_interpolation_departs_and_only_there() {
         assert!(count(&rgba, is_green) > 500);
     }
     // At a keyframe the interpolated pose is the input: no red either.
-    let key = 693;
-    let input = scene.kinematics.solve(scene.input.pose(key));
-    let interpolated = scene.kinematics.solve(scene.interpolated.pose(key));
-    let rgba = draw(
-        &mut renderer,
-        &scene.skeleton,
-        &[(&input, INPUT_STYLE), (&interpolated, INTERPOLATED_STYLE)],
-    );
+    let rgba = scene.draw_overlay(&mut renderer, 693);
     assert_eq!(count(&rgba, is_red), 0);
     // Between keys the departure shows as red.
     let frame = 700;
-    let input = scene.kinematics.solve(scene.input.pose(frame));
-    let interpolated = scene.kinematics.solve(scene.interpolated.pose(frame));
-    let rgba = draw(
-        &mut renderer,
-        &scene.skeleton,
-        &[(&input, INPUT_STYLE), (&interpolated, INTERPOLATED_STYLE)],
-    );
+    let rgba = scene.draw_overlay(&mut renderer, frame);
     assert!(
         count(&rgba, is_red) > 30,
         "frame {frame}: {} red pixels",
@@ -586,30 +581,6 @@ impl Drop for SmallDisk {
     }
 }
 
-/// Runs the binary, killing it (and failing) if it has not exited in `limit`.
-fn mocap_interp_within(args: &[&str], limit: std::time::Duration) -> std::process::Output {
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_mocap-interp"))
-        .args(args)
-        .stdin(std::process::Stdio::null())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    let started = std::time::Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if started.elapsed() > limit {
-            child.kill().unwrap();
-            let output = child.wait_with_output().unwrap();
-            panic!(
-                "mocap-interp {args:?} hung for {limit:?}: {}",
-                String::from_utf8_lossy(&output.stderr)
-            );
-        }
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
-    child.wait_with_output().unwrap()
-}
-
 /// What a folder holds, hidden entries too, recursively.
 fn everything_in(dir: &Path) -> Vec<PathBuf> {
     let mut found = Vec::new();
@@ -635,16 +606,14 @@ fn a_full_disk_during_a_video_ends_the_run_and_leaves_nothing() {
     let amc = data_file("09_06-run.amc.gz");
     let out = disk.path().join("r");
     let limit = std::time::Duration::from_secs(120);
-    let output = mocap_interp_within(
-        &[
-            "render",
-            asf.to_str().unwrap(),
-            amc.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        limit,
-    );
+    let output = TestCommand::new([
+        "render",
+        asf.to_str().unwrap(),
+        amc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .output_within(limit);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("No space left on device"), "{stderr}");
@@ -667,18 +636,16 @@ fn a_full_disk_during_a_video_ends_the_run_and_leaves_nothing() {
         "[[video]]\nname = \"v\"\nmotion = \"run\"\nscheme = \"slerp\"\nn = 10\n",
     );
     let out = disk.path().join("out");
-    let output = mocap_interp_within(
-        &[
-            "report",
-            spec_path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--only",
-            "videos",
-            "--force",
-        ],
-        limit,
-    );
+    let output = TestCommand::new([
+        "report",
+        spec_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--only",
+        "videos",
+        "--force",
+    ])
+    .output_within(limit);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("No space left on device"), "{stderr}");

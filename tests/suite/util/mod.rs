@@ -12,7 +12,8 @@ mod report_run;
 use std::ffi::OsStr;
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 pub use fixtures::*;
 pub use report_run::ReportRun;
@@ -116,6 +117,12 @@ impl TestCommand {
         self.command.output().expect("the binary runs")
     }
 
+    /// Runs it as [`output_within`] does: killed, and the test failed, if it
+    /// runs past `limit`.
+    pub fn output_within(mut self, limit: Duration) -> Output {
+        output_within(&mut self.command, limit)
+    }
+
     /// Runs it and requires success; the failure shows stderr and stdout.
     pub fn succeeds(self) -> Output {
         let output = self.output();
@@ -141,6 +148,31 @@ impl TestCommand {
         );
         stderr(&output)
     }
+}
+
+/// Runs `command` with nothing on stdin and its stdout and stderr kept,
+/// whatever it returns; killed after `limit`, which fails the test (a hang
+/// fails it instead of stopping the suite).
+pub fn output_within(command: &mut Command, limit: Duration) -> Output {
+    let mut child = command
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let started = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            child.kill().unwrap();
+            let output = child.wait_with_output().unwrap();
+            panic!(
+                "{command:?} ran past {limit:?}; stderr: {}",
+                stderr(&output)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
 }
 
 /// Runs the `mocap-interp` binary with these arguments, whatever it returns.
