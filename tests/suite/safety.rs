@@ -515,7 +515,8 @@ fn a_name_too_long_for_a_file_is_refused_up_front_and_one_that_fits_works() {
     assert!(!out.exists(), "nothing is written");
 }
 
-fn plot(tiny: &Tiny, out: &Path, extra: &[&str]) -> Output {
+/// `plot` of the tiny motion's arm x over frames 0..4, `-n n`, into `out`.
+fn plot(tiny: &Tiny, out: &Path, n: &str, extra: &[&str]) -> Output {
     let mut args = vec![
         "plot",
         path_str(&tiny.asf),
@@ -527,7 +528,7 @@ fn plot(tiny: &Tiny, out: &Path, extra: &[&str]) -> Output {
         "--frames",
         "0..4",
         "-n",
-        "1",
+        n,
         "--out",
         path_str(out),
     ];
@@ -540,15 +541,15 @@ fn plot_names_and_methods_follow_the_spec_rules() {
     let tiny = tiny_files();
     let out = tiny.dir.path().join("a").join("b");
     for name in ["../../x", "", ".hidden", "a/b"] {
-        let output = plot(&tiny, &out, &["--methods", "slerp", "--name", name]);
+        let output = plot(&tiny, &out, "1", &["--methods", "slerp", "--name", name]);
         assert_refused(&output, "--name");
         assert!(!tiny.dir.path().join("a").exists(), "{name:?}");
         assert!(!tiny.dir.path().join("x.png").exists(), "{name:?}");
     }
-    let output = plot(&tiny, &out, &["--methods", "slerp,linear-euler,slerp"]);
+    let output = plot(&tiny, &out, "1", &["--methods", "slerp,linear-euler,slerp"]);
     assert_refused(&output, "twice");
     assert!(!tiny.dir.path().join("a").exists());
-    let output = plot(&tiny, &out, &["--methods", "slerp", "--name", "fine"]);
+    let output = plot(&tiny, &out, "1", &["--methods", "slerp", "--name", "fine"]);
     assert!(output.status.success(), "{}", stderr(&output));
 }
 
@@ -556,24 +557,8 @@ fn plot_names_and_methods_follow_the_spec_rules() {
 fn plot_refuses_an_n_that_leaves_nothing_to_interpolate() {
     let tiny = tiny_files();
     let out = tiny.dir.path().join("graphs");
-    let mut args = vec![
-        "plot",
-        path_str(&tiny.asf),
-        path_str(&tiny.amc),
-        "--joint",
-        "arm",
-        "--axis",
-        "x",
-        "--frames",
-        "0..4",
-        "--methods",
-        "slerp",
-        "--out",
-        path_str(&out),
-    ];
     let huge = usize::MAX.to_string();
-    args.extend(["-n", &huge]);
-    let output = mocap_interp(&args);
+    let output = plot(&tiny, &out, &huge, &["--methods", "slerp"]);
     assert_refused(&output, "nothing is interpolated");
     assert!(!out.exists());
 }
