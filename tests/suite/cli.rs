@@ -10,26 +10,15 @@ use mocap_interp::{Keyframes, Scheme, interpolate};
 #[test]
 fn course_form_and_long_form_give_the_same_file() {
     let dir = tempfile::tempdir().unwrap();
-    let asf = data_file("09-run.asf.gz");
-    let amc = data_file("09_06-run.amc.gz");
+    let (asf, amc) = cmu_files(3);
     let course = dir.path().join("course.amc");
     let long = dir.path().join("long.amc");
-    let output = mocap_interp_ok(&[
-        "interpolate",
-        path_str(&asf),
-        path_str(&amc),
-        "b",
-        "q",
-        "20",
-        path_str(&course),
-    ]);
+    let run = |rest: &[&str]| TestCommand::on_motion("interpolate", &asf, &amc, rest).succeeds();
+    let output = run(&["b", "q", "20", path_str(&course)]);
     let text = stdout(&output);
     assert!(text.contains("bezier-slerp with N = 20: 7 keyframes of 141 frames (120 interpolated); 14 frame(s) outside the keyframes copied"), "{text}");
     assert!(text.contains("interpolation took"), "{text}");
-    mocap_interp_ok(&[
-        "interpolate",
-        path_str(&asf),
-        path_str(&amc),
+    run(&[
         "--method",
         "bezier-slerp",
         "-n",
@@ -54,8 +43,7 @@ fn course_form_and_long_form_give_the_same_file() {
 
 #[test]
 fn bad_arguments_are_explained() {
-    let asf = data_file("09-run.asf.gz");
-    let amc = data_file("09_06-run.amc.gz");
+    let (asf, amc) = cmu_files(3);
     let (asf, amc) = (path_str(&asf), path_str(&amc));
     let cases: [(&[&str], &str); 6] = [
         (
@@ -215,18 +203,21 @@ fn info_describes_skeleton_and_motion() {
 fn explicit_keyframes_are_non_uniform_in_time() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("explicit.amc");
-    let (asf, amc) = (data_file("09-run.asf.gz"), data_file("09_06-run.amc.gz"));
-    let output = mocap_interp_ok(&[
+    let (asf, amc) = cmu_files(3);
+    let output = TestCommand::on_motion(
         "interpolate",
-        path_str(&asf),
-        path_str(&amc),
-        "--method",
-        "slerp",
-        "--keyframes",
-        "5,12,40,41,100",
-        "-o",
-        path_str(&out),
-    ]);
+        &asf,
+        &amc,
+        &[
+            "--method",
+            "slerp",
+            "--keyframes",
+            "5,12,40,41,100",
+            "-o",
+            path_str(&out),
+        ],
+    )
+    .succeeds();
     assert!(
         stdout(&output).contains(
             "slerp with explicit keyframes: 5 keyframes of 141 frames (91 interpolated); 45 frame(s) outside the keyframes copied"

@@ -152,26 +152,20 @@ fn corrupt_and_truncated_gzip_are_clear_errors_naming_the_file() {
     for byte in &mut flipped[middle..middle + 64] {
         *byte ^= 0x5a;
     }
-    let corrupt = dir.path().join("corrupt.amc.gz");
-    std::fs::write(&corrupt, flipped).unwrap();
-    let error = read_amc(&corrupt, &skeleton).unwrap_err().to_string();
-    assert!(
-        error.starts_with(&format!("{}: the gzip data is corrupt", corrupt.display())),
-        "{error}"
-    );
-
     // The right length but a wrong checksum: every byte decompresses, the
     // trailer disagrees.
     let mut bad_crc = compressed.clone();
     let at = bad_crc.len() - 8;
     bad_crc[at] ^= 0xff;
-    let crc = dir.path().join("crc.amc.gz");
-    std::fs::write(&crc, bad_crc).unwrap();
-    let error = read_amc(&crc, &skeleton).unwrap_err().to_string();
-    assert!(
-        error.starts_with(&format!("{}: the gzip data is corrupt", crc.display())),
-        "{error}"
-    );
+    for (name, bytes) in [("corrupt.amc.gz", flipped), ("crc.amc.gz", bad_crc)] {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let error = read_amc(&path, &skeleton).unwrap_err().to_string();
+        assert!(
+            error.starts_with(&format!("{}: the gzip data is corrupt", path.display())),
+            "{error}"
+        );
+    }
 
     // Only the magic bytes.
     let stub = dir.path().join("stub.asf.gz");
@@ -182,21 +176,13 @@ fn corrupt_and_truncated_gzip_are_clear_errors_naming_the_file() {
 
 #[test]
 fn interpolate_writes_gzip_when_the_output_ends_in_gz() {
-    let dir = tempfile::tempdir().unwrap();
-    let asf = data_file("09-run.asf.gz");
-    let amc = data_file("09_06-run.amc.gz");
-    let plain = dir.path().join("out.amc");
-    let compressed = dir.path().join("out.amc.gz");
+    let dir = Dir::new();
+    let (asf, amc) = cmu_files(3);
+    let plain = dir.join("out.amc");
+    let compressed = dir.join("out.amc.gz");
     for out in [&plain, &compressed] {
-        mocap_interp_ok(&[
-            "interpolate",
-            asf.to_str().unwrap(),
-            amc.to_str().unwrap(),
-            "b",
-            "q",
-            "10",
-            out.to_str().unwrap(),
-        ]);
+        TestCommand::on_motion("interpolate", &asf, &amc, &["b", "q", "10", path_str(out)])
+            .succeeds();
     }
     let gz_bytes = std::fs::read(&compressed).unwrap();
     assert_eq!(&gz_bytes[..2], &[0x1f, 0x8b], "the .gz output is gzip");

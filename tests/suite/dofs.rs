@@ -6,7 +6,7 @@
 
 use std::collections::HashMap;
 use std::path::Path;
-use std::process::Command;
+use std::process::{Command, Output};
 
 use crate::util::*;
 use glam::{DQuat, DVec3};
@@ -274,29 +274,26 @@ fn largest_disagreement(skeleton: &Skeleton, asf: &Path, amc: &Path) -> f64 {
 /// to rounding, far inside the 1e-4 cm asked for.
 const SAME_JOINTS_CM: f64 = 1e-4;
 
+/// `interpolate` of the dance (Bezier SLERP, N = 20) with `--dofs dofs` into
+/// `out`, required to succeed.
+fn interpolate_dance(dofs: &str, out: &Path) -> Output {
+    let (asf, amc) = cmu_files(0);
+    let rest = ["--method", "bezier-slerp", "-n", "20", "--dofs", dofs];
+    TestCommand::on_motion("interpolate", &asf, &amc, &rest)
+        .arg("-o")
+        .arg(out)
+        .succeeds()
+}
+
 #[test]
 fn asf_dofs_output_reads_the_same_in_a_reader_that_follows_the_asf_dofs() {
     let (skeleton, _, result) = dance_bezier_slerp();
     let dir = tempfile::tempdir().unwrap();
     let (course, standard) = (dir.path().join("3dof.amc"), dir.path().join("asf.amc"));
-    let asf = data_file(CMU_MOTIONS[0].0);
-    let amc = data_file(CMU_MOTIONS[0].1);
+    let (asf, _) = cmu_files(0);
     let mut cost_line = String::new();
     for (path, dofs) in [(&course, "3"), (&standard, "asf")] {
-        let output = mocap_interp(&[
-            "interpolate",
-            asf.to_str().unwrap(),
-            amc.to_str().unwrap(),
-            "--method",
-            "bezier-slerp",
-            "-n",
-            "20",
-            "--dofs",
-            dofs,
-            "-o",
-            path.to_str().unwrap(),
-        ]);
-        assert!(output.status.success(), "{output:?}");
+        let output = interpolate_dance(dofs, path);
         let stdout = String::from_utf8(output.stdout).unwrap();
         let cost = stdout.lines().find(|line| line.starts_with("--dofs asf:"));
         assert_eq!(cost.is_some(), dofs == "asf", "{stdout}");
@@ -392,20 +389,7 @@ fn a_video_with_amc_and_asf_dofs_writes_standard_amc_and_reports_its_cost() {
     let dir = run.dir();
     // The same file `interpolate --dofs asf` writes.
     let expected = dir.path().join("expected.amc");
-    let made = mocap_interp(&[
-        "interpolate",
-        data_file("131-dance.asf.gz").to_str().unwrap(),
-        data_file("131_04-dance.amc.gz").to_str().unwrap(),
-        "--method",
-        "bezier-slerp",
-        "-n",
-        "20",
-        "--dofs",
-        "asf",
-        "-o",
-        expected.to_str().unwrap(),
-    ]);
-    assert!(made.status.success(), "{made:?}");
+    interpolate_dance("asf", &expected);
     let written = run.read("videos/v.amc");
     assert_eq!(written, std::fs::read_to_string(&expected).unwrap());
     assert!(!written.contains(":FORCE-ALL-JOINTS-BE-3DOF"));

@@ -426,23 +426,16 @@ fn report_command_writes_a_small_spec_end_to_end() {
 #[test]
 fn plot_command_draws_one_graph() {
     let dir = tempfile::tempdir().unwrap();
-    mocap_interp_ok(&[
-        "plot",
-        data_file("131-dance.asf.gz").to_str().unwrap(),
-        data_file("131_04-dance.amc.gz").to_str().unwrap(),
-        "--joint",
-        "lfemur",
-        "--axis",
-        "x",
-        "--frames",
-        "600..800",
-        "-n",
-        "20",
-        "--methods",
-        "linear-euler,bezier-euler",
-        "--out",
-        dir.path().to_str().unwrap(),
-    ]);
+    let (asf, amc) = cmu_files(0);
+    let graph = [
+        "--joint", "lfemur", "--axis", "x", "--frames", "600..800", "-n", "20",
+    ];
+    TestCommand::on_motion("plot", &asf, &amc, &graph)
+        .arg("--methods")
+        .arg("linear-euler,bezier-euler")
+        .arg("--out")
+        .arg(dir.path())
+        .succeeds();
     let csv = std::fs::read_to_string(dir.path().join("131_04-dance-lfemur-x-N20.csv")).unwrap();
     let shipped = tempfile::tempdir().unwrap();
     render_shipped_graphs(shipped.path());

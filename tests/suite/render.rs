@@ -487,8 +487,7 @@ fn without_an_adapter_the_error_says_what_to_install() {
         "--frames",
         "0..1",
     ])
-    .env("VK_ICD_FILENAMES", NO_VULKAN_DRIVER)
-    .env("VK_DRIVER_FILES", NO_VULKAN_DRIVER)
+    .without_an_adapter()
     .fails();
     assert!(
         stderr.contains("error: no graphics adapter found"),

@@ -39,18 +39,18 @@ fn tiny_files() -> Tiny {
     }
 }
 
+impl Tiny {
+    /// `mocap-interp COMMAND tiny.asf tiny.amc REST…`, whatever it returns.
+    fn run(&self, command: &str, rest: &[&str]) -> Output {
+        TestCommand::on_motion(command, &self.asf, &self.amc, rest).output()
+    }
+}
+
 fn interpolate_to(tiny: &Tiny, output: &Path) -> Output {
-    mocap_interp(&[
+    tiny.run(
         "interpolate",
-        path_str(&tiny.asf),
-        path_str(&tiny.amc),
-        "--method",
-        "slerp",
-        "-n",
-        "1",
-        "-o",
-        path_str(output),
-    ])
+        &["--method", "slerp", "-n", "1", "-o", path_str(output)],
+    )
 }
 
 /// Names in a folder (sorted).
@@ -420,8 +420,7 @@ fn a_terminated_or_interrupted_interpolate_leaves_nothing() {
 #[test]
 fn a_terminated_render_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    let asf = data_file("135-martialArts.asf.gz");
-    let amc = data_file("135_06-martialArts.amc.gz");
+    let (asf, amc) = cmu_files(1);
     let out = dir.path().join("videos");
     std::fs::create_dir(&out).unwrap();
     let folder = out.join("martial");
@@ -517,23 +516,10 @@ fn a_name_too_long_for_a_file_is_refused_up_front_and_one_that_fits_works() {
 
 /// `plot` of the tiny motion's arm x over frames 0..4, `-n n`, into `out`.
 fn plot(tiny: &Tiny, out: &Path, n: &str, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "plot",
-        path_str(&tiny.asf),
-        path_str(&tiny.amc),
-        "--joint",
-        "arm",
-        "--axis",
-        "x",
-        "--frames",
-        "0..4",
-        "-n",
-        n,
-        "--out",
-        path_str(out),
-    ];
-    args.extend_from_slice(extra);
-    mocap_interp(&args)
+    let mut rest = vec!["--joint", "arm", "--axis", "x", "--frames", "0..4"];
+    rest.extend(["-n", n, "--out", path_str(out)]);
+    rest.extend_from_slice(extra);
+    tiny.run("plot", &rest)
 }
 
 #[test]

@@ -122,11 +122,17 @@ pub fn tiny_motion(frames: &[TinyFrame]) -> Motion {
         .expect("the tiny motion parses")
 }
 
-pub fn read_cmu(index: usize) -> (Skeleton, Motion) {
+/// The skeleton and motion files of [`CMU_MOTIONS`]`[index]` in `data/`.
+pub fn cmu_files(index: usize) -> (PathBuf, PathBuf) {
     let (asf, amc, _) = CMU_MOTIONS[index];
-    let skeleton = mocap_interp::formats::read_asf(data_file(asf)).expect("CMU skeleton parses");
-    let motion =
-        mocap_interp::formats::read_amc(data_file(amc), &skeleton).expect("CMU motion parses");
+    (data_file(asf), data_file(amc))
+}
+
+/// [`CMU_MOTIONS`]`[index]`, read.
+pub fn read_cmu(index: usize) -> (Skeleton, Motion) {
+    let (asf, amc) = cmu_files(index);
+    let skeleton = mocap_interp::formats::read_asf(asf).expect("CMU skeleton parses");
+    let motion = mocap_interp::formats::read_amc(amc, &skeleton).expect("CMU motion parses");
     (skeleton, motion)
 }
 

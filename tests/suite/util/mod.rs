@@ -102,9 +102,26 @@ impl TestCommand {
         TestCommand { command }
     }
 
+    /// `mocap-interp COMMAND ASF AMC REST…`: a command on one motion.
+    pub fn on_motion(command: &str, asf: &Path, amc: &Path, rest: &[&str]) -> Self {
+        TestCommand::new([command, path_str(asf), path_str(amc)].iter().chain(rest))
+    }
+
+    /// One more argument.
+    pub fn arg(mut self, arg: impl AsRef<OsStr>) -> Self {
+        self.command.arg(arg);
+        self
+    }
+
     pub fn env(mut self, key: &str, value: impl AsRef<OsStr>) -> Self {
         self.command.env(key, value);
         self
+    }
+
+    /// Runs it with the Vulkan loader pointed at no driver at all.
+    pub fn without_an_adapter(self) -> Self {
+        self.env("VK_ICD_FILENAMES", NO_VULKAN_DRIVER)
+            .env("VK_DRIVER_FILES", NO_VULKAN_DRIVER)
     }
 
     pub fn current_dir(mut self, dir: &Path) -> Self {
