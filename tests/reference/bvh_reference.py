@@ -475,28 +475,22 @@ def translations(motion, frame):
     return out
 
 
+def rotation_channels(joint, frame):
+    """A joint's rotation channels in file order: (axes, angles in degrees)."""
+    axes, angles = [], []
+    for c, (kind, axis) in enumerate(joint.channels):
+        if kind == "rot":
+            axes.append(axis)
+            angles.append(frame[joint.first + c])
+    return axes, angles
+
+
 def local_matrices(motion, frame):
-    out = []
-    for j in motion.joints:
-        axes, angles = [], []
-        for c, (kind, axis) in enumerate(j.channels):
-            if kind == "rot":
-                axes.append(axis)
-                angles.append(frame[j.first + c])
-        out.append(euler_matrix(axes, angles))
-    return out
+    return [euler_matrix(*rotation_channels(j, frame)) for j in motion.joints]
 
 
 def local_quats(motion, frame):
-    out = []
-    for j in motion.joints:
-        axes, angles = [], []
-        for c, (kind, axis) in enumerate(j.channels):
-            if kind == "rot":
-                axes.append(axis)
-                angles.append(frame[j.first + c])
-        out.append(euler_quat(axes, angles))
-    return out
+    return [local_quats_joint(j, frame) for j in motion.joints]
 
 
 def fk(motion, rots, trans, scale):
@@ -603,12 +597,7 @@ class Curves:
 
 
 def local_quats_joint(j, frame):
-    axes, angles = [], []
-    for c, (kind, axis) in enumerate(j.channels):
-        if kind == "rot":
-            axes.append(axis)
-            angles.append(frame[j.first + c])
-    return euler_quat(axes, angles)
+    return euler_quat(*rotation_channels(j, frame))
 
 
 def interpolate(motion, scheme, keys, uniform, scale=1.0):

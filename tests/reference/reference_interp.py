@@ -358,21 +358,12 @@ def bisect(p, q):
 # --------------------------------------------------------------------------
 
 def bezier_controls_scalar(p):
-    """Control points (a_n, b_n) for keys p_0..p_m per MOCAP.md.  a[m] and b[0] unused."""
-    m = len(p) - 1
-    a = [None] * (m + 1)
-    b = [None] * (m + 1)
-    if m == 1:
-        a[0] = p[0] + (p[1] - p[0]) / 3.0
-        b[1] = p[0] + 2.0 * (p[1] - p[0]) / 3.0
-        return a, b
-    for n in range(1, m):
-        abar = ((2.0 * p[n] - p[n - 1]) + p[n + 1]) / 2.0
-        a[n] = p[n] + (abar - p[n]) / 3.0
-        b[n] = p[n] - (abar - p[n]) / 3.0
-    a[0] = p[0] + ((2.0 * p[1] - p[2]) - p[0]) / 3.0
-    b[m] = p[m] + ((2.0 * p[m - 1] - p[m - 2]) - p[m]) / 3.0
-    return a, b
+    """Control points (a_n, b_n) for keys p_0..p_m per MOCAP.md.  a[m] and b[0] unused.
+
+    MOCAP.md's uniform rule is keyed_controls_scalar with every interval 1:
+    there sigma+-_n = 1 and the end ratios are 1, so R_0 = 2 p_1 - p_2 and
+    R_m = 2 p_{m-1} - p_{m-2}, and every number is the same bit for bit."""
+    return keyed_controls_scalar(p, [1] * (len(p) - 1))
 
 
 def de_casteljau_scalar(p0, p1, p2, p3, t):
@@ -393,22 +384,10 @@ def lerp(a, b, t):
 # --------------------------------------------------------------------------
 
 def bezier_controls_quat(q):
-    m = len(q) - 1
-    a = [None] * (m + 1)
-    b = [None] * (m + 1)
-    if m == 1:
-        # Not spelled out for quaternions in MOCAP.md; the analogue of the Euler
-        # straight-line rule: controls at 1/3 and 2/3 of the arc (curve == slerp).
-        a[0] = slerp(q[0], q[1], 1.0 / 3.0)
-        b[1] = slerp(q[0], q[1], 2.0 / 3.0)
-        return a, b
-    for n in range(1, m):
-        abar = bisect(double(q[n - 1], q[n]), q[n + 1])
-        a[n] = slerp(q[n], abar, 1.0 / 3.0)
-        b[n] = slerp(q[n], abar, -1.0 / 3.0)
-    a[0] = slerp(q[0], double(q[2], q[1]), 1.0 / 3.0)
-    b[m] = slerp(q[m], double(q[m - 2], q[m - 1]), 1.0 / 3.0)
-    return a, b
+    """Bezier SLERP control points for sign-consistent keys q_0..q_m on
+    uniform keys: keyed_controls_quat with every interval 1 (sigma+-_n = 1,
+    the end ratios 1 so R is the Double itself; the same numbers bit for bit)."""
+    return keyed_controls_quat(q, [1] * (len(q) - 1))
 
 
 def de_casteljau_quat(p0, p1, p2, p3, t):
@@ -575,6 +554,8 @@ def keyed_controls_quat(q, h):
     a = [None] * (m + 1)
     b = [None] * (m + 1)
     if m == 1:
+        # Not spelled out for quaternions in MOCAP.md; the analogue of the Euler
+        # straight-line rule: controls at 1/3 and 2/3 of the arc (curve == slerp).
         a[0] = slerp(q[0], q[1], 1.0 / 3.0)
         b[1] = slerp(q[0], q[1], 2.0 / 3.0)
         return a, b
@@ -795,15 +776,23 @@ def usage(prog):
                      "       scheme-name: %s\n" % (prog, prog, prog, ", ".join(SCHEMES)))
 
 
+def scheme_codes(scheme):
+    """(kind, rep) of a scheme's name; None, said on stderr, for an unknown name."""
+    if scheme not in SCHEMES:
+        sys.stderr.write("error: unknown scheme %r (one of %s)\n"
+                         % (scheme, ", ".join(SCHEMES)))
+        return None
+    return SCHEMES[scheme]
+
+
 def main(argv):
     keys = None
     if len(argv) == 7 and argv[4] == "--keyframes":
         asf, amc, scheme, _flag, k_str, out_path = argv[1:]
-        if scheme not in SCHEMES:
-            sys.stderr.write("error: unknown scheme %r (one of %s)\n"
-                             % (scheme, ", ".join(SCHEMES)))
+        codes = scheme_codes(scheme)
+        if codes is None:
             return 2
-        kind, rep = SCHEMES[scheme]
+        kind, rep = codes
         try:
             keys = parse_keyframes(k_str)
         except ValueError as e:
@@ -817,11 +806,10 @@ def main(argv):
             return 2
     elif len(argv) == 6:
         asf, amc, scheme, n_str, out_path = argv[1:]
-        if scheme not in SCHEMES:
-            sys.stderr.write("error: unknown scheme %r (one of %s)\n"
-                             % (scheme, ", ".join(SCHEMES)))
+        codes = scheme_codes(scheme)
+        if codes is None:
             return 2
-        kind, rep = SCHEMES[scheme]
+        kind, rep = codes
     else:
         usage(argv[0])
         return 2
