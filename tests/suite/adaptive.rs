@@ -531,27 +531,12 @@ proptest! {
 /// Every joint's position per frame from `tests/reference/asf_fk.py` (an
 /// independent reader and forward kinematics), cm, frame-major.
 fn python_joint_positions(asf: &Path, amc: &Path) -> Vec<Vec<[f64; 3]>> {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/asf_fk.py");
-    let output = std::process::Command::new("python3")
-        .arg(&script)
-        .arg(asf)
-        .arg(amc)
-        .output()
-        .expect("python3 runs");
-    assert!(
-        output.status.success(),
-        "asf_fk.py failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
     let mut frames: Vec<Vec<[f64; 3]>> = Vec::new();
-    for line in String::from_utf8(output.stdout).unwrap().lines().skip(1) {
-        let fields: Vec<&str> = line.split(',').collect();
-        let frame: usize = fields[0].parse().unwrap();
-        if frames.len() <= frame {
+    for joint in reference_joints(asf, amc) {
+        if frames.len() <= joint.frame {
             frames.push(Vec::new());
         }
-        let value = |index: usize| fields[index].parse::<f64>().unwrap();
-        frames[frame].push([value(2), value(3), value(4)]);
+        frames[joint.frame].push(joint.position);
     }
     frames
 }

@@ -6,7 +6,7 @@
 
 use std::collections::HashMap;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use crate::util::*;
 use glam::{DQuat, DVec3};
@@ -226,35 +226,17 @@ fn restricting_zeroes_only_the_axes_a_bone_lacks() {
 }
 
 /// Joint positions (cm) by frame and joint name, from the reference reader.
-fn reference_joints(asf: &Path, amc: &Path) -> HashMap<(usize, String), DVec3> {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/asf_fk.py");
-    let output = Command::new("python3")
-        .arg(&script)
-        .args([asf, amc])
-        .output()
-        .expect("python3 (with numpy) is needed for the ASF-dofs reference reader");
-    assert!(
-        output.status.success(),
-        "asf_fk.py failed: {}",
-        stderr(&output)
-    );
-    let text = String::from_utf8(output.stdout).unwrap();
-    let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("frame,bone,x,y,z"));
-    lines
-        .map(|line| {
-            let fields: Vec<&str> = line.split(',').collect();
-            let number = |index: usize| fields[index].parse::<f64>().unwrap();
-            let point = DVec3::new(number(2), number(3), number(4));
-            ((fields[0].parse().unwrap(), fields[1].to_string()), point)
-        })
+fn reference_joints_by_name(asf: &Path, amc: &Path) -> HashMap<(usize, String), DVec3> {
+    reference_joints(asf, amc)
+        .into_iter()
+        .map(|joint| ((joint.frame, joint.bone), DVec3::from_array(joint.position)))
         .collect()
 }
 
 /// The largest distance (cm) between the reference reader's joints for
 /// `amc` and this crate's reading of the same file (`read_amc` + kinematics).
 fn largest_disagreement(skeleton: &Skeleton, asf: &Path, amc: &Path) -> f64 {
-    let reference = reference_joints(asf, amc);
+    let reference = reference_joints_by_name(asf, amc);
     let ours = read_amc(amc, skeleton).unwrap();
     let kinematics = Kinematics::new(skeleton);
     let centimetres = skeleton.units.centimetres_per_unit();

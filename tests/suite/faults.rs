@@ -54,19 +54,12 @@ fn run_amc() -> PathBuf {
 /// `interpolate` of the run clip (SLERP, N = 10) into `output`, with its
 /// keyframes into `keyframes_out`.
 fn interpolate_run_with_keyframes_out(output: &Path, keyframes_out: &Path) -> Output {
-    mocap_interp(&[
-        "interpolate",
-        &text(&run_asf()),
-        &text(&run_amc()),
-        "--method",
-        "slerp",
-        "-n",
-        "10",
-        "-o",
-        &text(output),
-        "--keyframes-out",
-        &text(keyframes_out),
-    ])
+    let (asf, amc) = (run_asf(), run_amc());
+    let rest = ["--method", "slerp", "-n", "10", "-o", path_str(output)];
+    TestCommand::on_motion("interpolate", &asf, &amc, &rest)
+        .arg("--keyframes-out")
+        .arg(keyframes_out)
+        .output()
 }
 
 /// A failed command: exit 1, one `error:` line, no panic or backtrace.
@@ -124,18 +117,9 @@ fn a_gzip_bomb_is_refused_at_the_stated_cap() {
 
 #[test]
 fn dev_zero_as_a_candidate_ends_with_an_error() {
-    let output = run_bounded(
-        &[
-            "compare",
-            &text(&run_asf()),
-            &text(&run_amc()),
-            "/dev/zero",
-            "-n",
-            "4",
-        ],
-        &[],
-        Duration::from_secs(60),
-    );
+    let (asf, amc) = (run_asf(), run_amc());
+    let args = motion_args("compare", &asf, &amc, &["/dev/zero", "-n", "4"]);
+    let output = run_bounded(&args, &[], Duration::from_secs(60));
     let message = assert_clean_failure(&output);
     assert!(
         message.contains("/dev/zero:1: the line is longer than 1 MiB"),

@@ -7,23 +7,19 @@
 use std::path::Path;
 use std::process::Command;
 
-use crate::util::{TestCommand, stderr};
+use crate::util::{TestCommand, program_succeeds, stderr};
 
 #[test]
 fn a_clone_with_nothing_beside_it_makes_the_graphs_and_videos() {
     let scratch = tempfile::tempdir().unwrap();
     let clone = scratch.path().join("mocap-interp");
     let repository = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let cloned = Command::new("git")
-        .args(["clone", "--quiet", "--no-hardlinks"])
-        .arg(repository)
-        .arg(&clone)
-        .output()
-        .expect("git runs");
-    assert!(
-        cloned.status.success(),
-        "git clone failed: {}",
-        stderr(&cloned)
+    program_succeeds(
+        Command::new("git")
+            .args(["clone", "--quiet", "--no-hardlinks"])
+            .arg(repository)
+            .arg(&clone),
+        "git is needed to clone the repository",
     );
     let beside: Vec<_> = std::fs::read_dir(scratch.path()).unwrap().collect();
     assert_eq!(beside.len(), 1, "the clone is alone in its folder");

@@ -400,10 +400,7 @@ fn a_terminated_or_interrupted_interpolate_leaves_nothing() {
     std::fs::create_dir(&out).unwrap();
     for (signal, code) in [("-TERM", 143), ("-INT", 130)] {
         let result = out.join("long.amc.gz");
-        let args = [
-            "interpolate",
-            path_str(&asf),
-            path_str(&amc),
+        let rest = [
             "--method",
             "bezier-slerp",
             "-n",
@@ -411,6 +408,7 @@ fn a_terminated_or_interrupted_interpolate_leaves_nothing() {
             "-o",
             path_str(&result),
         ];
+        let args = motion_args("interpolate", &asf, &amc, &rest);
         let status = interrupt(&args, &out, signal, |dir| !hidden_entries(dir).is_empty());
         assert_eq!(status.code(), Some(code), "{signal}: {status:?}");
         assert_eq!(entries(&out), Vec::<String>::new(), "{signal}");
@@ -424,13 +422,7 @@ fn a_terminated_render_leaves_nothing() {
     let out = dir.path().join("videos");
     std::fs::create_dir(&out).unwrap();
     let folder = out.join("martial");
-    let args = [
-        "render",
-        path_str(&asf),
-        path_str(&amc),
-        "--out",
-        path_str(&folder),
-    ];
+    let args = motion_args("render", &asf, &amc, &["--out", path_str(&folder)]);
     // Interrupt once frames are being written into the partial folder.
     let status = interrupt(&args, &out, "-TERM", |dir| {
         hidden_entries(dir).iter().any(|name| {

@@ -52,6 +52,18 @@ pub fn path_str(path: &Path) -> &str {
     path.to_str().expect("a UTF-8 path")
 }
 
+/// The arguments `COMMAND ASF AMC REST…` of a command on one motion.
+pub fn motion_args<'a>(
+    command: &'a str,
+    asf: &'a Path,
+    amc: &'a Path,
+    rest: &[&'a str],
+) -> Vec<&'a str> {
+    let mut args = vec![command, path_str(asf), path_str(amc)];
+    args.extend_from_slice(rest);
+    args
+}
+
 /// A temporary folder, removed when dropped, with helpers to write into it.
 pub struct Dir {
     inner: tempfile::TempDir,
@@ -104,7 +116,7 @@ impl TestCommand {
 
     /// `mocap-interp COMMAND ASF AMC REST…`: a command on one motion.
     pub fn on_motion(command: &str, asf: &Path, amc: &Path, rest: &[&str]) -> Self {
-        TestCommand::new([command, path_str(asf), path_str(amc)].iter().chain(rest))
+        TestCommand::new(motion_args(command, asf, amc, rest))
     }
 
     /// One more argument.
@@ -200,6 +212,53 @@ pub fn mocap_interp(args: &[&str]) -> Output {
 /// Runs the `mocap-interp` binary with these arguments and requires success.
 pub fn mocap_interp_ok(args: &[&str]) -> Output {
     TestCommand::new(args).succeeds()
+}
+
+/// Runs a program of the test's own choosing (not `mocap-interp`) and
+/// requires success: the failure shows its stderr; `needs` says what must be
+/// installed when it cannot start.
+pub fn program_succeeds(command: &mut Command, needs: &str) -> Output {
+    let output = command
+        .output()
+        .unwrap_or_else(|error| panic!("{needs} ({error})"));
+    assert!(
+        output.status.success(),
+        "{command:?} failed: {}",
+        stderr(&output)
+    );
+    output
+}
+
+/// One bone's end in one frame, as `tests/reference/asf_fk.py` (an
+/// independent ASF/AMC reader and forward kinematics) gives it, in cm.
+pub struct ReferenceJoint {
+    pub frame: usize,
+    pub bone: String,
+    pub position: [f64; 3],
+}
+
+/// `asf_fk.py`'s joints of a motion: every bone's end in every frame, frame
+/// by frame in the order it prints them.
+pub fn reference_joints(asf: &Path, amc: &Path) -> Vec<ReferenceJoint> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/asf_fk.py");
+    let output = program_succeeds(
+        Command::new("python3").arg(&script).args([asf, amc]),
+        "python3 (with numpy) is needed for the reference reader asf_fk.py",
+    );
+    let text = String::from_utf8(output.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("frame,bone,x,y,z"));
+    lines
+        .map(|line| {
+            let fields: Vec<&str> = line.split(',').collect();
+            let number = |index: usize| fields[index].parse::<f64>().unwrap();
+            ReferenceJoint {
+                frame: fields[0].parse().unwrap(),
+                bone: fields[1].to_string(),
+                position: [number(2), number(3), number(4)],
+            }
+        })
+        .collect()
 }
 
 /// bvhio's reading of a BVH file: the names of its points and, per frame,
