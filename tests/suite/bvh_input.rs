@@ -148,8 +148,10 @@ fn quaternion_schemes_on_our_bvh_export_match_the_asf_amc_result() {
 // ---------------------------------------------------------------------------
 // bvhio and the independent reference on re-expressed exports.
 
-/// make_bvh_variants.py's files for one of our exports.
-fn variants(dir: &Path, source: &Path) -> Option<Vec<PathBuf>> {
+/// make_bvh_variants.py's files for our export of the first `frames` frames
+/// of CMU clip `index` ([`clip_bvh`]), all written into `dir`.
+fn clip_variants(dir: &Path, index: usize, frames: usize) -> Option<Vec<PathBuf>> {
+    let source = clip_bvh(index, frames, dir);
     let script = repository("tests/reference/make_bvh_variants.py");
     let out = dir.join("variants");
     let listed = run_tool(
@@ -196,8 +198,7 @@ fn variants(dir: &Path, source: &Path) -> Option<Vec<PathBuf>> {
 #[test]
 fn every_layout_reads_as_bvhio_reads_it() {
     let dir = tempfile::tempdir().unwrap();
-    let source = clip_bvh(0, 90, dir.path());
-    let Some(files) = variants(dir.path(), &source) else {
+    let Some(files) = clip_variants(dir.path(), 0, 90) else {
         return;
     };
     for file in files {
@@ -346,8 +347,7 @@ fn check_against_reference(file: &Path, scheme: Scheme, keys: &[usize]) -> Optio
 #[test]
 fn the_five_schemes_on_bvh_match_the_independent_reference() {
     let dir = tempfile::tempdir().unwrap();
-    let source = clip_bvh(1, 70, dir.path());
-    let Some(files) = variants(dir.path(), &source) else {
+    let Some(files) = clip_variants(dir.path(), 1, 70) else {
         return;
     };
     let uniform: Vec<usize> = (0..70).step_by(9).collect();
@@ -695,8 +695,7 @@ fn gltf_of_asf_amc_and_bvh_plays_in_three_js_as_our_kinematics_say() {
     if check_gltf(&out, &expected_nodes(&skeleton, &motion), 1.0 / 120.0).is_none() {
         return;
     }
-    let source = clip_bvh(1, 80, dir.path());
-    let Some(files) = variants(dir.path(), &source) else {
+    let Some(files) = clip_variants(dir.path(), 1, 80) else {
         return;
     };
     for stem in ["mixed-orders", "positions-everywhere"] {

@@ -478,6 +478,15 @@ fn squad_passes_through_its_keys_and_is_c1_at_interior_keys() {
     assert_c1_at_interior_keys("SQUAD", &curve, &keys, &uniform_frames(keys.len()));
 }
 
+/// The rotations as keys, every `period`-th one from the second on given as
+/// −q (the same rotation: q ≡ −q), so the schemes must make the signs agree.
+fn with_signs_flipped(rotations: impl Iterator<Item = DQuat>, period: usize) -> Vec<DQuat> {
+    rotations
+        .enumerate()
+        .map(|(n, q)| if n % period == 1 { -q } else { q })
+        .collect()
+}
+
 #[test]
 fn squad_reproduces_constant_angular_velocity_on_uniform_keys() {
     // Keys along one rotation at constant speed about a tilted axis, with
@@ -485,15 +494,7 @@ fn squad_reproduces_constant_angular_velocity_on_uniform_keys() {
     let axis = DVec3::new(1.0, 2.0, -0.5).normalize();
     let start = euler_to_quat(DVec3::new(20.0, -35.0, 50.0));
     let at = |time: f64| start * DQuat::from_axis_angle(axis, 0.7 * time);
-    let keys: Vec<DQuat> = (0..7)
-        .map(|n| {
-            if n % 3 == 1 {
-                -at(n as f64)
-            } else {
-                at(n as f64)
-            }
-        })
-        .collect();
+    let keys = with_signs_flipped((0..7).map(|n| at(n as f64)), 3);
     let curve = SquadCurve::new(&keys);
     for n in 0..keys.len() - 1 {
         for i in 0..=10 {
@@ -754,17 +755,7 @@ fn a_rotation_at_constant_angular_velocity_is_reproduced_on_uneven_keys() {
     let start = euler_to_quat(DVec3::new(-40.0, 25.0, 110.0));
     // 2.5° of rotation per frame; q and −q mixed among the keys.
     let at = |frame: f64| start * DQuat::from_axis_angle(axis, 2.5f64.to_radians() * frame);
-    let keys: Vec<DQuat> = UNEVEN_KEYS
-        .iter()
-        .enumerate()
-        .map(|(n, &k)| {
-            if n % 2 == 1 {
-                -at(k as f64)
-            } else {
-                at(k as f64)
-            }
-        })
-        .collect();
+    let keys = with_signs_flipped(UNEVEN_KEYS.iter().map(|&k| at(k as f64)), 2);
     let spacing = KeySpacing::at_frames(&UNEVEN_KEYS);
     let bezier = BezierSlerpCurve::timed(&keys, &spacing);
     let squad = SquadCurve::timed(&keys, &spacing);

@@ -63,6 +63,11 @@ fn dance_scene() -> Scene {
     }
 }
 
+/// A renderer and [`dance_scene`]; `None` where [`renderer`] is.
+fn renderer_and_dance() -> Option<(Renderer, Scene)> {
+    Some((renderer()?, dance_scene()))
+}
+
 fn draw(
     renderer: &mut Renderer,
     skeleton: &Skeleton,
@@ -192,10 +197,9 @@ fn assert_golden(name: &str, adapter: &str, rgba: &[u8]) {
 
 #[test]
 fn golden_images() {
-    let Some(mut renderer) = renderer() else {
+    let Some((mut renderer, scene)) = renderer_and_dance() else {
         return;
     };
-    let scene = dance_scene();
     let adapter = renderer.adapter().to_string();
     // Frame 700: between keys 693 and 714, Bezier Euler visibly off.
     // Frame 693: a keyframe, where the two coincide (all green).
@@ -210,10 +214,9 @@ fn golden_images() {
 
 #[test]
 fn joints_appear_where_the_camera_projects_them() {
-    let Some(mut renderer) = renderer() else {
+    let Some((mut renderer, scene)) = renderer_and_dance() else {
         return;
     };
-    let scene = dance_scene();
     let camera = *renderer.camera();
     for frame in [0, 350, 700, 1085] {
         for (motion, style, test) in [
@@ -254,10 +257,9 @@ fn joints_appear_where_the_camera_projects_them() {
 
 #[test]
 fn overlay_shows_red_where_the_interpolation_departs_and_only_there() {
-    let Some(mut renderer) = renderer() else {
+    let Some((mut renderer, scene)) = renderer_and_dance() else {
         return;
     };
-    let scene = dance_scene();
     // A motion over itself: green covers red completely (the stated rule).
     for frame in [0, 500, 1000] {
         let placements = scene.kinematics.solve(scene.input.pose(frame));
@@ -489,14 +491,12 @@ fn without_an_adapter_the_error_says_what_to_install() {
     ])
     .without_an_adapter()
     .fails();
-    assert!(
-        stderr.contains("error: no graphics adapter found"),
-        "{stderr}"
-    );
-    assert!(
-        stderr.contains("apt-get install -y mesa-vulkan-drivers libvulkan1"),
-        "{stderr}"
-    );
+    for words in [
+        "error: no graphics adapter found",
+        "apt-get install -y mesa-vulkan-drivers libvulkan1",
+    ] {
+        assert!(stderr.contains(words), "{stderr}");
+    }
     // One line: the message, then the Vulkan loader's cause, each said once.
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert_eq!(stderr.matches("no graphics adapter found").count(), 1);
@@ -673,10 +673,9 @@ fn differing_pixels(a: &[u8], b: &[u8]) -> usize {
 
 #[test]
 fn pictures_that_share_the_input_layer_are_the_pictures_drawn_alone() {
-    let Some(mut renderer) = renderer() else {
+    let Some((mut renderer, scene)) = renderer_and_dance() else {
         return;
     };
-    let scene = dance_scene();
     let keys = Keyframes::uniform(scene.input.frame_count(), 20).unwrap();
     let slerp = interpolate(&scene.input, &keys, Scheme::Slerp);
     let head = scene.skeleton.bone_index("head");
