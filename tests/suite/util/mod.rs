@@ -1,8 +1,11 @@
 //! What the tests share: the shipped data and tiny hand-built motions
 //! ([`fixtures`]), a temporary folder to write into ([`Dir`]), running the
-//! binary ([`TestCommand`], [`mocap_interp`]) and a whole report
-//! ([`ReportRun`]), reading what it printed ([`stderr`], [`stdout`]), and the
-//! one rule for a missing tool ([`ci_requires`]): under `CI=true` it fails the
+//! binary ([`TestCommand`], [`mocap_interp`], on one motion
+//! [`TestCommand::on_motion`], within a time limit [`output_within`]) and a
+//! whole report ([`ReportRun`]), reading what it printed ([`stderr`],
+//! [`stdout`]), other programs ([`program_succeeds`]) and the independent
+//! readers' answers ([`reference_joints`], [`bvhio_positions`]), and the one
+//! rule for a missing tool ([`ci_requires`]): under `CI=true` it fails the
 //! test, elsewhere the test says so and skips.
 
 pub mod fixtures;
