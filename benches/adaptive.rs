@@ -1,19 +1,26 @@
 //! Adaptive key selection on 135_06-martialArts (3261 frames), per scheme:
-//! K = 80 keys (the assignment's N = 40 count) and every joint within 2 cm.
-//! Run with `cargo bench --bench adaptive`.
+//! K = 80 keys (the assignment's N = 40 count) and every joint within 2 cm;
+//! and the exact K-key search on 131_04-dance (1086 frames) at the
+//! assignment's K = 52 (N = 20), within its work limit, for the exact
+//! schemes. Run with `cargo bench --bench adaptive`.
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mocap_interp::Scheme;
-use mocap_interp::adaptive::{Budget, select_keys};
+use mocap_interp::adaptive::{Budget, is_exact, select_keys};
 use mocap_interp::formats::{read_amc, read_asf};
+use mocap_interp::{Motion, Scheme, Skeleton};
+
+fn clip(asf: &str, amc: &str) -> (Skeleton, Motion) {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+    let skeleton = read_asf(data.join(asf)).unwrap();
+    let motion = read_amc(data.join(amc), &skeleton).unwrap();
+    (skeleton, motion)
+}
 
 fn adaptive(c: &mut Criterion) {
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
-    let skeleton = read_asf(data.join("135-martialArts.asf.gz")).unwrap();
-    let motion = read_amc(data.join("135_06-martialArts.amc.gz"), &skeleton).unwrap();
+    let (skeleton, motion) = clip("135-martialArts.asf.gz", "135_06-martialArts.amc.gz");
     for budget in [Budget::Keys(80), Budget::MaxErrorCm(2.0)] {
         for scheme in Scheme::ALL {
             let name = match budget {
@@ -24,6 +31,12 @@ fn adaptive(c: &mut Criterion) {
                 b.iter(|| select_keys(&skeleton, black_box(&motion), scheme, budget).unwrap())
             });
         }
+    }
+    let (skeleton, motion) = clip("131-dance.asf.gz", "131_04-dance.amc.gz");
+    for scheme in Scheme::ALL.into_iter().filter(|&scheme| is_exact(scheme)) {
+        c.bench_function(&format!("select dance {scheme} K=52 (exact)"), |b| {
+            b.iter(|| select_keys(&skeleton, black_box(&motion), scheme, Budget::Keys(52)).unwrap())
+        });
     }
 }
 

@@ -69,6 +69,10 @@ pub struct Scratch {
     fast_steps: Vec<f64>,
     fast_frames: Vec<DMat3>,
     fast_ends: Vec<DVec3>,
+    /// The exact search's frames still to visit, as intervals in bisection
+    /// order, and the batch it interpolates next.
+    pub(super) bisection: std::collections::VecDeque<(usize, usize)>,
+    pub(super) batch: Vec<usize>,
 }
 
 impl Scratch {

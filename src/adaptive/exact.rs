@@ -30,13 +30,8 @@
 //! length, is so either judged or ruled out by the root bound: the bound
 //! case needs no cap on a segment's length.
 //!
-//! The K-key search evaluates every segment up to [`Cap`] frames once, in
-//! parallel over their first key, by the reference; the result is proven
-//! optimal when every longer segment is ruled out by the root bound against
-//! the result itself, and said to be optimal only among gaps up to the cap
-//! otherwise. A K-key search whose cap would take more than [`WORK_LIMIT`]
-//! frame evaluations is not run: the local search's keys stand, labelled
-//! heuristic.
+//! The K-key search is in `least_squares`; it shares this module's segment
+//! evaluation ([`segments_within`], [`frames_within`]) and root bound.
 
 use rayon::prelude::*;
 
@@ -196,17 +191,17 @@ fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 /// A segment from `start` to `end`: its frames' summed squared error and
 /// worst joint.
 #[derive(Clone, Copy, Debug)]
-struct Segment {
-    start: usize,
-    squared: f64,
+pub(super) struct Segment {
+    pub start: usize,
+    pub squared: f64,
 }
 
 /// The limits a segment must keep to be of use: every joint within `worst`
 /// cm, and a summed squared error of at most `squared` cm².
 #[derive(Clone, Copy, Debug)]
-struct Limits {
-    worst: f64,
-    squared: f64,
+pub(super) struct Limits {
+    pub worst: f64,
+    pub squared: f64,
 }
 
 /// The error of segment (`start`, `end`), or `None` as soon as one of its
@@ -229,58 +224,73 @@ fn segment_within(
 /// kinematics, in bisection order (middle, quarters, eighths, …),
 /// interpolated in batches of 1, 2, 4, … and stopping at the first frame
 /// that puts the running totals over `limits` (they only grow, so where it
-/// stops changes nothing but the time).
-fn frames_within(
+/// stops changes nothing but the time). The order is made as it is used,
+/// so a segment dropped early costs only the frames it visited.
+pub(super) fn frames_within(
     problem: &Problem<'_>,
     start: usize,
     end: usize,
     limits: Limits,
     scratch: &mut Scratch,
 ) -> Option<FrameError> {
-    if end - start < 2 {
-        return Some(FrameError::default());
-    }
-    let order = bisection_order(start, end);
+    let mut intervals = std::mem::take(&mut scratch.bisection);
+    let mut batch = std::mem::take(&mut scratch.batch);
+    intervals.clear();
+    intervals.push_back((start, end));
     let mut total = FrameError::default();
-    let mut within = |error: FrameError| {
-        total.squared += error.squared;
-        total.max = total.max.max(error.max);
-        total.max <= limits.worst && total.squared <= limits.squared
-    };
-    let mut done = 0;
-    while done < order.len() {
-        let batch = &order[done..(2 * done + 1).min(order.len())];
-        problem.interpolate_pair(start, end, batch, scratch);
-        for index in 0..batch.len() {
-            if !within(problem.interpolated_error(index, scratch)) {
-                return None;
-            }
+    let mut size = 1;
+    let within = loop {
+        next_in_bisection_order(&mut intervals, &mut batch, size);
+        if batch.is_empty() {
+            break true;
         }
-        done += batch.len();
-    }
-    Some(total)
+        problem.interpolate_pair(start, end, &batch, scratch);
+        let over = (0..batch.len()).any(|index| {
+            let error = problem.interpolated_error(index, scratch);
+            total.squared += error.squared;
+            total.max = total.max.max(error.max);
+            total.max > limits.worst || total.squared > limits.squared
+        });
+        if over {
+            break false;
+        }
+        size *= 2;
+    };
+    scratch.bisection = intervals;
+    scratch.batch = batch;
+    within.then_some(total)
 }
 
-/// The frames strictly between `start` and `end`, middle first, then the
-/// middles of the two halves, and so on.
-fn bisection_order(start: usize, end: usize) -> Vec<usize> {
-    let mut order = Vec::with_capacity(end - start - 1);
-    let mut intervals = std::collections::VecDeque::from([(start, end)]);
-    while let Some((low, high)) = intervals.pop_front() {
+/// The next `size` frames (fewer at the end) in bisection order into
+/// `batch`: the middles of the `intervals` still to visit, whose halves
+/// are then visited in turn.
+fn next_in_bisection_order(
+    intervals: &mut std::collections::VecDeque<(usize, usize)>,
+    batch: &mut Vec<usize>,
+    size: usize,
+) {
+    batch.clear();
+    while batch.len() < size {
+        let Some((low, high)) = intervals.pop_front() else {
+            return;
+        };
         if high - low < 2 {
             continue;
         }
         let middle = (low + high) / 2;
-        order.push(middle);
+        batch.push(middle);
         intervals.push_back((low, middle));
         intervals.push_back((middle, high));
     }
-    order
 }
 
 /// For every end frame, the segments ending there that keep `limits` and
 /// are at most `cap` frames long (`None`: any length), with their errors.
-fn segments_within(problem: &Problem<'_>, limits: Limits, cap: Option<usize>) -> Vec<Vec<Segment>> {
+pub(super) fn segments_within(
+    problem: &Problem<'_>,
+    limits: Limits,
+    cap: Option<usize>,
+) -> Vec<Vec<Segment>> {
     let frames = problem.frame_count();
     let root = RootBound::new(problem);
     if let Some(progress) = &problem.progress {
@@ -662,121 +672,6 @@ impl Outcome {
             }
         }
     }
-}
-
-/// How far apart keys may be for [`least_squared_error`]; a placement with a
-/// longer gap is ruled out afterwards by the root bound, or not (then the
-/// result is optimal only among gaps up to the cap).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Cap(pub usize);
-
-impl Cap {
-    /// The cap for `count` keys on `frames` frames when a known placement's
-    /// widest gap is `widest`: at least that, and twice the even spacing.
-    /// On a motion short enough that every segment fits in the work limit,
-    /// no cap at all.
-    pub fn for_keys(frames: usize, count: usize, widest: usize) -> Cap {
-        if Cap(frames - 1).work(frames) <= WORK_LIMIT {
-            return Cap(frames - 1);
-        }
-        let even = (frames - 1).div_ceil(count - 1);
-        Cap(widest.max(2 * even).min(frames - 1))
-    }
-}
-
-/// The most frames, summed over the segments within the cap, that a K-key
-/// search evaluates; a larger one keeps the local search's keys (labelled
-/// heuristic). About a second's work on two cores.
-pub const WORK_LIMIT: usize = 1_500_000;
-
-impl Cap {
-    /// The frames inside all segments of at most this length on `frames`
-    /// frames: the K-key search's work at most.
-    pub fn work(self, frames: usize) -> usize {
-        frames.saturating_mul(self.0).saturating_mul(self.0) / 2
-    }
-}
-
-/// What the K-key search found.
-#[derive(Clone, Debug)]
-pub struct LeastSquares {
-    pub keys: Vec<usize>,
-    /// Whether every segment longer than the cap was ruled out by the root
-    /// bound (so `keys` are optimal with no cap at all).
-    pub proven_beyond_cap: bool,
-}
-
-/// `count` keys with the least summed squared error among those with no
-/// joint over `worst` cm and no gap over `cap`, given that such a placement
-/// exists with a summed squared error of `squared` cm² (the local search's:
-/// a segment worse than that alone cannot be part of a better placement).
-pub fn least_squared_error(
-    problem: &Problem<'_>,
-    count: usize,
-    worst: f64,
-    squared: f64,
-    cap: Cap,
-) -> Option<LeastSquares> {
-    // Sums in another order round differently: a segment of the known
-    // placement must not fall to that.
-    let limits = Limits {
-        worst,
-        squared: squared * (1.0 + 1e-9),
-    };
-    let segments = segments_within(problem, limits, Some(cap.0));
-    let frames = problem.frame_count();
-    // best[k][j]: least summed squared error from 0 to j with k + 1 keys.
-    let mut best = vec![vec![f64::INFINITY; frames]; count];
-    let mut previous = vec![vec![0u32; frames]; count];
-    best[0][0] = 0.0;
-    for keys in 1..count {
-        let (done, rest) = best.split_at_mut(keys);
-        let (before, now) = (&done[keys - 1], &mut rest[0]);
-        for end in 1..frames {
-            for segment in &segments[end] {
-                let candidate = before[segment.start] + segment.squared;
-                if candidate < now[end] {
-                    now[end] = candidate;
-                    previous[keys][end] = segment.start as u32;
-                }
-            }
-        }
-    }
-    let total = best[count - 1][frames - 1];
-    if !total.is_finite() {
-        return None;
-    }
-    let mut keys = vec![frames - 1];
-    for level in (1..count).rev() {
-        keys.push(previous[level][*keys.last()?] as usize);
-    }
-    keys.reverse();
-    Some(LeastSquares {
-        keys,
-        proven_beyond_cap: beyond_cap_ruled_out(
-            problem,
-            cap,
-            Limits {
-                worst,
-                squared: total,
-            },
-        ),
-    })
-}
-
-/// Whether every segment longer than `cap` breaks `limits` by the root
-/// bound alone: then no placement using one keeps the limits.
-fn beyond_cap_ruled_out(problem: &Problem<'_>, cap: Cap, limits: Limits) -> bool {
-    let frames = problem.frame_count();
-    let Some(root) = RootBound::new(problem) else {
-        return cap.0 >= frames - 1;
-    };
-    (0..frames).into_par_iter().all(|start| {
-        (start + cap.0 + 1..frames).all(|end| {
-            root.rules_out_max(start, end, limits.worst)
-                || root.squared_sum(start, end) > limits.squared * (1.0 + ROOT_MARGIN)
-        })
-    })
 }
 
 /// The keys on the path ending at `last`, from `previous` links.

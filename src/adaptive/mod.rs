@@ -27,13 +27,14 @@
 
 mod evaluate;
 mod exact;
+mod least_squares;
 mod progress;
 mod study;
 
 use rayon::prelude::*;
 
 pub use evaluate::{FrameError, Problem};
-pub use exact::{Cap, RootBound, is_exact};
+pub use exact::{RootBound, is_exact};
 pub use progress::stage_bar;
 pub use study::{
     BoundKeys, Error, KeyCountResult, StudyResult, keyframe_study, keyframe_study_with_progress,
@@ -62,20 +63,16 @@ pub enum Proof {
     /// for K keys the least summed squared error among the placements whose
     /// worst joint is no worse than the local search's.
     Optimal,
-    /// As [`Proof::Optimal`], but only among placements with no gap between
-    /// keys longer than the cap (longer ones were not all ruled out).
-    OptimalWithinCap,
     /// Found by local search: no proof that nothing does better.
     #[default]
     Heuristic,
 }
 
 impl Proof {
-    /// The word reports use: "optimal", "optimal within the cap" or "heuristic".
+    /// The word reports use: "optimal" or "heuristic".
     pub fn word(self) -> &'static str {
         match self {
             Proof::Optimal => "optimal",
-            Proof::OptimalWithinCap => "optimal within the cap",
             Proof::Heuristic => "heuristic",
         }
     }
@@ -87,8 +84,6 @@ pub struct Selection {
     pub keys: Keyframes,
     /// Whether the keys are proven optimal.
     pub proof: Proof,
-    /// For exact K-key selections, the longest gap between keys considered.
-    pub cap: Option<usize>,
     /// RMS joint-position error over every joint of every frame, cm.
     pub rms_cm: f64,
     /// The largest joint-position error of any joint in any frame, cm.
@@ -106,13 +101,6 @@ impl Selection {
             (Proof::Optimal, Budget::Keys(count)) => format!(
                 "optimal: no {count} keys leave less summed squared error without a worse joint than the local search's"
             ),
-            (Proof::OptimalWithinCap, Budget::Keys(count)) => format!(
-                "optimal among {count} keys at most {} frames apart",
-                self.cap.unwrap_or(0)
-            ),
-            (Proof::OptimalWithinCap, Budget::MaxErrorCm(_)) => {
-                Proof::OptimalWithinCap.word().to_string()
-            }
             (Proof::Heuristic, _) => "heuristic: local search, not proven optimal".to_string(),
         }
     }
@@ -195,9 +183,7 @@ impl Problem<'_> {
             return self.exact(budget);
         }
         let Some(linear) = self.exact_counterpart() else {
-            return self
-                .local_search(budget, None)
-                .selection(Proof::Heuristic, None);
+            return self.local_search(budget, None).selection(Proof::Heuristic);
         };
         let mut linear_problem = Problem::new(self.skeleton, self.motion, linear);
         linear_problem.progress = self.progress.clone();
@@ -236,15 +222,14 @@ impl Problem<'_> {
             }
         };
         let chosen = if better { seeded } else { local };
-        chosen.selection(Proof::Heuristic, None)
+        chosen.selection(Proof::Heuristic)
     }
 
     /// The local search alone, from the two end frames (no exact selection,
     /// no seed): what the exact selection is held against.
     pub fn select_by_local_search(&self, budget: Budget) -> Result<Selection, SelectionError> {
         check_budget(self.frame_count(), budget)?;
-        self.local_search(budget, None)
-            .selection(Proof::Heuristic, None)
+        self.local_search(budget, None).selection(Proof::Heuristic)
     }
 
     /// Today's local search (MOCAP.md, "Adaptive keyframes"), from the two
@@ -279,27 +264,19 @@ impl Problem<'_> {
         match budget {
             Budget::MaxErrorCm(bound) => {
                 let keys = exact::fewest_keys(self, bound);
-                Schedule::new(self, keys).selection(Proof::Optimal, None)
+                Schedule::new(self, keys).selection(Proof::Optimal)
             }
             Budget::Keys(count) => {
                 let local = self.local_search(budget, None);
-                let (squared, worst) = local.score();
-                let widest = local.keys.windows(2).map(|pair| pair[1] - pair[0]).max();
-                let cap = Cap::for_keys(self.frame_count(), count, widest.unwrap_or(1));
-                if cap.work(self.frame_count()) > exact::WORK_LIMIT {
-                    return local.selection(Proof::Heuristic, None);
+                if !least_squares::within_work_limit(self.frame_count(), count) {
+                    return local.selection(Proof::Heuristic);
                 }
-                match exact::least_squared_error(self, count, worst.max(0.0), squared, cap) {
-                    Some(found) => {
-                        let proof = match found.proven_beyond_cap {
-                            true => Proof::Optimal,
-                            false => Proof::OptimalWithinCap,
-                        };
-                        Schedule::new(self, found.keys).selection(proof, Some(cap.0))
-                    }
+                let (squared, worst) = local.score();
+                match least_squares::least_squared_error(self, count, worst.max(0.0), squared) {
+                    Some(keys) => Schedule::new(self, keys).selection(Proof::Optimal),
                     // Unreachable in exact arithmetic (the local search's keys
                     // are one such placement); keep them rather than fail.
-                    None => local.selection(Proof::Heuristic, None),
+                    None => local.selection(Proof::Heuristic),
                 }
             }
         }
@@ -307,7 +284,7 @@ impl Problem<'_> {
 
     /// The error `keys` leave, as [`schedule_error`] reports it.
     pub fn error_of(&self, keys: &Keyframes) -> Result<Selection, SelectionError> {
-        Schedule::new(self, keys.frames().to_vec()).selection(Proof::Heuristic, None)
+        Schedule::new(self, keys.frames().to_vec()).selection(Proof::Heuristic)
     }
 }
 
@@ -565,13 +542,12 @@ impl<'p> Schedule<'p> {
         removed
     }
 
-    fn selection(self, proof: Proof, cap: Option<usize>) -> Result<Selection, SelectionError> {
+    fn selection(self, proof: Proof) -> Result<Selection, SelectionError> {
         let (squared, worst) = self.score();
         let joints = self.problem.frame_count() * self.problem.joints_per_frame();
         Ok(Selection {
             keys: Keyframes::explicit(self.problem.frame_count(), self.keys)?,
             proof,
-            cap,
             rms_cm: (squared / joints as f64).sqrt(),
             max_cm: worst.max(0.0),
         })
