@@ -187,8 +187,11 @@ impl Problem<'_> {
         };
         let mut linear_problem = Problem::new(self.skeleton, self.motion, linear);
         linear_problem.progress = self.progress.clone();
-        let seed = linear_problem.select(budget)?.keys.frames().to_vec();
-        self.select_from_seed(budget, seed)
+        let seeds = seed_budgets(budget)
+            .into_iter()
+            .map(|seed| Ok(linear_problem.select(seed)?.keys.frames().to_vec()))
+            .collect::<Result<Vec<_>, SelectionError>>()?;
+        self.select_from_seeds(budget, seeds)
     }
 
     /// The exact scheme whose keys a smooth scheme's search starts from
@@ -198,30 +201,26 @@ impl Problem<'_> {
     }
 
     /// [`Problem::select`] for a scheme that is not exact, given the exact
-    /// keys of its [`Problem::exact_counterpart`] for the same budget (a
-    /// keyframe study has them already): the better of the local search from
-    /// the two end frames and from `seed`.
-    pub fn select_from_seed(
+    /// keys of its [`Problem::exact_counterpart`] for each of
+    /// [`seed_budgets`] (a keyframe study has them already): the best of the
+    /// local search from the two end frames and from each seed.
+    pub fn select_from_seeds(
         &self,
         budget: Budget,
-        seed: Vec<usize>,
+        seeds: Vec<Vec<usize>>,
     ) -> Result<Selection, SelectionError> {
         check_budget(self.frame_count(), budget)?;
         let local = self.local_search(budget, None);
-        let seeded = self.local_search(budget, Some(seed));
-        let better = match budget {
-            Budget::Keys(_) => {
-                let ((squared, worst), (seeded_squared, seeded_worst)) =
-                    (local.score(), seeded.score());
-                seeded_squared <= squared && seeded_worst <= worst
+        let seeded: Vec<Schedule<'_>> = seeds
+            .into_par_iter()
+            .map(|seed| self.local_search(budget, Some(seed)))
+            .collect();
+        let chosen = seeded.into_iter().fold(local, |chosen, candidate| {
+            match candidate.better_than(&chosen, budget) {
+                true => candidate,
+                false => chosen,
             }
-            Budget::MaxErrorCm(_) => {
-                let fewer = seeded.keys.len() < local.keys.len();
-                fewer
-                    || (seeded.keys.len() == local.keys.len() && seeded.score().0 < local.score().0)
-            }
-        };
-        let chosen = if better { seeded } else { local };
+        });
         chosen.selection(Proof::Heuristic)
     }
 
@@ -285,6 +284,26 @@ impl Problem<'_> {
     /// The error `keys` leave, as [`schedule_error`] reports it.
     pub fn error_of(&self, keys: &Keyframes) -> Result<Selection, SelectionError> {
         Schedule::new(self, keys.frames().to_vec()).selection(Proof::Heuristic)
+    }
+}
+
+/// How much looser than a smooth scheme's bound the bounds are at which its
+/// exact counterpart's keys seed its search. A smooth scheme is more
+/// accurate than its linear counterpart on the same keys, so the linear
+/// optimum for a looser bound, with keys inserted until the smooth scheme
+/// keeps the bound and then removed where they can go, often needs fewer
+/// keys (docs/exact-keys.md, "The smooth schemes").
+pub const SEED_LOOSENINGS: [f64; 2] = [1.0, 1.6];
+
+/// The budgets of the exact counterpart whose keys seed a smooth scheme's
+/// search for `budget` ([`Problem::select_from_seeds`]).
+pub fn seed_budgets(budget: Budget) -> Vec<Budget> {
+    match budget {
+        Budget::Keys(_) => vec![budget],
+        Budget::MaxErrorCm(bound) => SEED_LOOSENINGS
+            .iter()
+            .map(|loosening| Budget::MaxErrorCm(bound * loosening))
+            .collect(),
     }
 }
 
@@ -540,6 +559,20 @@ impl<'p> Schedule<'p> {
             }
         }
         removed
+    }
+
+    /// Whether these keys do better than `other`'s for `budget`: for K keys
+    /// no more summed squared error and no worse joint; within a bound
+    /// fewer keys, or as many with less summed squared error.
+    fn better_than(&self, other: &Schedule<'_>, budget: Budget) -> bool {
+        let ((squared, worst), (other_squared, other_worst)) = (self.score(), other.score());
+        match budget {
+            Budget::Keys(_) => squared <= other_squared && worst <= other_worst,
+            Budget::MaxErrorCm(_) => {
+                let (keys, other_keys) = (self.keys.len(), other.keys.len());
+                keys < other_keys || (keys == other_keys && squared < other_squared)
+            }
+        }
     }
 
     fn selection(self, proof: Proof) -> Result<Selection, SelectionError> {

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Budget, Problem, Proof, Selection, SelectionError, is_exact};
+use super::{Budget, Problem, Proof, Selection, SelectionError, is_exact, seed_budgets};
 use crate::interpolation::{Keyframes, Scheme};
 use crate::motion::Motion;
 use crate::skeleton::Skeleton;
@@ -128,51 +128,86 @@ pub fn keyframe_study_with_progress(
     Ok(StudyResult { points, bounds })
 }
 
-/// Every case's selection, in the order of `cases`: the exact schemes'
-/// first (in parallel), then the others, each starting from its exact
-/// counterpart's keys for the same budget where the study has them (so no
-/// exact search runs twice).
+/// Every case's selection, in the order of `cases`: the exact searches
+/// first (in parallel): the exact schemes' cases and the seeds of the
+/// others ([`seed_budgets`] of their exact counterpart, where the study has
+/// that scheme); then the others, each from those seeds (so no exact search
+/// runs twice).
 fn select_all(
     cases: &[(&Problem<'_>, Budget)],
     progress: &indicatif::ProgressBar,
 ) -> Result<Vec<Selection>, SelectionError> {
-    let cases_where_exact_is = |exact: bool| {
+    let counterpart = |problem: &Problem<'_>| {
+        let scheme = problem.exact_counterpart()?;
         cases
-            .par_iter()
-            .enumerate()
-            .filter(move |(_, (problem, _))| is_exact(problem.scheme) == exact)
-            .map(|(index, &(problem, budget))| (index, problem, budget))
+            .iter()
+            .find(|(other, _)| other.scheme == scheme)
+            .map(|(other, _)| *other)
     };
-    let exact: Vec<(usize, Selection)> = cases_where_exact_is(true)
-        .map(|(index, problem, budget)| {
+    let mut searches: Vec<(&Problem<'_>, Budget)> = Vec::new();
+    for &(problem, budget) in cases {
+        let needed = match (is_exact(problem.scheme), counterpart(problem)) {
+            (true, _) => vec![(problem, budget)],
+            (false, Some(linear)) => seed_budgets(budget)
+                .into_iter()
+                .map(|seed| (linear, seed))
+                .collect(),
+            (false, None) => Vec::new(),
+        };
+        for search in needed {
+            if !searches
+                .iter()
+                .any(|&(p, b)| p.scheme == search.0.scheme && b == search.1)
+            {
+                searches.push(search);
+            }
+        }
+    }
+    let exact: Vec<Selection> = searches
+        .par_iter()
+        .map(|&(problem, budget)| {
             let selection = problem.select(budget)?;
-            progress.inc(1);
-            Ok((index, selection))
+            if cases
+                .iter()
+                .any(|&(p, b)| p.scheme == problem.scheme && b == budget)
+            {
+                progress.inc(1);
+            }
+            Ok(selection)
         })
         .collect::<Result<_, SelectionError>>()?;
-    let seed = |scheme: Scheme, budget: Budget| {
-        exact.iter().find_map(|(index, selection)| {
-            let (problem, case_budget) = cases[*index];
-            (problem.scheme == scheme && case_budget == budget)
-                .then(|| selection.keys.frames().to_vec())
-        })
+    let found = |scheme: Scheme, budget: Budget| {
+        let index = searches
+            .iter()
+            .position(|&(p, b)| p.scheme == scheme && b == budget)?;
+        Some(&exact[index])
     };
-    let others: Vec<(usize, Selection)> = cases_where_exact_is(false)
-        .map(|(index, problem, budget)| {
-            let seeded = problem
-                .exact_counterpart()
-                .and_then(|linear| seed(linear, budget));
-            let selection = match seeded {
-                Some(keys) => problem.select_from_seed(budget, keys)?,
+    cases
+        .par_iter()
+        .map(|&(problem, budget)| {
+            if let Some(selection) = found(problem.scheme, budget) {
+                return Ok(selection.clone());
+            }
+            let selection = match counterpart(problem) {
+                Some(linear) => {
+                    let seeds = seed_budgets(budget)
+                        .into_iter()
+                        .map(|seed| {
+                            found(linear.scheme, seed)
+                                .expect("searched above")
+                                .keys
+                                .frames()
+                                .to_vec()
+                        })
+                        .collect();
+                    problem.select_from_seeds(budget, seeds)?
+                }
                 None => problem.select(budget)?,
             };
             progress.inc(1);
-            Ok((index, selection))
+            Ok(selection)
         })
-        .collect::<Result<_, SelectionError>>()?;
-    let mut all: Vec<(usize, Selection)> = exact.into_iter().chain(others).collect();
-    all.sort_by_key(|(index, _)| *index);
-    Ok(all.into_iter().map(|(_, selection)| selection).collect())
+        .collect()
 }
 
 /// Adaptive keys at `count` against the uniform schedule with the closest count.
