@@ -2,7 +2,10 @@
 //! it (no sibling folder, no data anywhere else) runs the shipped spec's graphs
 //! and a short preview of its videos, and a successful run prints nothing on
 //! stderr (no lines from C libraries). What is checked is the committed
-//! state (HEAD), as a user cloning it would get.
+//! state (HEAD), as a user cloning it would get. The spec run is the shipped
+//! one without its keyframe studies (written beside it, the clone left as
+//! cloned): they read the same motions as the rest, and take most of the
+//! run's time; tests/suite/adaptive.rs and library_run.rs run studies.
 
 use std::path::Path;
 use std::process::Command;
@@ -24,9 +27,21 @@ fn a_clone_with_nothing_beside_it_makes_the_graphs_and_videos() {
     let beside: Vec<_> = std::fs::read_dir(scratch.path()).unwrap().collect();
     assert_eq!(beside.len(), 1, "the clone is alone in its folder");
 
+    let shipped = std::fs::read_to_string(clone.join("report.toml")).unwrap();
+    let without_studies = without_tables(&shipped, "[[keyframe_study]]");
+    assert!(
+        without_studies.len() < shipped.len(),
+        "the shipped spec has studies"
+    );
+    let spec = scratch.path().join("no-studies.toml");
+    std::fs::write(&spec, without_studies).unwrap();
     let report = TestCommand::new([
         "report",
-        "report.toml",
+        spec.to_str().unwrap(),
+        "--data",
+        clone.join("data").to_str().unwrap(),
+        "--out",
+        clone.join("out").to_str().unwrap(),
         "--only",
         "graphs,videos",
         "--preview-stride",
@@ -57,4 +72,20 @@ fn a_clone_with_nothing_beside_it_makes_the_graphs_and_videos() {
         let mp4 = out.join(format!("videos/{video}.mp4"));
         assert!(mp4.metadata().unwrap().len() > 0, "{}", mp4.display());
     }
+}
+
+/// `spec` without the tables headed `header` (each up to the next table).
+fn without_tables(spec: &str, header: &str) -> String {
+    let mut kept = String::new();
+    let mut skipping = false;
+    for line in spec.lines() {
+        if line.trim_start().starts_with('[') {
+            skipping = line.trim() == header;
+        }
+        if !skipping {
+            kept.push_str(line);
+            kept.push('\n');
+        }
+    }
+    kept
 }
