@@ -11,7 +11,7 @@ use mocap_interp::plot::{GRAPH_SIZE, INPUT_COLOUR, candidate_colour};
 use mocap_interp::reuse::Reuse;
 use mocap_interp::rotation::{euler_angle_between, nearest_equivalent_euler};
 use mocap_interp::schedule::Schedule;
-use mocap_interp::spec::Spec;
+use mocap_interp::spec::{AnalysisCase, Spec};
 use mocap_interp::{Scheme, interpolate};
 
 const DANCE: &str = "[[motion]]\nname = \"dance\"\nskeleton = \"131-dance.asf.gz\"\nmotion = \"131_04-dance.amc.gz\"\n";
@@ -222,21 +222,33 @@ fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
-fn render_shipped_graphs(out: &Path) -> Spec {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
-    let spec = Spec::load(&path, Some(&data_dir())).unwrap();
-    let interpolations = Interpolations::for_cases(&spec, &spec.graph_cases()).unwrap();
-    make_graphs(&spec, &interpolations, out, &Reuse::disabled()).unwrap();
-    spec
+/// The shipped spec's graphs, drawn once for every test that reads them:
+/// the folder they are in (under the target's scratch folder, as a static
+/// is never dropped), the spec, and the interpolations drawn (their keys:
+/// an adaptive selection is not made again).
+struct ShippedGraphs {
+    dir: tempfile::TempDir,
+    spec: Spec,
+    drawn: Interpolations,
+}
+
+fn shipped_graphs() -> &'static ShippedGraphs {
+    static SHIPPED: std::sync::OnceLock<ShippedGraphs> = std::sync::OnceLock::new();
+    SHIPPED.get_or_init(|| {
+        let dir = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
+        let spec = Spec::load(&path, Some(&data_dir())).unwrap();
+        let drawn = Interpolations::for_cases(&spec, &spec.graph_cases()).unwrap();
+        make_graphs(&spec, &drawn, dir.path(), &Reuse::disabled()).unwrap();
+        ShippedGraphs { dir, spec, drawn }
+    })
 }
 
 #[test]
 fn csv_series_equal_the_schemes_values_at_every_frame() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec = render_shipped_graphs(dir.path());
+    let ShippedGraphs { dir, spec, drawn } = shipped_graphs();
     for graph in &spec.graphs {
         let input = &spec.motions[graph.motion].motion;
-        let skeleton = &spec.motions[graph.motion].skeleton;
         let text =
             std::fs::read_to_string(dir.path().join(format!("graphs/{}.csv", graph.name))).unwrap();
         let (header, rows) = parse_csv(&text);
@@ -244,14 +256,19 @@ fn csv_series_equal_the_schemes_values_at_every_frame() {
         expected_header.extend(graph.schemes.iter().map(|scheme| scheme.name().to_string()));
         assert_eq!(header, expected_header);
         assert_eq!(rows.len(), graph.frames.clone().count());
-        // Each scheme on its own keys (adaptive keys differ by scheme).
+        // Each scheme on its own keys (adaptive keys differ by scheme; the
+        // ones the graph was drawn with), interpolated here.
         let results: Vec<_> = graph
             .schemes
             .iter()
             .map(|candidate| {
                 let scheme = candidate.scheme().expect("the shipped graphs show schemes");
-                let keys = graph.schedule.keys_for(skeleton, input, scheme).unwrap();
-                interpolate(input, &keys, scheme)
+                let case = AnalysisCase {
+                    motion: graph.motion,
+                    scheme: candidate.clone(),
+                    schedule: graph.schedule,
+                };
+                interpolate(input, &drawn.get(&case).keys, scheme)
             })
             .collect();
         let axis = graph.axis.index();
@@ -300,8 +317,7 @@ fn has_colour(image: &image::RgbImage, colour: plotters::style::RGBColor) -> usi
 
 #[test]
 fn pngs_decode_at_size_with_every_curve_and_text() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec = render_shipped_graphs(dir.path());
+    let ShippedGraphs { dir, spec, .. } = shipped_graphs();
     for graph in &spec.graphs {
         let png = image::open(dir.path().join(format!("graphs/{}.png", graph.name)))
             .unwrap()
@@ -334,8 +350,7 @@ fn pngs_decode_at_size_with_every_curve_and_text() {
 
 #[test]
 fn svgs_parse_and_hold_three_series_and_the_title() {
-    let dir = tempfile::tempdir().unwrap();
-    let spec = render_shipped_graphs(dir.path());
+    let ShippedGraphs { dir, spec, .. } = shipped_graphs();
     for graph in &spec.graphs {
         let text =
             std::fs::read_to_string(dir.path().join(format!("graphs/{}.svg", graph.name))).unwrap();
@@ -437,8 +452,7 @@ fn plot_command_draws_one_graph() {
         .arg(dir.path())
         .succeeds();
     let csv = std::fs::read_to_string(dir.path().join("131_04-dance-lfemur-x-N20.csv")).unwrap();
-    let shipped = tempfile::tempdir().unwrap();
-    render_shipped_graphs(shipped.path());
+    let shipped = &shipped_graphs().dir;
     assert_eq!(
         csv,
         std::fs::read_to_string(shipped.path().join("graphs/graph1.csv")).unwrap()
