@@ -192,6 +192,20 @@ impl<'a> Problem<'a> {
         self.motion.frame_count()
     }
 
+    /// A fingerprint of what a search reads: every input point's position
+    /// and every channel value, bit for bit, and the length unit.
+    pub(super) fn input_fingerprint(&self) -> u64 {
+        let positions = self.input_positions.iter().flat_map(|p| p.to_array());
+        let channels =
+            (0..self.frame_count()).flat_map(|f| self.motion.pose(f).channels().to_vec());
+        let counts = [
+            self.frame_count(),
+            self.input_positions.len(),
+            self.motion.channels_per_frame(),
+        ];
+        super::shared::fingerprint(positions.chain(channels).chain([self.centimetres]), &counts)
+    }
+
     /// The errors of the frames strictly inside segment `segment` of `keys`
     /// (increasing key frames), in frame order.
     pub fn segment_errors(&self, keys: &[usize], segment: usize) -> Vec<FrameError> {

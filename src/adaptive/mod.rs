@@ -29,6 +29,7 @@ mod evaluate;
 mod exact;
 mod least_squares;
 mod progress;
+mod shared;
 mod study;
 
 use rayon::prelude::*;
@@ -257,25 +258,31 @@ impl Problem<'_> {
         schedule
     }
 
-    /// The exact selection (see [`exact`]); for K keys the local search's
-    /// worst joint and summed squared error bound the search.
+    /// The exact selection (see [`exact`] and [`least_squares`]), searched
+    /// once per process for the same input, scheme and budget ([`shared`]).
     fn exact(&self, budget: Budget) -> Result<Selection, SelectionError> {
+        let key = shared::SearchKey::new(self.input_fingerprint(), self.scheme, budget);
+        let (keys, proof) = shared::shared(key, || self.exact_keys(budget));
+        Schedule::new(self, keys).selection(proof)
+    }
+
+    /// The exact search itself; for K keys the local search's worst joint
+    /// and summed squared error bound it (past the work limit, the local
+    /// search's keys stand).
+    fn exact_keys(&self, budget: Budget) -> (Vec<usize>, Proof) {
         match budget {
-            Budget::MaxErrorCm(bound) => {
-                let keys = exact::fewest_keys(self, bound);
-                Schedule::new(self, keys).selection(Proof::Optimal)
-            }
+            Budget::MaxErrorCm(bound) => (exact::fewest_keys(self, bound), Proof::Optimal),
             Budget::Keys(count) => {
                 let local = self.local_search(budget, None);
                 if !least_squares::within_work_limit(self.frame_count(), count) {
-                    return local.selection(Proof::Heuristic);
+                    return (local.keys, Proof::Heuristic);
                 }
                 let (squared, worst) = local.score();
                 match least_squares::least_squared_error(self, count, worst.max(0.0), squared) {
-                    Some(keys) => Schedule::new(self, keys).selection(Proof::Optimal),
+                    Some(keys) => (keys, Proof::Optimal),
                     // Unreachable in exact arithmetic (the local search's keys
                     // are one such placement); keep them rather than fail.
-                    None => local.selection(Proof::Heuristic),
+                    None => (local.keys, Proof::Heuristic),
                 }
             }
         }
