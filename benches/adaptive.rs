@@ -8,7 +8,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mocap_interp::adaptive::{Budget, is_exact, select_keys};
+use mocap_interp::adaptive::{Budget, forget_shared_searches, is_exact, select_keys};
 use mocap_interp::formats::{read_amc, read_asf};
 use mocap_interp::{Motion, Scheme, Skeleton};
 
@@ -17,6 +17,14 @@ fn clip(asf: &str, amc: &str) -> (Skeleton, Motion) {
     let skeleton = read_asf(data.join(asf)).unwrap();
     let motion = read_amc(data.join(amc), &skeleton).unwrap();
     (skeleton, motion)
+}
+
+/// One selection from scratch: the shared exact searches are forgotten
+/// first, so that each iteration runs them.
+fn select(skeleton: &Skeleton, motion: &Motion, scheme: Scheme, budget: Budget) -> usize {
+    forget_shared_searches();
+    let selection = select_keys(skeleton, black_box(motion), scheme, budget).unwrap();
+    selection.keys.len()
 }
 
 fn adaptive(c: &mut Criterion) {
@@ -28,14 +36,14 @@ fn adaptive(c: &mut Criterion) {
                 Budget::MaxErrorCm(bound) => format!("select martialArts {scheme} max {bound} cm"),
             };
             c.bench_function(&name, |b| {
-                b.iter(|| select_keys(&skeleton, black_box(&motion), scheme, budget).unwrap())
+                b.iter(|| select(&skeleton, &motion, scheme, budget))
             });
         }
     }
     let (skeleton, motion) = clip("131-dance.asf.gz", "131_04-dance.amc.gz");
     for scheme in Scheme::ALL.into_iter().filter(|&scheme| is_exact(scheme)) {
         c.bench_function(&format!("select dance {scheme} K=52 (exact)"), |b| {
-            b.iter(|| select_keys(&skeleton, black_box(&motion), scheme, Budget::Keys(52)).unwrap())
+            b.iter(|| select(&skeleton, &motion, scheme, Budget::Keys(52)))
         });
     }
 }

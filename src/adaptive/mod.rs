@@ -37,6 +37,7 @@ use rayon::prelude::*;
 pub use evaluate::{FrameError, Problem};
 pub use exact::{RootBound, is_exact};
 pub use progress::stage_bar;
+pub use shared::forget_shared_searches;
 pub use study::{
     BoundKeys, Error, KeyCountResult, StudyResult, keyframe_study, keyframe_study_with_progress,
     n_for_key_count,

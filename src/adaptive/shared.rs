@@ -70,3 +70,12 @@ pub(super) fn shared(
     };
     found.get_or_init(search).clone()
 }
+
+/// Forgets every shared search: the next one of each runs again (to
+/// measure a search, or to free what the shared ones hold).
+pub fn forget_shared_searches() {
+    searches()
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+        .clear();
+}
