@@ -88,9 +88,9 @@ struct Search<'p> {
 }
 
 impl Search<'_> {
-    /// The segments (`start`, `end`) for `starts`, all of one end or one
-    /// start, that stay within the worst joint and add at most `room(start,
-    /// end)`, with their summed squared errors (evaluated in parallel).
+    /// The segments among `pairs` (`start`, `end`) that keep every joint
+    /// within the worst and add at most `room(start, end)`, with their
+    /// summed squared errors (evaluated in parallel).
     fn within_room(
         &self,
         pairs: impl Iterator<Item = (usize, usize)>,
