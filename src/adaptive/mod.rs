@@ -204,9 +204,9 @@ impl Problem<'_> {
 
     /// [`Problem::select`] for a scheme that is not exact, given the exact
     /// keys of its [`Problem::exact_counterpart`] for each of
-    /// [`seed_budgets`] (a keyframe study has them already): the best of the
-    /// local search from the two end frames and from each seed.
-    pub fn select_from_seeds(
+    /// [`seed_budgets`]: the best of the local search from the two end
+    /// frames and from each seed.
+    fn select_from_seeds(
         &self,
         budget: Budget,
         seeds: Vec<Vec<usize>>,
@@ -304,7 +304,7 @@ impl Problem<'_> {
 pub const SEED_LOOSENINGS: [f64; 2] = [1.0, 1.6];
 
 /// The budgets of the exact counterpart whose keys seed a smooth scheme's
-/// search for `budget` ([`Problem::select_from_seeds`]).
+/// search for `budget`.
 pub fn seed_budgets(budget: Budget) -> Vec<Budget> {
     match budget {
         Budget::Keys(_) => vec![budget],

@@ -3,7 +3,9 @@
 //! more than once: an `[[analysis]]` with adaptive keys and a keyframe
 //! study at the same count, a graph's adaptive curve, and each smooth
 //! scheme's seed (its exact counterpart's keys). So each exact search runs
-//! once, and a second caller for the same one waits for the first.
+//! once; a caller that asks while another is still at the same search
+//! runs it too rather than wait (waiting inside rayon's pool could block a
+//! worker that the other search needs), and both get the same keys.
 //!
 //! A search is known by a fingerprint of what it reads (every input joint
 //! position and every channel value, bit for bit, with the frame and point
@@ -11,7 +13,7 @@
 
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Mutex, OnceLock};
 
 use super::{Budget, Proof};
 use crate::interpolation::Scheme;
@@ -49,33 +51,32 @@ pub(super) fn fingerprint(values: impl IntoIterator<Item = f64>, counts: &[usize
     hasher.finish()
 }
 
-type Found = Arc<OnceLock<(Vec<usize>, Proof)>>;
+/// Each search done: its keys and what is proven of them.
+type Searches = HashMap<SearchKey, (Vec<usize>, Proof)>;
 
-fn searches() -> &'static Mutex<HashMap<SearchKey, Found>> {
-    static SEARCHES: OnceLock<Mutex<HashMap<SearchKey, Found>>> = OnceLock::new();
-    SEARCHES.get_or_init(Mutex::default)
+fn locked() -> std::sync::MutexGuard<'static, Searches> {
+    static SEARCHES: OnceLock<Mutex<Searches>> = OnceLock::new();
+    SEARCHES
+        .get_or_init(Mutex::default)
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 /// The keys and proof of the search `key`: from an earlier caller, or from
-/// `search` now (a caller asking for the same one meanwhile waits).
+/// `search` now (the lock is not held while it runs).
 pub(super) fn shared(
     key: SearchKey,
     search: impl FnOnce() -> (Vec<usize>, Proof),
 ) -> (Vec<usize>, Proof) {
-    let found = {
-        let mut searches = searches()
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner());
-        Arc::clone(searches.entry(key).or_default())
-    };
-    found.get_or_init(search).clone()
+    if let Some(found) = locked().get(&key) {
+        return found.clone();
+    }
+    let found = search();
+    locked().entry(key).or_insert(found).clone()
 }
 
 /// Forgets every shared search: the next one of each runs again (to
 /// measure a search, or to free what the shared ones hold).
 pub fn forget_shared_searches() {
-    searches()
-        .lock()
-        .unwrap_or_else(|poisoned| poisoned.into_inner())
-        .clear();
+    locked().clear();
 }

@@ -128,31 +128,33 @@ pub fn keyframe_study_with_progress(
     Ok(StudyResult { points, bounds })
 }
 
-/// Every case's selection, in the order of `cases`: the exact searches
-/// first (in parallel): the exact schemes' cases and the seeds of the
-/// others ([`seed_budgets`] of their exact counterpart, where the study has
-/// that scheme); then the others, each from those seeds (so no exact search
-/// runs twice).
+/// Every case's selection, in the order of `cases`: first the exact
+/// searches, each once and in parallel (the exact schemes' cases and the
+/// seeds of the others, [`seed_budgets`] of their exact counterpart); then
+/// every case, whose exact searches are then found done (they are shared,
+/// see [`super::shared`]).
 fn select_all(
     cases: &[(&Problem<'_>, Budget)],
     progress: &indicatif::ProgressBar,
 ) -> Result<Vec<Selection>, SelectionError> {
     let counterpart = |problem: &Problem<'_>| {
-        let scheme = problem.exact_counterpart()?;
+        let linear = problem.exact_counterpart()?;
         cases
             .iter()
-            .find(|(other, _)| other.scheme == scheme)
-            .map(|(other, _)| *other)
+            .map(|&(other, _)| other)
+            .find(|other| other.scheme == linear)
     };
     let mut searches: Vec<(&Problem<'_>, Budget)> = Vec::new();
     for &(problem, budget) in cases {
-        let needed = match (is_exact(problem.scheme), counterpart(problem)) {
-            (true, _) => vec![(problem, budget)],
-            (false, Some(linear)) => seed_budgets(budget)
+        let needed: Vec<(&Problem<'_>, Budget)> = if is_exact(problem.scheme) {
+            vec![(problem, budget)]
+        } else if let Some(linear) = counterpart(problem) {
+            seed_budgets(budget)
                 .into_iter()
                 .map(|seed| (linear, seed))
-                .collect(),
-            (false, None) => Vec::new(),
+                .collect()
+        } else {
+            Vec::new()
         };
         for search in needed {
             if !searches
@@ -163,47 +165,13 @@ fn select_all(
             }
         }
     }
-    let exact: Vec<Selection> = searches
+    searches
         .par_iter()
-        .map(|&(problem, budget)| {
-            let selection = problem.select(budget)?;
-            if cases
-                .iter()
-                .any(|&(p, b)| p.scheme == problem.scheme && b == budget)
-            {
-                progress.inc(1);
-            }
-            Ok(selection)
-        })
-        .collect::<Result<_, SelectionError>>()?;
-    let found = |scheme: Scheme, budget: Budget| {
-        let index = searches
-            .iter()
-            .position(|&(p, b)| p.scheme == scheme && b == budget)?;
-        Some(&exact[index])
-    };
+        .try_for_each(|&(problem, budget)| problem.select(budget).map(drop))?;
     cases
         .par_iter()
         .map(|&(problem, budget)| {
-            if let Some(selection) = found(problem.scheme, budget) {
-                return Ok(selection.clone());
-            }
-            let selection = match counterpart(problem) {
-                Some(linear) => {
-                    let seeds = seed_budgets(budget)
-                        .into_iter()
-                        .map(|seed| {
-                            found(linear.scheme, seed)
-                                .expect("searched above")
-                                .keys
-                                .frames()
-                                .to_vec()
-                        })
-                        .collect();
-                    problem.select_from_seeds(budget, seeds)?
-                }
-                None => problem.select(budget)?,
-            };
+            let selection = problem.select(budget)?;
             progress.inc(1);
             Ok(selection)
         })
