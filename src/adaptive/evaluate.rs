@@ -13,6 +13,8 @@
 //! frame to frame. It rounds differently from the reference, so it only
 //! answers what is clear by [`FAST_MARGIN_CM`].
 
+mod pair;
+
 use std::cell::Cell;
 
 use glam::{DMat3, DQuat, DVec3};
@@ -73,6 +75,8 @@ pub struct Scratch {
     /// order, and the batch it interpolates next.
     pub(super) bisection: std::collections::VecDeque<(usize, usize)>,
     pub(super) batch: Vec<usize>,
+    /// The keys of the segment last interpolated by the prepared path.
+    pair: pair::PairKeys,
 }
 
 impl Scratch {
@@ -138,6 +142,9 @@ pub struct Problem<'a> {
     input_rotations: Vec<DQuat>,
     /// The fast kernel, where the scheme and skeleton allow it.
     fast: Option<Fast>,
+    /// The prepared path of [`Problem::interpolate_pair`], where the scheme
+    /// has one.
+    pair_rule: Option<pair::PairRule>,
     /// Where the exact search counts the first keys it has done, if anywhere.
     pub progress: Option<indicatif::ProgressBar>,
 }
@@ -174,6 +181,7 @@ impl<'a> Problem<'a> {
         let fast = Fast::new(&kinematics, scheme.info());
         Problem {
             fast,
+            pair_rule: pair::PairRule::of(scheme.info()),
             skeleton,
             motion,
             scheme,
@@ -268,6 +276,8 @@ impl<'a> Problem<'a> {
     /// `scratch` when `start` and `end` are consecutive keys and the scheme's
     /// segments depend on their two keys alone (reach 0): what exact
     /// selection evaluates. [`Problem::interpolated_error`] then poses them.
+    /// The segment's keys are prepared once (`pair`), so a `scratch` belongs
+    /// to the problem that made it.
     pub fn interpolate_pair(
         &self,
         start: usize,
@@ -276,7 +286,10 @@ impl<'a> Problem<'a> {
         scratch: &mut Scratch,
     ) {
         debug_assert_eq!(self.scheme.reach(), 0);
-        self.interpolate_window(&[start, end], 0, frames, scratch);
+        match self.pair_rule {
+            Some(rule) => self.interpolate_prepared_pair(rule, start, end, frames, scratch),
+            None => self.interpolate_window(&[start, end], 0, frames, scratch),
+        }
     }
 
     /// Interpolates `frames` inside segment `segment` of the key `window`

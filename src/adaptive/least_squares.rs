@@ -10,11 +10,15 @@
 //! 1. *Short segments* (up to the even spacing of K keys) are evaluated
 //!    once, in parallel over their first key.
 //! 2. *The recurrence*, frame by frame: the short segments into a frame
-//!    first, then the longer ones nearest first, in rounds of doubling
-//!    length, each against what it would have to beat: the most, over the
-//!    levels of its first key, that it may add and still lower (or tie) a
-//!    total at its end without going over `U`. A level whose best total is
-//!    already over `U` is dropped.
+//!    first; then the long segments that end the best paths into the frame
+//!    before, extended by one frame (most often the best ones here too, so
+//!    that the others meet totals that are nearly final); then the other
+//!    longer ones nearest first, in rounds of doubling length. Each long
+//!    segment is held against what it would have to beat: the most, over
+//!    the levels of its first key, that it may add and still lower (or tie)
+//!    a total at its end without going over `U`. A level whose best total is
+//!    already over `U` is dropped. (The order decides only which segments
+//!    are evaluated in full, never the totals.)
 //!
 //! A longer segment is ruled out at once where the root point's summed
 //! squared error (exact in O(1), see [`RootBound`]) is over what it must
@@ -153,8 +157,16 @@ impl Search<'_> {
             for segment in &self.into[end] {
                 table.relax(segment.start, end, segment.squared);
             }
+            let predicted = table.predicted_starts(end, self.short);
+            let room = |start, end| table.headroom(start, end, ceiling);
+            let pairs = predicted.iter().map(|&start| (start, end));
+            for (start, _, squared) in self.within_room(pairs, room) {
+                table.relax(start, end, squared);
+            }
             for lengths in self.rounds(end) {
-                let pairs = lengths.map(|length| (end - length, end));
+                let pairs = lengths
+                    .map(|length| (end - length, end))
+                    .filter(|(start, _)| predicted.binary_search(start).is_err());
                 let room = |start, end| table.headroom(start, end, ceiling);
                 for (start, _, squared) in self.within_room(pairs, room) {
                     table.relax(start, end, squared);
@@ -218,6 +230,24 @@ impl Table {
                 links[level + 1] = start as u32;
             }
         }
+    }
+
+    /// The starts of the segments that end the best paths into the frame
+    /// before `end`, where they are longer than `short` from `end`: the
+    /// likely best long segments into `end` (increasing, each once).
+    fn predicted_starts(&self, end: usize, short: usize) -> Vec<usize> {
+        let levels = self.levels;
+        let before = end - 1;
+        let links = &self.previous[before * levels..(before + 1) * levels];
+        let mut starts: Vec<usize> = self.kept[before]
+            .clone()
+            .filter(|&level| level > 0)
+            .map(|level| links[level] as usize)
+            .filter(|&start| end - start > short && !self.kept[start].is_empty())
+            .collect();
+        starts.sort_unstable();
+        starts.dedup();
+        starts
     }
 
     /// The most a segment from `start` into `end` may add and still lower
