@@ -35,10 +35,13 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use crate::adaptive::Budget;
 use crate::camera::Camera;
 use crate::candidate::Candidate;
+use crate::interpolation::Scheme;
 use crate::layout::manifest_path;
 use crate::output::{OutputError, hash_file, write_bytes_atomically};
+use crate::skeleton::LengthUnit;
 use crate::spec::{AnalysisCase, GraphSpec, Spec, StudySpec, VideoSpec};
 use crate::video::mp4::EncoderOptions;
 use crate::video::mp4_frames_per_second;
@@ -59,6 +62,9 @@ pub enum OutputKind {
     StudyFigure,
     /// A scheme's worst-frame thumbnail (one rendered frame).
     Thumbnail,
+    /// An analysis case's adaptive keys (no files; the frames are in the
+    /// manifest).
+    AdaptiveKeys,
     /// A video's strip for the report (close-ups of a few frames).
     Strip,
 }
@@ -71,6 +77,7 @@ impl OutputKind {
             OutputKind::StudyResults => "study",
             OutputKind::StudyFigure => "study-figure",
             OutputKind::Thumbnail => "thumbnail",
+            OutputKind::AdaptiveKeys => "keys",
             OutputKind::Strip => "strip",
         }
     }
@@ -408,6 +415,17 @@ impl Reuse {
         write_bytes_atomically(path, text.as_bytes())
     }
 
+    /// How many outputs of `kind` this run has reused so far.
+    pub fn reused_count(&self, kind: OutputKind) -> usize {
+        let prefix = kind.entry("");
+        let state = self.state();
+        state
+            .reused
+            .iter()
+            .filter(|entry| entry.starts_with(&prefix))
+            .count()
+    }
+
     /// The outputs reused so far in this run.
     pub fn reused(&self) -> ReusedOutputs {
         ReusedOutputs(self.state().reused.clone())
@@ -417,13 +435,14 @@ impl Reuse {
 // ------------------------------------------------------- keys of outputs
 
 impl Reuse {
-    /// A motion's input files (with the motion files among `candidates`)
-    /// and the name its outputs show.
+    /// A motion's input files (with the motion files among `candidates`),
+    /// and the name its outputs show with the length unit its files are
+    /// read in (a BVH file's numbers mean other lengths in another unit).
     fn motion_identity<'s>(
         spec: &'s Spec,
         motion: usize,
         candidates: impl IntoIterator<Item = &'s Candidate>,
-    ) -> (Vec<&'s Path>, &'s str) {
+    ) -> (Vec<&'s Path>, (&'s str, LengthUnit)) {
         let entry = &spec.motions[motion];
         let mut inputs = vec![entry.skeleton_path.as_path(), entry.motion_path.as_path()];
         for candidate in candidates {
@@ -435,7 +454,7 @@ impl Reuse {
                 inputs.extend(read.map(|read| read.path.as_path()));
             }
         }
-        (inputs, entry.name.as_str())
+        (inputs, (entry.name.as_str(), entry.unit))
     }
 
     /// A graph's key: its motion's files and the graph as checked.
@@ -495,6 +514,20 @@ impl Reuse {
         let camera = Camera::course_default(size.0, size.1);
         let settings: [&dyn fmt::Debug; 6] = [&motion, video, &frames, &size, &camera, &"close-up"];
         self.key(OutputKind::Strip, &inputs, &settings)
+    }
+
+    /// An analysis case's adaptive keys' key: its motion's files, the
+    /// scheme and the budget.
+    pub fn adaptive_keys_key(
+        &self,
+        spec: &Spec,
+        motion: usize,
+        scheme: Scheme,
+        budget: Budget,
+    ) -> Option<Key> {
+        let (inputs, motion) = Self::motion_identity(spec, motion, []);
+        let settings: [&dyn fmt::Debug; 3] = [&motion, &scheme, &budget];
+        self.key(OutputKind::AdaptiveKeys, &inputs, &settings)
     }
 
     /// A keyframe study's key (results and figure alike): its motion's

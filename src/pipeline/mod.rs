@@ -38,7 +38,7 @@ use anyhow::Result;
 use crate::headline::headlines;
 use crate::layout::{strip_folder, thumbnail_folder};
 use crate::report::{Report, RunResults};
-use crate::reuse::Reuse;
+use crate::reuse::{OutputKind, Reuse};
 use crate::spec::{AnalysisCase, Spec};
 use crate::stage::{
     GraphFiles, Made, Output, Stage, StageTime, StudyOutput, SummaryChart, ThumbnailFiles,
@@ -178,8 +178,15 @@ fn run_locked(
     let mut times = options.earlier_stages.clone();
     let cases = cases_for(spec, options);
     let interpolations = timed("interpolate", &mut times, || {
-        Interpolations::for_cases(spec, &cases)
+        Interpolations::for_cases(spec, &cases, &reuse)
     })?;
+    let reused_keys = reuse.reused_count(OutputKind::AdaptiveKeys);
+    if reused_keys > 0 {
+        let cases = if reused_keys == 1 { "case" } else { "cases" };
+        progress.line(&format!(
+            "  reused the adaptive keys of {reused_keys} analysis {cases}"
+        ));
+    }
     let mut outcome = RunOutcome::default();
     let studies_run = options.runs(Stage::Graphs) || options.runs(Stage::Report);
     if studies_run && !spec.studies.is_empty() {

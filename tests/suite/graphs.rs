@@ -238,8 +238,9 @@ fn shipped_graphs() -> &'static ShippedGraphs {
         let dir = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("report.toml");
         let spec = Spec::load(&path, Some(&data_dir())).unwrap();
-        let drawn = Interpolations::for_cases(&spec, &spec.graph_cases()).unwrap();
-        make_graphs(&spec, &drawn, dir.path(), &Reuse::disabled()).unwrap();
+        let reuse = Reuse::disabled();
+        let drawn = Interpolations::for_cases(&spec, &spec.graph_cases(), &reuse).unwrap();
+        make_graphs(&spec, &drawn, dir.path(), &reuse).unwrap();
         ShippedGraphs { dir, spec, drawn }
     })
 }

@@ -451,3 +451,51 @@ fn a_corrupt_manifest_gives_a_full_run_and_no_error() {
     remade.untouched_in(&project.outputs(), "");
     assert!(third.contains("reused the results of keyframe study 'run-keys'"));
 }
+
+#[test]
+fn a_rerun_takes_the_adaptive_keys_it_selected_from_the_manifest() {
+    let project = Project::new();
+    project.append_to_spec("\n[[analysis]]\nmotion = \"walk\"\nkeys = [12]\n");
+    let Some(first) = project.report(&[]) else {
+        return;
+    };
+    assert!(!first.contains("reused the adaptive keys"), "{first}");
+    let first_errors = project.summary()["errors"].clone();
+
+    let second = project.report(&[]).unwrap();
+    let cases = mocap_interp::Scheme::ALL.len();
+    let reused_keys = format!("reused the adaptive keys of {cases} analysis cases");
+    assert!(second.contains(&reused_keys), "{second}");
+    assert_eq!(project.summary()["errors"], first_errors);
+
+    // Another input: the keys are selected again.
+    change_walk_motion(&project);
+    let third = project.report(&[]).unwrap();
+    assert!(!third.contains("reused the adaptive keys"), "{third}");
+}
+
+#[test]
+fn a_bvh_motion_read_in_another_unit_is_studied_again() {
+    let spec = |unit: &str| {
+        format!(
+            "data = \"data\"\n\n[[motion]]\nname = \"run\"\nfile = \"run.bvh\"\nunit = \"{unit}\"\n\n\
+             [[keyframe_study]]\nname = \"run-keys\"\nmotion = \"run\"\nkeys = [10]\n\
+             schemes = [\"linear-euler\"]\nbounds = [2]\n"
+        )
+    };
+    let run = ReportRun::new(&spec("cm")).only("graphs");
+    let bvh = run.dir().join("data/run.bvh");
+    std::fs::create_dir_all(bvh.parent().unwrap()).unwrap();
+    let (asf, amc) = (data_file("09-run.asf.gz"), data_file("09_06-run.amc.gz"));
+    mocap_interp_ok(&["convert", path_str(&asf), path_str(&amc), path_str(&bvh)]);
+    let studied = "keyframe study 'run-keys': 1 key counts and 1 bounds selected";
+    assert!(stdout(&run.run()).contains(studied));
+    let again = stdout(&run.run());
+    assert!(
+        again.contains("reused the results of keyframe study 'run-keys'"),
+        "{again}"
+    );
+    std::fs::write(run.spec(), spec("mm")).unwrap();
+    let in_millimetres = stdout(&run.run());
+    assert!(in_millimetres.contains(studied), "{in_millimetres}");
+}
