@@ -45,8 +45,8 @@ const ROUNDING: f64 = 1e-9;
 
 /// The most work, `frames² / keys`, that a K-key search is run for: its
 /// time grows about as that does (measured on two cores: 1,086 frames and
-/// 26 keys, 45,000, in about 5 s; 3,261 frames and 80 keys, 133,000, in
-/// about 16 s). A larger one keeps the local search's keys, labelled
+/// 26 keys, 45,000, in 2.2–3.8 s; 3,261 frames and 80 keys, 133,000, in
+/// 13–15 s). A larger one keeps the local search's keys, labelled
 /// heuristic.
 pub const WORK_LIMIT: usize = 50_000;
 
