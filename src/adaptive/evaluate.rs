@@ -80,6 +80,26 @@ pub struct Scratch {
 }
 
 impl Scratch {
+    /// `frames` as the points of segment `segment` from key `start` to key
+    /// `end`.
+    fn set_points(&mut self, frames: &[usize], segment: usize, (start, end): (usize, usize)) {
+        let span = (end - start) as f64;
+        self.points.clear();
+        self.points.extend(frames.iter().map(|&frame| SegmentPoint {
+            frame,
+            segment,
+            t: (frame - start) as f64 / span,
+        }));
+    }
+
+    /// Zero translations for `slots` translated joints at every point, ready
+    /// to be filled point-major.
+    fn reset_translations(&mut self, slots: usize) {
+        self.translations.clear();
+        self.translations
+            .resize(self.points.len() * slots, DVec3::ZERO);
+    }
+
     /// `len` identity rotations, ready to be filled point-major.
     fn reset_rotations(&mut self, len: usize) {
         self.rotations.clear();
@@ -301,17 +321,8 @@ impl<'a> Problem<'a> {
         frames: &[usize],
         scratch: &mut Scratch,
     ) {
-        let (start, end) = (window[segment], window[segment + 1]);
         let spacing = KeySpacing::at_frames(window);
-        let span = (end - start) as f64;
-        scratch.points.clear();
-        scratch
-            .points
-            .extend(frames.iter().map(|&frame| SegmentPoint {
-                frame,
-                segment,
-                t: (frame - start) as f64 / span,
-            }));
+        scratch.set_points(frames, segment, (window[segment], window[segment + 1]));
         self.translations(window, &spacing, scratch);
         match self.info.rotations {
             RotationRule::EulerChannels(rule) => {
@@ -346,11 +357,8 @@ impl<'a> Problem<'a> {
     /// Every translated joint's translation at each point, point-major.
     fn translations(&self, window: &[usize], spacing: &KeySpacing, scratch: &mut Scratch) {
         let slots = self.motion.translation_count();
+        scratch.reset_translations(slots);
         let points = &scratch.points;
-        scratch.translations.clear();
-        scratch
-            .translations
-            .resize(points.len() * slots, DVec3::ZERO);
         for channel in 0..self.motion.translation_channels() {
             let keys = self.channel_keys(window, channel, &mut scratch.keys);
             self.info
@@ -800,14 +808,23 @@ mod tests {
     use super::*;
     use crate::formats::{read_amc, read_asf};
 
+    /// The shipped dance (131_04), for the tests of segment evaluation.
+    pub(super) fn dance() -> (Skeleton, Motion) {
+        let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+        let skeleton = read_asf(data.join("131-dance.asf.gz")).unwrap();
+        let motion = read_amc(data.join("131_04-dance.amc.gz"), &skeleton).unwrap();
+        (skeleton, motion)
+    }
+
+    /// The exact schemes, whose segments the tests evaluate as pairs.
+    pub(super) const EXACT: [Scheme; 2] = [Scheme::LinearEuler, Scheme::Slerp];
+
     /// Every frame of a few segments of the dance, both exact schemes: the
     /// fast kernel's errors are the reference's to far within its margin.
     #[test]
     fn adaptive_fast_kernel_agrees_with_the_reference_far_within_its_margin() {
-        let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
-        let skeleton = read_asf(data.join("131-dance.asf.gz")).unwrap();
-        let motion = read_amc(data.join("131_04-dance.amc.gz"), &skeleton).unwrap();
-        for scheme in [Scheme::LinearEuler, Scheme::Slerp] {
+        let (skeleton, motion) = dance();
+        for scheme in EXACT {
             let problem = Problem::new(&skeleton, &motion, scheme);
             let fast = problem.fast.as_ref().expect("a fast kernel for ASF");
             let mut scratch = problem.scratch();

@@ -7,12 +7,12 @@
 //! order, so its values are the general path's bit for bit (see the test
 //! below).
 
-use glam::{DMat3, DVec3};
+use glam::DMat3;
 
 use super::{AxisTurn, Problem, Scratch};
 use crate::interpolation::euler::{LinearCurve, lerp};
 use crate::interpolation::quaternion::SlerpCurve;
-use crate::interpolation::{ChannelCurve, RotationCurve, RotationRule, SchemeInfo, SegmentPoint};
+use crate::interpolation::{ChannelCurve, RotationCurve, RotationRule, SchemeInfo};
 use crate::rotation::{AxisOrder, SlerpArc};
 
 /// The rotation curve of a scheme that has the prepared path (its
@@ -68,15 +68,7 @@ impl Problem<'_> {
         if scratch.pair.segment != Some((start, end)) {
             self.prepare_pair(rule, start, end, &mut scratch.pair);
         }
-        let span = (end - start) as f64;
-        scratch.points.clear();
-        scratch
-            .points
-            .extend(frames.iter().map(|&frame| SegmentPoint {
-                frame,
-                segment: 0,
-                t: (frame - start) as f64 / span,
-            }));
+        scratch.set_points(frames, 0, (start, end));
         self.prepared_translations(scratch);
         match rule {
             PairRule::LinearChannels => self.prepared_euler_rotations(scratch),
@@ -115,11 +107,8 @@ impl Problem<'_> {
     /// Every translated joint's translation at each point, point-major.
     fn prepared_translations(&self, scratch: &mut Scratch) {
         let slots = self.motion.translation_count();
+        scratch.reset_translations(slots);
         let points = &scratch.points;
-        scratch.translations.clear();
-        scratch
-            .translations
-            .resize(points.len() * slots, DVec3::ZERO);
         let channels = self.motion.translation_channels();
         for (channel, &(from, to)) in scratch.pair.channels[..channels].iter().enumerate() {
             for (index, point) in points.iter().enumerate() {
@@ -167,19 +156,16 @@ impl Problem<'_> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::tests::{EXACT, dance};
     use super::*;
-    use crate::formats::{read_amc, read_asf};
-    use crate::interpolation::Scheme;
 
     /// Segments of the dance, both exact schemes, in batches as the exact
     /// search makes them: the prepared path's errors are the general
     /// path's, bit for bit.
     #[test]
     fn adaptive_prepared_pairs_equal_the_general_path_bit_for_bit() {
-        let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
-        let skeleton = read_asf(data.join("131-dance.asf.gz")).unwrap();
-        let motion = read_amc(data.join("131_04-dance.amc.gz"), &skeleton).unwrap();
-        for scheme in [Scheme::LinearEuler, Scheme::Slerp] {
+        let (skeleton, motion) = dance();
+        for scheme in EXACT {
             let problem = Problem::new(&skeleton, &motion, scheme);
             let rule = PairRule::of(scheme.info()).expect("a prepared path");
             let (mut prepared, mut general) = (problem.scratch(), problem.scratch());
