@@ -482,6 +482,9 @@ pub enum FastCheck {
     /// Every frame is within the bound by more than the margin; the summed
     /// squared error is within `margin` cm² of the reference's.
     Within { squared: f64, margin: f64 },
+    /// The frames visited already sum to more than the limit asked, by more
+    /// than their margin (the reference's sum is over it too).
+    OverLimit,
     /// Too near the bound to tell: ask the reference.
     Near,
 }
@@ -522,34 +525,63 @@ impl Problem<'_> {
         bound: f64,
         scratch: &mut Scratch,
     ) -> Option<FastCheck> {
+        self.fast_check_under(start, end, bound, f64::INFINITY, scratch)
+    }
+
+    /// [`Problem::fast_check`], stopping as soon as the frames visited sum
+    /// surely to more than `limit` cm² ([`FastCheck::OverLimit`]).
+    pub fn fast_check_under(
+        &self,
+        start: usize,
+        end: usize,
+        bound: f64,
+        limit: f64,
+        scratch: &mut Scratch,
+    ) -> Option<FastCheck> {
         let fast = self.fast.as_ref()?;
         self.fast_prepare(fast, start, end, scratch);
         let middle = (start + end) / 2;
         self.fast_seed(fast, start, end, middle, scratch);
         let mut total = self.fast_error(fast, start, end, middle, scratch);
-        let mut over = total.max > bound + FAST_MARGIN_CM;
-        if !over {
+        let per_point = 2.0 * bound * FAST_MARGIN_CM + FAST_MARGIN_CM * FAST_MARGIN_CM;
+        let joints = self.joints_per_frame() as f64;
+        // |d² − d'²| ≤ 2·d·δ + δ² per point, and the sums' own rounding.
+        let margin =
+            |frames: f64, squared: f64| frames * joints * per_point + 1e-12 * (1.0 + squared);
+        let mut visited = 1.0;
+        let over_limit = |visited: f64, squared: f64| squared - margin(visited, squared) > limit;
+        let mut verdict = if total.max > bound + FAST_MARGIN_CM {
+            Some(FastCheck::Over)
+        } else if over_limit(visited, total.squared) {
+            Some(FastCheck::OverLimit)
+        } else {
+            None
+        };
+        if verdict.is_none() {
             self.fast_sweep(fast, start, end, scratch, |frame, error| {
                 if frame != middle {
                     total.squared += error.squared;
                     total.max = total.max.max(error.max);
+                    visited += 1.0;
                 }
-                over = total.max > bound + FAST_MARGIN_CM;
-                !over
+                if total.max > bound + FAST_MARGIN_CM {
+                    verdict = Some(FastCheck::Over);
+                } else if over_limit(visited, total.squared) {
+                    verdict = Some(FastCheck::OverLimit);
+                }
+                verdict.is_none()
             });
         }
-        if over {
-            return Some(FastCheck::Over);
+        if verdict.is_some() {
+            return verdict;
         }
         if total.max > bound - FAST_MARGIN_CM {
             return Some(FastCheck::Near);
         }
-        // |d² − d'²| ≤ 2·d·δ + δ² per point, and the sums' own rounding.
-        let points = ((end - start - 1) * self.joints_per_frame()) as f64;
-        let per_point = 2.0 * bound * FAST_MARGIN_CM + FAST_MARGIN_CM * FAST_MARGIN_CM;
+        let frames = (end - start - 1) as f64;
         Some(FastCheck::Within {
             squared: total.squared,
-            margin: points * per_point + 1e-12 * (1.0 + total.squared),
+            margin: margin(frames, total.squared),
         })
     }
 

@@ -26,7 +26,10 @@
 //! fast kernel ([`Problem::fast_check`]) where that is clear by far more
 //! than its rounding, and by the reference evaluation otherwise; every best
 //! total and tie is summed by the reference, so the keys are the ones the
-//! recurrence over every segment gives. Any segment of the motion, at any
+//! recurrence over every segment gives. The segments into one frame are
+//! judged in the order of their first key's total, and each stops as soon
+//! as its frames surely sum to more than the least total so far could be
+//! (it can neither win nor tie). Any segment of the motion, at any
 //! length, is so either judged or ruled out by the root bound: the bound
 //! case needs no cap on a segment's length.
 //!
@@ -504,19 +507,21 @@ impl Search<'_> {
         for (keys, level) in levels.iter().enumerate().skip(2) {
             let segments =
                 self.segments_into(level, |start| on_path[start] && counts[start] == keys - 1);
-            let outcomes = self.outcomes(&segments);
-            let mut groups: Vec<(usize, Vec<(usize, Outcome)>)> = Vec::new();
-            for (&(end, start), outcome) in segments.iter().zip(outcomes) {
+            let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+            for &(end, start) in &segments {
                 match groups.last_mut() {
-                    Some((last, group)) if *last == end => group.push((start, outcome)),
-                    _ => groups.push((end, vec![(start, outcome)])),
+                    Some((last, group)) if *last == end => group.push(start),
+                    _ => groups.push((end, vec![start])),
                 }
             }
             let winners: Vec<Option<(usize, f64)>> = groups
                 .par_iter()
                 .map_init(
                     || self.problem.scratch(),
-                    |scratch, (end, candidates)| self.winner(*end, candidates, &best, scratch),
+                    |scratch, (end, starts)| {
+                        let candidates = self.outcomes_into(*end, starts, &best, scratch);
+                        self.winner(*end, &candidates, &best, scratch)
+                    },
                 )
                 .collect();
             for (&(end, _), winner) in groups.iter().zip(winners) {
@@ -559,41 +564,73 @@ impl Search<'_> {
         {
             Some(FastCheck::Over) => false,
             Some(FastCheck::Within { .. }) => true,
-            Some(FastCheck::Near) | None => {
+            // (No limit on the sum here, so never over it.)
+            Some(FastCheck::Near | FastCheck::OverLimit) | None => {
                 frames_within(self.problem, start, end, self.limits, scratch).is_some()
             }
         }
     }
 
-    /// What is known of each segment's error (in parallel): the fast
-    /// kernel's estimate where it tells clearly, else the reference's.
-    fn outcomes(&self, segments: &[(usize, usize)]) -> Vec<Outcome> {
-        segments
-            .par_iter()
-            .map_init(
-                || self.problem.scratch(),
-                |scratch, &(end, start)| {
-                    if end - start < 2 {
-                        return Outcome::Exact(0.0);
-                    }
-                    match self
-                        .problem
-                        .fast_check(start, end, self.limits.worst, scratch)
-                    {
-                        Some(FastCheck::Over) => Outcome::Out,
-                        Some(FastCheck::Within { squared, margin }) => {
-                            Outcome::Estimate { squared, margin }
-                        }
-                        Some(FastCheck::Near) | None => {
-                            match frames_within(self.problem, start, end, self.limits, scratch) {
-                                Some(error) => Outcome::Exact(error.squared),
-                                None => Outcome::Out,
-                            }
-                        }
-                    }
-                },
-            )
-            .collect()
+    /// What is known of each segment into `end` from `starts` (increasing),
+    /// in the order of `starts`: the fast kernel's estimate where it tells
+    /// clearly, else the reference's. They are judged in the order of their
+    /// first key's total, each against the least total so far could be
+    /// (the upper end of its range): one surely over that is
+    /// [`Outcome::Out`], as it can neither win nor tie.
+    fn outcomes_into(
+        &self,
+        end: usize,
+        starts: &[usize],
+        best: &[f64],
+        scratch: &mut Scratch,
+    ) -> Vec<(usize, Outcome)> {
+        let mut order: Vec<usize> = (0..starts.len()).collect();
+        order.sort_by(|&a, &b| best[starts[a]].total_cmp(&best[starts[b]]).then(a.cmp(&b)));
+        let mut outcomes = vec![Outcome::Out; starts.len()];
+        let mut least = f64::INFINITY;
+        for index in order {
+            let start = starts[index];
+            // What it may add and still tie the least, with room for rounding.
+            let limit = least - best[start] + 1e-12 * (1.0 + least.abs());
+            let outcome = self.outcome_under(start, end, limit, scratch);
+            if let Some((_, high)) = outcome.total_range(best[start]) {
+                least = least.min(high);
+            }
+            outcomes[index] = outcome;
+        }
+        starts.iter().copied().zip(outcomes).collect()
+    }
+
+    /// What is known of segment (`start`, `end`)'s error, or
+    /// [`Outcome::Out`] once its frames surely sum to more than `limit`.
+    fn outcome_under(
+        &self,
+        start: usize,
+        end: usize,
+        limit: f64,
+        scratch: &mut Scratch,
+    ) -> Outcome {
+        if end - start < 2 {
+            return Outcome::Exact(0.0);
+        }
+        let bound = self.limits.worst;
+        match self
+            .problem
+            .fast_check_under(start, end, bound, limit, scratch)
+        {
+            Some(FastCheck::Over | FastCheck::OverLimit) => Outcome::Out,
+            Some(FastCheck::Within { squared, margin }) => Outcome::Estimate { squared, margin },
+            Some(FastCheck::Near) | None => {
+                let limits = Limits {
+                    worst: bound,
+                    squared: limit,
+                };
+                match frames_within(self.problem, start, end, limits, scratch) {
+                    Some(error) => Outcome::Exact(error.squared),
+                    None => Outcome::Out,
+                }
+            }
+        }
     }
 
     /// The start of the least total into `end` (`best` at the start plus
