@@ -167,6 +167,8 @@ pub struct Problem<'a> {
     pair_rule: Option<pair::PairRule>,
     /// Where the exact search counts the first keys it has done, if anywhere.
     pub progress: Option<indicatif::ProgressBar>,
+    /// [`Problem::input_fingerprint`], once made.
+    fingerprint: std::sync::OnceLock<u64>,
 }
 
 impl<'a> Problem<'a> {
@@ -213,6 +215,7 @@ impl<'a> Problem<'a> {
             input_positions,
             input_rotations,
             progress: None,
+            fingerprint: std::sync::OnceLock::new(),
         }
     }
 
@@ -221,17 +224,23 @@ impl<'a> Problem<'a> {
     }
 
     /// A fingerprint of what a search reads: every input point's position
-    /// and every channel value, bit for bit, and the length unit.
+    /// and every channel value, bit for bit, and the length unit (made once
+    /// per problem).
     pub(super) fn input_fingerprint(&self) -> u64 {
-        let positions = self.input_positions.iter().flat_map(|p| p.to_array());
-        let channels =
-            (0..self.frame_count()).flat_map(|f| self.motion.pose(f).channels().to_vec());
-        let counts = [
-            self.frame_count(),
-            self.input_positions.len(),
-            self.motion.channels_per_frame(),
-        ];
-        super::shared::fingerprint(positions.chain(channels).chain([self.centimetres]), &counts)
+        *self.fingerprint.get_or_init(|| {
+            let positions = self.input_positions.iter().flat_map(|p| p.to_array());
+            let channels = self
+                .motion
+                .poses()
+                .flat_map(|pose| pose.channels().iter().copied());
+            let counts = [
+                self.frame_count(),
+                self.input_positions.len(),
+                self.motion.channels_per_frame(),
+            ];
+            let values = positions.chain(channels).chain([self.centimetres]);
+            super::shared::fingerprint(values, &counts)
+        })
     }
 
     /// The errors of the frames strictly inside segment `segment` of `keys`

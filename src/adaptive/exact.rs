@@ -555,20 +555,8 @@ impl Search<'_> {
     /// Whether segment (`start`, `end`) keeps every joint within the bound:
     /// by the fast kernel where it tells clearly, else by the reference.
     fn feasible(&self, start: usize, end: usize, scratch: &mut Scratch) -> bool {
-        if end - start < 2 {
-            return true;
-        }
-        match self
-            .problem
-            .fast_check(start, end, self.limits.worst, scratch)
-        {
-            Some(FastCheck::Over) => false,
-            Some(FastCheck::Within { .. }) => true,
-            // (No limit on the sum here, so never over it.)
-            Some(FastCheck::Near | FastCheck::OverLimit) | None => {
-                frames_within(self.problem, start, end, self.limits, scratch).is_some()
-            }
-        }
+        let outcome = self.outcome_under(start, end, f64::INFINITY, scratch);
+        !matches!(outcome, Outcome::Out)
     }
 
     /// What is known of each segment into `end` from `starts` (increasing),

@@ -103,11 +103,9 @@ impl Search<'_> {
         let worst = self.limits.worst;
         let candidates: Vec<(usize, usize, f64)> = pairs
             .filter_map(|(start, end)| {
-                let root_over = |room: f64| {
-                    let root = self.root.as_ref();
-                    root.is_some_and(|root| root.squared_sum(start, end) > room)
-                };
                 let root = self.root.as_ref();
+                let root_over =
+                    |room: f64| root.is_some_and(|root| root.squared_sum(start, end) > room);
                 if root.is_some_and(|root| root.rules_out_max(start, end, worst))
                     || root_over(self.limits.squared)
                 {
@@ -212,12 +210,19 @@ impl Table {
         };
     }
 
+    /// The kept levels of `start` that a segment may extend (all but the
+    /// last level, which has every key already).
+    fn extendable(&self, start: usize) -> std::ops::Range<usize> {
+        let kept = &self.kept[start];
+        kept.start..kept.end.min(self.levels - 1)
+    }
+
     /// Takes segment (`start`, `end`) of summed squared error `squared` at
     /// every level it lowers from a kept level of `start` (of equal totals,
     /// the earlier start).
     fn relax(&mut self, start: usize, end: usize, squared: f64) {
         let levels = self.levels;
-        let kept = self.kept[start].start..self.kept[start].end.min(levels - 1);
+        let kept = self.extendable(start);
         let (before, after) = self.best.split_at_mut(end * levels);
         let from = &before[start * levels..(start + 1) * levels];
         let to = &mut after[..levels];
@@ -255,7 +260,7 @@ impl Table {
     /// when it can't.
     fn headroom(&self, start: usize, end: usize, ceiling: f64) -> f64 {
         let levels = self.levels;
-        let kept = self.kept[start].start..self.kept[start].end.min(levels - 1);
+        let kept = self.extendable(start);
         let from = &self.best[start * levels..(start + 1) * levels];
         let to = &self.best[end * levels..(end + 1) * levels];
         let mut most = f64::NEG_INFINITY;
