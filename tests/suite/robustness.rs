@@ -113,8 +113,8 @@ fn cases() -> u32 {
     if in_ci() { 10_000 } else { 400 }
 }
 
-/// A manifest as a run writes it: two outputs, one with a folder and
-/// results.
+/// A manifest as a run writes it: three outputs, one with a folder and
+/// results, one an analysis case's adaptive keys.
 const MANIFEST: &str = r#"{
   "format": 1,
   "tool": "mocap-interp 0.1.0 (executable sha256 00)",
@@ -133,6 +133,11 @@ const MANIFEST: &str = r#"{
       ],
       "folders": ["videos/v"],
       "results": { "n": [1, 2.5, null] }
+    },
+    "keys:run/slerp/12 adaptive keys": {
+      "key": "9e107d9d372bb6826bd81d3542a419d6",
+      "files": [],
+      "results": [0, 7, 19, 40, 63, 80]
     }
   }
 }
@@ -171,6 +176,9 @@ proptest! {
         }
         // Nothing recorded there exists: nothing is reused.
         prop_assert!(!reuse.reuse(mocap_interp::reuse::OutputKind::Graph, "g", None));
+        let keys = mocap_interp::reuse::OutputKind::AdaptiveKeys;
+        let name = "run/slerp/12 adaptive keys";
+        prop_assert!(reuse.reuse_results::<Vec<usize>>(keys, name, None).is_none());
     }
 
     #[test]
