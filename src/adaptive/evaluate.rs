@@ -845,20 +845,34 @@ fn axis_turn(m: DMat3, axis: Axis, (s, c): (f64, f64)) -> DMat3 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::formats::{read_amc, read_asf};
 
-    /// The shipped dance (131_04), for the tests of segment evaluation.
-    pub(super) fn dance() -> (Skeleton, Motion) {
+    /// The shipped dance (131_04), for the tests of segment evaluation and
+    /// exact selection.
+    pub(in crate::adaptive) fn dance() -> (Skeleton, Motion) {
         let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
         let skeleton = read_asf(data.join("131-dance.asf.gz")).unwrap();
         let motion = read_amc(data.join("131_04-dance.amc.gz"), &skeleton).unwrap();
         (skeleton, motion)
     }
 
+    /// `frames` frames of the dance from `first`.
+    pub(in crate::adaptive) fn dance_window(first: usize, frames: usize) -> (Skeleton, Motion) {
+        let (skeleton, motion) = dance();
+        let per_frame = motion.channels_per_frame();
+        let channels: Vec<f64> = (first..first + frames)
+            .flat_map(|frame| (0..per_frame).map(move |channel| (frame, channel)))
+            .map(|(frame, channel)| motion.channel(frame, channel))
+            .collect();
+        let layout = motion.layout().clone();
+        let window = Motion::from_channels_with(motion.bone_count(), layout, frames, channels);
+        (skeleton, window)
+    }
+
     /// The exact schemes, whose segments the tests evaluate as pairs.
-    pub(super) const EXACT: [Scheme; 2] = [Scheme::LinearEuler, Scheme::Slerp];
+    pub(in crate::adaptive) const EXACT: [Scheme; 2] = [Scheme::LinearEuler, Scheme::Slerp];
 
     /// Every frame of a few segments of the dance, both exact schemes: the
     /// fast kernel's errors are the reference's to far within its margin.

@@ -236,32 +236,75 @@ pub(super) fn frames_within(
     limits: Limits,
     scratch: &mut Scratch,
 ) -> Option<FrameError> {
+    let mut done = Partial::default();
+    match resume_within(problem, (start, end), &mut done, limits, scratch) {
+        Stop::Complete => Some(done.error),
+        Stop::OverWorst | Stop::OverSquared => None,
+    }
+}
+
+/// A segment's evaluation so far: the first `visited` frames of its
+/// bisection order and their totals.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Partial {
+    pub visited: usize,
+    pub error: FrameError,
+}
+
+/// Where [`resume_within`] stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Stop {
+    /// Every frame visited, within the limits.
+    Complete,
+    /// A joint over the worst: the segment is of no use at any limit.
+    OverWorst,
+    /// The summed squared error over the limit asked.
+    OverSquared,
+}
+
+/// [`frames_within`] from where `done` left off: the frames after its
+/// first `done.visited` in bisection order are added to it until one puts
+/// it over `limits` or none is left. Resumed or not, a segment's totals are
+/// the same sums, frame by frame in the same order.
+pub(super) fn resume_within(
+    problem: &Problem<'_>,
+    (start, end): (usize, usize),
+    done: &mut Partial,
+    limits: Limits,
+    scratch: &mut Scratch,
+) -> Stop {
     let mut intervals = std::mem::take(&mut scratch.bisection);
     let mut batch = std::mem::take(&mut scratch.batch);
     intervals.clear();
     intervals.push_back((start, end));
-    let mut total = FrameError::default();
-    let mut size = 1;
-    let within = loop {
+    next_in_bisection_order(&mut intervals, &mut batch, done.visited);
+    let mut size = done.visited.max(1);
+    let stop = loop {
         next_in_bisection_order(&mut intervals, &mut batch, size);
         if batch.is_empty() {
-            break true;
+            break Stop::Complete;
         }
         problem.interpolate_pair(start, end, &batch, scratch);
-        let over = (0..batch.len()).any(|index| {
+        let over = (0..batch.len()).find_map(|index| {
             let error = problem.interpolated_error(index, scratch);
+            let total = &mut done.error;
             total.squared += error.squared;
             total.max = total.max.max(error.max);
-            total.max > limits.worst || total.squared > limits.squared
+            done.visited += 1;
+            if total.max > limits.worst {
+                Some(Stop::OverWorst)
+            } else {
+                (total.squared > limits.squared).then_some(Stop::OverSquared)
+            }
         });
-        if over {
-            break false;
+        if let Some(stop) = over {
+            break stop;
         }
         size *= 2;
     };
     scratch.bisection = intervals;
     scratch.batch = batch;
-    within.then_some(total)
+    stop
 }
 
 /// The next `size` frames (fewer at the end) in bisection order into

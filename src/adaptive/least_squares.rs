@@ -2,7 +2,9 @@
 //! [`super::is_exact`] holds, the K keys of least summed squared error among
 //! the placements whose worst joint is within a limit (the local search's,
 //! so that the result never leaves a worse joint than before), given one
-//! such placement's total `U` (the local search's).
+//! such placement's total `U` (the local search's). It runs where the
+//! search by a price on each key ([`super::key_price`]) finds no price that
+//! gives K keys.
 //!
 //! It is the recurrence over (frame, keys used) on every segment of the
 //! motion at any length, but few long segments are evaluated in full:
@@ -43,10 +45,11 @@ use super::exact::{Limits, RootBound, Segment, frames_within, segments_within};
 /// state is dropped only when it is over by more than rounding.
 const ROUNDING: f64 = 1e-9;
 
-/// The most work, `frames² / keys`, that a K-key search is run for: its
-/// time grows about as that does (measured on two cores: 1,086 frames and
-/// 26 keys, 45,000, in 2.2–3.8 s; 3,261 frames and 80 keys, 133,000, in
-/// 13–15 s). A larger one keeps the local search's keys, labelled
+/// The most work, `frames² / keys`, that a K-key search (by a price on
+/// each key, then this recurrence) is run for: its time grows about as that
+/// does (measured on two cores with the price search: 1,086 frames and 26
+/// keys, 45,000, in 1.4–2.8 s; 3,261 frames and 80 keys, 133,000, in
+/// 7.4–9.4 s). A larger one keeps the local search's keys, labelled
 /// heuristic.
 pub const WORK_LIMIT: usize = 50_000;
 

@@ -27,6 +27,7 @@
 
 mod evaluate;
 mod exact;
+mod key_price;
 mod least_squares;
 mod progress;
 mod shared;
@@ -259,7 +260,8 @@ impl Problem<'_> {
         schedule
     }
 
-    /// The exact selection (see [`exact`] and [`least_squares`]), searched
+    /// The exact selection (see [`exact`], [`key_price`] and
+    /// [`least_squares`]), searched
     /// once per process for the same input, scheme and budget ([`shared`]).
     fn exact(&self, budget: Budget) -> Result<Selection, SelectionError> {
         let key = shared::SearchKey::new(self.input_fingerprint(), self.scheme, budget);
@@ -268,8 +270,10 @@ impl Problem<'_> {
     }
 
     /// The exact search itself; for K keys the local search's worst joint
-    /// and summed squared error bound it (past the work limit, the local
-    /// search's keys stand).
+    /// and summed squared error bound it, the search by a price on each key
+    /// ([`key_price`]) is tried first and the recurrence over (frame, keys
+    /// used) ([`least_squares`]) where no price gives K keys (past the work
+    /// limit, the local search's keys stand).
     fn exact_keys(&self, budget: Budget) -> (Vec<usize>, Proof) {
         match budget {
             Budget::MaxErrorCm(bound) => (exact::fewest_keys(self, bound), Proof::Optimal),
@@ -279,7 +283,10 @@ impl Problem<'_> {
                     return (local.keys, Proof::Heuristic);
                 }
                 let (squared, worst) = local.score();
-                match least_squares::least_squared_error(self, count, worst.max(0.0), squared) {
+                let worst = worst.max(0.0);
+                let keys = key_price::least_squared_error(self, count, worst, squared)
+                    .or_else(|| least_squares::least_squared_error(self, count, worst, squared));
+                match keys {
                     Some(keys) => (keys, Proof::Optimal),
                     // Unreachable in exact arithmetic (the local search's keys
                     // are one such placement); keep them rather than fail.

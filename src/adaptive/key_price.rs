@@ -1,0 +1,417 @@
+//! The K-key search by a price on each key (MOCAP.md, "Exact selection"),
+//! tried before the recurrence over (frame, keys used) in
+//! [`super::least_squares`].
+//!
+//! For a price `λ` cm² on each segment, the placement of least summed
+//! squared error plus `λ` per segment, over any number of keys, is a
+//! recurrence over frames alone: one total per frame instead of one per
+//! (frame, keys used). Where that placement has exactly K keys, no K keys
+//! do better: any other K-key placement's error plus `λ (K − 1)` is at least
+//! its own (Everett's theorem), so it is the K-key optimum. The price is
+//! searched until the placement has K keys. Where no price gives K keys
+//! (the least error against the key count is not convex there, or ties
+//! hide it), the search says so and the caller falls back.
+//!
+//! Like the recurrence, it holds a segment only where every joint stays
+//! within the worst (the local search's) and its summed squared error
+//! within the local search's total `U` (no segment of a placement at most
+//! `U` sums to more), so the result is the K-key optimum among those whose
+//! worst joint is no worse than the local search's.
+//!
+//! Each pass, at each frame: first the segment that ends the best path into
+//! the frame before, extended by one frame; then every segment already
+//! summed in full; then the others nearest first, in rounds of doubling
+//! size. A segment is left once its running sum (bisection order, frames
+//! added one by one) puts it over the best total so far. What each
+//! segment's evaluation reached is kept from pass to pass and resumed where
+//! a later price asks for more, so the passes after the first mostly read
+//! sums they already have. A segment left lowers no total: the totals are
+//! those of the recurrence over every segment.
+
+use rayon::prelude::*;
+
+use super::Problem;
+use super::exact::{Limits, Partial, RootBound, Stop, resume_within};
+
+/// Passes (prices tried) at most before the search gives up.
+const MAX_PASSES: usize = 40;
+
+/// Relative allowance on a total compared while a segment is being summed:
+/// its evaluation stops only when it is surely over.
+const ROUNDING: f64 = 1e-12;
+
+/// The prices tried are this close (relative) at most: closer, and no
+/// price between gives K keys.
+const PRICE_RESOLUTION: f64 = 1e-12;
+
+/// `count` keys with the least summed squared error among those with no
+/// joint over `worst` cm, given that such a placement exists with a summed
+/// squared error of `squared` cm²; `None` where no price on a key gives
+/// exactly `count` keys.
+pub fn least_squared_error(
+    problem: &Problem<'_>,
+    count: usize,
+    worst: f64,
+    squared: f64,
+) -> Option<Vec<usize>> {
+    let segments = count.checked_sub(1).filter(|&s| s > 0)?;
+    if squared <= 0.0 || problem.frame_count() < 3 {
+        return None;
+    }
+    let limits = Limits {
+        worst,
+        squared: squared * (1.0 + 1e-9) + 1e-9,
+    };
+    let mut search = Search::new(problem, limits);
+    let mut prices = PriceSearch::new(segments, squared);
+    for _ in 0..MAX_PASSES {
+        let price = prices.next()?;
+        let pass = search.pass(price);
+        if !pass.total[problem.frame_count() - 1].is_finite() {
+            return None;
+        }
+        let used = pass.segments_to_end();
+        if used == segments {
+            return Some(pass.keys());
+        }
+        prices.record(price, used);
+    }
+    None
+}
+
+/// The search for a price that gives the target number of segments: more
+/// segments at a lower price.
+struct PriceSearch {
+    target: usize,
+    /// A price that gave more segments than the target, and how many.
+    low: Option<(f64, usize)>,
+    /// A price that gave fewer.
+    high: Option<(f64, usize)>,
+    first: f64,
+}
+
+impl PriceSearch {
+    /// Starts near the marginal value of a key, `2.5 U / segments` (the
+    /// prices that gave K keys on the shipped clips were 1.5–3.3 times
+    /// `U / segments`).
+    fn new(target: usize, squared: f64) -> PriceSearch {
+        PriceSearch {
+            target,
+            low: None,
+            high: None,
+            first: 2.5 * squared / target as f64,
+        }
+    }
+
+    fn record(&mut self, price: f64, used: usize) {
+        if used > self.target {
+            self.low = Some((price, used));
+        } else {
+            self.high = Some((price, used));
+        }
+    }
+
+    /// The next price: interpolated in log–log between the two sides, or
+    /// stepped out from the one side known; `None` once the sides meet.
+    fn next(&self) -> Option<f64> {
+        let target = self.target as f64;
+        // Segments fall about as price^(−1/5) (error as spacing⁴, summed).
+        let step = |price: f64, used: usize| {
+            let factor = (used as f64 / target).powi(5).clamp(1.0 / 64.0, 64.0);
+            price * factor
+        };
+        match (self.low, self.high) {
+            (None, None) => Some(self.first),
+            (Some((price, used)), None) | (None, Some((price, used))) => Some(step(price, used)),
+            (Some((low, more)), Some((high, fewer))) => {
+                if high - low <= PRICE_RESOLUTION * high {
+                    return None;
+                }
+                let (x0, x1) = (low.ln(), high.ln());
+                let (y0, y1) = ((more as f64).ln(), (fewer as f64).ln());
+                let x = x0 + (target.ln() - y0) * (x1 - x0) / (y1 - y0);
+                // Kept off the ends, so that the bracket always shrinks.
+                let margin = 0.05 * (x1 - x0);
+                let x = x.clamp(x0 + margin, x1 - margin);
+                Some(x.exp().clamp(low, high))
+            }
+        }
+    }
+}
+
+/// A segment into a frame, from `start`, and how far its sum has gone.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    start: u32,
+    /// Frames visited, or [`OUT`]: over the limits for good.
+    visited: u32,
+    squared: f64,
+}
+
+const OUT: u32 = u32::MAX;
+
+/// What the passes read and keep: the problem, its root bound and limits,
+/// and by end frame the segments not ruled out, nearest first.
+struct Search<'p> {
+    problem: &'p Problem<'p>,
+    root: Option<RootBound>,
+    limits: Limits,
+    into: Vec<Vec<Entry>>,
+}
+
+/// One pass's best totals (error plus price) into each frame, with the
+/// segments they use and the start of their last segment.
+struct Pass {
+    total: Vec<f64>,
+    used: Vec<u32>,
+    previous: Vec<u32>,
+}
+
+impl Pass {
+    fn segments_to_end(&self) -> usize {
+        self.used[self.used.len() - 1] as usize
+    }
+
+    /// The keys of the best path to the last frame.
+    fn keys(&self) -> Vec<usize> {
+        let mut keys = vec![self.total.len() - 1];
+        while let Some(&frame) = keys.last().filter(|&&frame| frame > 0) {
+            keys.push(self.previous[frame] as usize);
+        }
+        keys.reverse();
+        keys
+    }
+}
+
+/// The best offer into a frame so far: least total, then fewest segments,
+/// then earliest start.
+#[derive(Clone, Copy, Debug)]
+struct Best {
+    total: f64,
+    used: u32,
+    start: u32,
+}
+
+impl Best {
+    const NONE: Best = Best {
+        total: f64::INFINITY,
+        used: u32::MAX,
+        start: u32::MAX,
+    };
+
+    fn offer(&mut self, offer: Best) {
+        let key = |best: &Best| (best.total, best.used, best.start);
+        if key(&offer).partial_cmp(&key(self)) == Some(std::cmp::Ordering::Less) {
+            *self = offer;
+        }
+    }
+}
+
+impl<'p> Search<'p> {
+    /// Every segment into each frame that the root bound does not rule out.
+    fn new(problem: &'p Problem<'p>, limits: Limits) -> Search<'p> {
+        let root = RootBound::new(problem);
+        let frames = problem.frame_count();
+        let into = (0..frames)
+            .into_par_iter()
+            .map(|end| {
+                (0..end)
+                    .rev()
+                    .filter(|&start| {
+                        let root = root.as_ref();
+                        !root.is_some_and(|root| {
+                            root.rules_out_max(start, end, limits.worst)
+                                || root.squared_sum(start, end) > limits.squared
+                        })
+                    })
+                    .map(|start| Entry {
+                        start: start as u32,
+                        visited: 0,
+                        squared: 0.0,
+                    })
+                    .collect()
+            })
+            .collect();
+        Search {
+            problem,
+            root,
+            limits,
+            into,
+        }
+    }
+
+    /// The recurrence over frames at `price` per segment.
+    fn pass(&mut self, price: f64) -> Pass {
+        let frames = self.problem.frame_count();
+        let mut pass = Pass {
+            total: vec![f64::INFINITY; frames],
+            used: vec![0; frames],
+            previous: vec![0; frames],
+        };
+        pass.total[0] = 0.0;
+        for end in 1..frames {
+            let mut entries = std::mem::take(&mut self.into[end]);
+            let best = self.best_into(end, &mut entries, &pass, price);
+            self.into[end] = entries;
+            pass.total[end] = best.total;
+            pass.used[end] = best.used;
+            pass.previous[end] = best.start;
+        }
+        pass
+    }
+
+    /// The best offer into `end` over `entries` (updated with what their
+    /// sums reach).
+    fn best_into(&self, end: usize, entries: &mut [Entry], pass: &Pass, price: f64) -> Best {
+        let mut best = Best::NONE;
+        let predicted = pass.previous[end - 1];
+        if let Ok(index) = entries.binary_search_by(|entry| predicted.cmp(&entry.start)) {
+            self.sum_within(end, &mut entries[index..index + 1], pass, price, &mut best);
+        }
+        for entry in entries.iter() {
+            if self.complete(entry, end) && pass.total[entry.start as usize].is_finite() {
+                best.offer(offer(entry, pass, price));
+            }
+        }
+        let mut first = 0;
+        let mut size = 4;
+        while first < entries.len() {
+            let last = (first + size).min(entries.len());
+            self.sum_within(end, &mut entries[first..last], pass, price, &mut best);
+            first = last;
+            size *= 2;
+        }
+        best
+    }
+
+    fn complete(&self, entry: &Entry, end: usize) -> bool {
+        entry.visited as usize == end - entry.start as usize - 1
+    }
+
+    /// Sums the `entries` that might still beat `best` (in parallel), as far
+    /// as needed to tell, and offers those summed in full.
+    fn sum_within(
+        &self,
+        end: usize,
+        entries: &mut [Entry],
+        pass: &Pass,
+        price: f64,
+        best: &mut Best,
+    ) {
+        let current = *best;
+        let open: Vec<(usize, f64)> = entries
+            .iter()
+            .enumerate()
+            .filter(|(_, entry)| entry.visited != OUT && !self.complete(entry, end))
+            .filter_map(|(index, entry)| {
+                let start = entry.start as usize;
+                let floor = self
+                    .root
+                    .as_ref()
+                    .map_or(0.0, |r| r.squared_sum(start, end));
+                let known = entry.squared.max(floor);
+                let from = pass.total[start];
+                if !from.is_finite() || from + known + price > current.total {
+                    return None;
+                }
+                let room = current.total - from - price;
+                let slack = ROUNDING * (current.total.abs() + from.abs() + price);
+                Some((index, (room + slack).min(self.limits.squared)))
+            })
+            .collect();
+        let summed: Vec<(usize, Entry)> = open
+            .par_iter()
+            .map_init(
+                || self.problem.scratch(),
+                |scratch, &(index, room)| {
+                    let entry = entries[index];
+                    (index, self.resume(entry, end, room, scratch))
+                },
+            )
+            .collect();
+        for (index, entry) in summed {
+            entries[index] = entry;
+        }
+        for entry in entries.iter() {
+            if self.complete(entry, end) && pass.total[entry.start as usize].is_finite() {
+                best.offer(offer(entry, pass, price));
+            }
+        }
+    }
+
+    /// `entry`'s sum resumed until it is complete or over `room`.
+    fn resume(
+        &self,
+        entry: Entry,
+        end: usize,
+        room: f64,
+        scratch: &mut super::evaluate::Scratch,
+    ) -> Entry {
+        let start = entry.start as usize;
+        let mut done = Partial {
+            visited: entry.visited as usize,
+            error: super::FrameError {
+                squared: entry.squared,
+                max: 0.0,
+            },
+        };
+        let limits = Limits {
+            worst: self.limits.worst,
+            squared: room,
+        };
+        let stop = resume_within(self.problem, (start, end), &mut done, limits, scratch);
+        let out = stop == Stop::OverWorst || done.error.squared > self.limits.squared;
+        Entry {
+            start: entry.start,
+            visited: if out { OUT } else { done.visited as u32 },
+            squared: done.error.squared,
+        }
+    }
+}
+
+/// The offer of a summed segment into its end frame.
+fn offer(entry: &Entry, pass: &Pass, price: f64) -> Best {
+    let start = entry.start as usize;
+    Best {
+        total: pass.total[start] + entry.squared + price,
+        used: pass.used[start] + 1,
+        start: entry.start,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::adaptive::evaluate::tests::{EXACT, dance_window};
+    use crate::adaptive::{Budget, least_squares};
+
+    /// Windows of the dance, both exact schemes, several key counts: where
+    /// a price gives K keys they are the keys of the recurrence over
+    /// (frame, keys used), and a price gives K keys in most cases.
+    #[test]
+    fn priced_keys_are_the_keys_of_the_recurrence_over_frames_and_keys() {
+        let (mut cases, mut priced) = (0, 0);
+        for (first, frames) in [(0, 120), (420, 180), (790, 200)] {
+            let (skeleton, motion) = dance_window(first, frames);
+            for scheme in EXACT {
+                let problem = Problem::new(&skeleton, &motion, scheme);
+                for count in [6, 12, 25] {
+                    let (squared, worst) = problem.local_search(Budget::Keys(count), None).score();
+                    let recurrence =
+                        least_squares::least_squared_error(&problem, count, worst, squared);
+                    let by_price = least_squared_error(&problem, count, worst, squared);
+                    cases += 1;
+                    if let Some(keys) = by_price {
+                        priced += 1;
+                        let case = format!("{scheme}, frames {first}+{frames}, K={count}");
+                        assert_eq!(Some(keys), recurrence, "{case}");
+                    }
+                }
+            }
+        }
+        assert!(
+            priced + 2 >= cases,
+            "a price gave K keys in {priced} of {cases} cases"
+        );
+    }
+}
