@@ -172,6 +172,52 @@ impl Kinematics {
         }
     }
 
+    /// For each point (joints by index, then End Sites), the joints whose
+    /// rotation moves it, each with the most the point can be from that
+    /// joint's centre of rotation in any pose (the lengths of the segments
+    /// between, summed), in skeleton units: a turn of the joint by `δ`
+    /// radians moves the point by at most `δ` times that. `None` where a
+    /// joint other than the root is translated (its translation would move
+    /// points too).
+    pub fn levers(&self) -> Option<Vec<Vec<(usize, f64)>>> {
+        let translated_below_root = (0..self.bone_count())
+            .any(|bone| self.parent[bone].is_some() && self.translation_slot[bone].is_some());
+        if translated_below_root {
+            return None;
+        }
+        let mut levers: Vec<Vec<(usize, f64)>> = vec![Vec::new(); self.point_count()];
+        let reach = |levers: &[(usize, f64)], length: f64| -> Vec<(usize, f64)> {
+            levers
+                .iter()
+                .map(|&(joint, r)| (joint, r + length))
+                .collect()
+        };
+        for &bone in &self.parents_first {
+            let length = self.rest_vector[bone].length();
+            // ASF: a bone's own turn swings its end about its start; BVH: a
+            // joint's position moves with its parent's turn only.
+            let (inherited, turning) = match (self.parent[bone], self.segment_frame) {
+                (Some(parent), SegmentFrame::Own) => (reach(&levers[parent], length), bone),
+                (Some(parent), SegmentFrame::Parent) => (reach(&levers[parent], length), parent),
+                (None, SegmentFrame::Own) => (Vec::new(), bone),
+                (None, SegmentFrame::Parent) => {
+                    continue;
+                }
+            };
+            let mut own = inherited;
+            own.push((turning, length));
+            levers[bone] = own;
+        }
+        let joints = self.bone_count();
+        for (site, &(joint, offset)) in self.end_sites.iter().enumerate() {
+            let length = offset.length();
+            let mut own = reach(&levers[joint], length);
+            own.push((joint, length));
+            levers[joints + site] = own;
+        }
+        Some(levers)
+    }
+
     /// Every placement for `pose` (joints by index, then End Sites).
     pub fn solve(&self, pose: Pose<'_>) -> Vec<BonePlacement> {
         let mut placements = Vec::with_capacity(self.point_count());

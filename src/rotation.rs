@@ -306,6 +306,12 @@ pub struct SlerpArc {
 const OPPOSITE_CHORD: f64 = 1e-12;
 
 impl SlerpArc {
+    /// How fast the rotation turns along the arc: radians per unit of `t`
+    /// (twice the 4-vector angle, as many laps as it takes).
+    pub fn turn_rate(&self) -> f64 {
+        2.0 * self.theta * self.laps
+    }
+
     /// The shorter arc: `to` is negated first when `from·to < 0`.
     pub fn new(from: DQuat, to: DQuat) -> SlerpArc {
         SlerpArc::plain(from, same_hemisphere(to, from))

@@ -13,6 +13,7 @@
 //! frame to frame. It rounds differently from the reference, so it only
 //! answers what is clear by [`FAST_MARGIN_CM`].
 
+mod drift;
 mod pair;
 
 use std::cell::Cell;
@@ -75,6 +76,9 @@ pub struct Scratch {
     /// order, and the batch it interpolates next.
     pub(super) bisection: std::collections::VecDeque<(usize, usize)>,
     pub(super) batch: Vec<usize>,
+    /// The error distance of each frame of that segment visited in this
+    /// evaluation, cm (0 where not).
+    pub(super) norms: Vec<f64>,
     /// The keys of the segment last interpolated by the prepared path.
     pair: pair::PairKeys,
 }
@@ -165,6 +169,9 @@ pub struct Problem<'a> {
     /// The prepared path of [`Problem::interpolate_pair`], where the scheme
     /// has one.
     pair_rule: Option<pair::PairRule>,
+    /// How fast a segment's frame error can change, where the scheme and
+    /// skeleton allow a bound (`drift`).
+    drift: Option<drift::Drift>,
     /// Where the exact search counts the first keys it has done, if anywhere.
     pub progress: Option<indicatif::ProgressBar>,
     /// [`Problem::input_fingerprint`], once made.
@@ -201,7 +208,16 @@ impl<'a> Problem<'a> {
             Vec::new()
         };
         let fast = Fast::new(&kinematics, scheme.info());
+        let centimetres = skeleton.units.centimetres_per_unit();
+        let drift = drift::Drift::new(
+            &kinematics,
+            scheme.info(),
+            &slot_of,
+            &input_positions,
+            centimetres,
+        );
         Problem {
+            drift,
             fast,
             pair_rule: pair::PairRule::of(scheme.info()),
             skeleton,
@@ -209,7 +225,7 @@ impl<'a> Problem<'a> {
             scheme,
             info: scheme.info(),
             kinematics,
-            centimetres: skeleton.units.centimetres_per_unit(),
+            centimetres,
             moving,
             slot_of,
             input_positions,
@@ -873,6 +889,143 @@ pub(super) mod tests {
 
     /// The exact schemes, whose segments the tests evaluate as pairs.
     pub(in crate::adaptive) const EXACT: [Scheme; 2] = [Scheme::LinearEuler, Scheme::Slerp];
+
+    /// Every point of segment (`start`, `end`) at each of its frames, keys
+    /// included, as the exact searches interpolate it, cm.
+    fn interpolated_points(problem: &Problem<'_>, start: usize, end: usize) -> Vec<Vec<DVec3>> {
+        let points = problem.kinematics.point_count();
+        let input = |frame: usize| -> Vec<DVec3> {
+            let positions = &problem.input_positions[frame * points..(frame + 1) * points];
+            positions.iter().map(|p| *p * problem.centimetres).collect()
+        };
+        let inside: Vec<usize> = (start + 1..end).collect();
+        let mut scratch = problem.scratch();
+        problem.interpolate_pair(start, end, &inside, &mut scratch);
+        let moving = problem.moving.len();
+        let slots = problem.motion.translation_count();
+        let mut frames = vec![input(start)];
+        for index in 0..inside.len() {
+            let rotations = &scratch.rotations[index * moving..(index + 1) * moving];
+            let translated = &scratch.translations[index * slots..];
+            let mut placements = Vec::new();
+            problem.kinematics.solve_rotations_into(
+                |slot| translated[slot],
+                |bone| match problem.slot_of[bone] {
+                    Some(slot) => rotations[slot],
+                    None => scratch.local[bone],
+                },
+                &mut placements,
+            );
+            frames.push(
+                placements
+                    .iter()
+                    .map(|p| p.end * problem.centimetres)
+                    .collect(),
+            );
+        }
+        frames.push(input(end));
+        frames
+    }
+
+    /// Where one joint alone turns, at a constant rate, the drift bound is
+    /// nearly what the points move: the dance's first pose held for 101
+    /// frames with the root turning through 90° about its first axis: the
+    /// fastest frame moves the points more than half the drift (the levers
+    /// run to the joint, not to its axis, and along the bones, not straight),
+    /// so a rate off by a factor of two would show.
+    #[test]
+    fn the_drift_of_one_turning_joint_is_nearly_what_its_points_move() {
+        let (skeleton, dance) = dance();
+        let per_frame = dance.channels_per_frame();
+        let turned = dance.rotation_channel(ROOT);
+        let frames = 101;
+        let held = &dance;
+        let channels: Vec<f64> = (0..frames)
+            .flat_map(|frame| {
+                (0..per_frame).map(move |channel| match channel == turned {
+                    true => 90.0 * frame as f64 / (frames - 1) as f64,
+                    false => held.channel(0, channel),
+                })
+            })
+            .collect();
+        let layout = dance.layout().clone();
+        let motion = Motion::from_channels_with(dance.bone_count(), layout, frames, channels);
+        let problem = Problem::new(&skeleton, &motion, Scheme::LinearEuler);
+        let drift = problem
+            .interpolated_drift(0, frames - 1)
+            .expect("drift data");
+        let points = interpolated_points(&problem, 0, frames - 1);
+        let fastest = points
+            .windows(2)
+            .map(|pair| {
+                let moved: f64 = pair[0]
+                    .iter()
+                    .zip(&pair[1])
+                    .map(|(p, q)| (*p - *q).length_squared())
+                    .sum();
+                moved.sqrt()
+            })
+            .fold(0.0, f64::max);
+        assert!(fastest <= drift, "moved {fastest}, drift {drift}");
+        assert!(fastest >= 0.5 * drift, "moved {fastest}, drift {drift}");
+    }
+
+    /// The drift bound holds on the reference's own poses and errors: on
+    /// segments of the dance, as ASF and as the BVH the tool writes of it,
+    /// for both exact schemes, the interpolated points (keys included) move
+    /// from frame to frame no further than the drift allows, and so the
+    /// error distances of any two frames are no further apart than the drift
+    /// and the input's travel between them allow.
+    #[test]
+    fn a_segments_error_changes_no_faster_than_its_drift_allows() {
+        let (skeleton, motion) = dance();
+        let text = crate::formats::bvh_text(&skeleton, &motion);
+        let path = std::path::Path::new("dance.bvh");
+        let units = crate::skeleton::Units::in_centimetres(1.0);
+        let (bvh_skeleton, bvh_motion) = crate::formats::parse_bvh(path, &text, units).unwrap();
+        let mut checked = 0;
+        for (skeleton, motion) in [(&skeleton, &motion), (&bvh_skeleton, &bvh_motion)] {
+            for scheme in EXACT {
+                let problem = Problem::new(skeleton, motion, scheme);
+                for (start, end) in [(0, 40), (100, 107), (500, 700), (1000, 1085)] {
+                    let inside: Vec<usize> = (start + 1..end).collect();
+                    let mut norms = vec![0.0];
+                    let errors = problem.pair_errors(start, end, &inside);
+                    norms.extend(errors.iter().map(|error| error.squared.sqrt()));
+                    norms.push(0.0);
+                    let drift = problem.interpolated_drift(start, end).expect("drift data");
+                    let points = interpolated_points(&problem, start, end);
+                    for (a, first) in points.iter().enumerate() {
+                        for (b, second) in points.iter().enumerate().skip(a + 1) {
+                            let apart: f64 = first
+                                .iter()
+                                .zip(second)
+                                .map(|(p, q)| (*p - *q).length_squared())
+                                .sum();
+                            let allowed = drift * (b - a) as f64;
+                            assert!(
+                                apart.sqrt() <= allowed,
+                                "{scheme} ({start}, {end}), frames {a}, {b}: the points moved {}, allowed {allowed}",
+                                apart.sqrt()
+                            );
+                        }
+                    }
+                    for (a, &first) in norms.iter().enumerate() {
+                        for (b, &second) in norms.iter().enumerate().skip(a + 1) {
+                            let travel = problem.input_travel(start + a, start + b).unwrap();
+                            let allowed = drift * (b - a) as f64 + travel;
+                            assert!(
+                                (first - second).abs() <= allowed,
+                                "{scheme} ({start}, {end}), frames {a}, {b}: {first} and {second}, allowed {allowed}"
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 80_000, "{checked}");
+    }
 
     /// Every frame of a few segments of the dance, both exact schemes: the
     /// fast kernel's errors are the reference's to far within its margin.

@@ -244,11 +244,13 @@ pub(super) fn frames_within(
 }
 
 /// A segment's evaluation so far: the first `visited` frames of its
-/// bisection order and their totals.
+/// bisection order and their totals, and a lower bound on its whole summed
+/// squared error (at least `error.squared`).
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Partial {
     pub visited: usize,
     pub error: FrameError,
+    pub floor: f64,
 }
 
 /// Where [`resume_within`] stopped.
@@ -258,14 +260,21 @@ pub(super) enum Stop {
     Complete,
     /// A joint over the worst: the segment is of no use at any limit.
     OverWorst,
-    /// The summed squared error over the limit asked.
+    /// The summed squared error over the limit asked (or surely going to
+    /// be, by its floor).
     OverSquared,
 }
+
+/// Rounding allowance on a frame's error distance in the floor, cm: far
+/// more than the reference's own rounding (about 1e-12 cm).
+const FLOOR_MARGIN_CM: f64 = 1e-6;
 
 /// [`frames_within`] from where `done` left off: the frames after its
 /// first `done.visited` in bisection order are added to it until one puts
 /// it over `limits` or none is left. Resumed or not, a segment's totals are
-/// the same sums, frame by frame in the same order.
+/// the same sums, frame by frame in the same order. After each batch the
+/// frames not yet visited are bounded from below ([`unvisited_floor`]), and
+/// the evaluation stops as soon as the sum and that bound are over the limit.
 pub(super) fn resume_within(
     problem: &Problem<'_>,
     (start, end): (usize, usize),
@@ -275,9 +284,13 @@ pub(super) fn resume_within(
 ) -> Stop {
     let mut intervals = std::mem::take(&mut scratch.bisection);
     let mut batch = std::mem::take(&mut scratch.batch);
+    let mut norms = std::mem::take(&mut scratch.norms);
     intervals.clear();
     intervals.push_back((start, end));
     next_in_bisection_order(&mut intervals, &mut batch, done.visited);
+    norms.clear();
+    norms.resize(end - start + 1, 0.0);
+    let mut drift = None;
     let mut size = done.visited.max(1);
     let stop = loop {
         next_in_bisection_order(&mut intervals, &mut batch, size);
@@ -287,6 +300,7 @@ pub(super) fn resume_within(
         problem.interpolate_pair(start, end, &batch, scratch);
         let over = (0..batch.len()).find_map(|index| {
             let error = problem.interpolated_error(index, scratch);
+            norms[batch[index] - start] = error.squared.sqrt();
             let total = &mut done.error;
             total.squared += error.squared;
             total.max = total.max.max(error.max);
@@ -300,11 +314,58 @@ pub(super) fn resume_within(
         if let Some(stop) = over {
             break stop;
         }
+        if limits.squared.is_finite() {
+            let drift = *drift.get_or_insert_with(|| problem.interpolated_drift(start, end));
+            if let Some(drift) = drift {
+                let floor = unvisited_floor(problem, start, &intervals, &norms, drift);
+                done.floor = done.floor.max(done.error.squared + floor);
+                if done.floor > limits.squared {
+                    break Stop::OverSquared;
+                }
+            }
+        }
         size *= 2;
     };
+    done.floor = done.floor.max(done.error.squared);
     scratch.bisection = intervals;
     scratch.batch = batch;
+    scratch.norms = norms;
     stop
+}
+
+/// A lower bound on the summed squared error of the frames inside the
+/// `intervals` still to visit (their ends visited, or keys). A frame's
+/// error distance differs from that of an end of its interval by at most
+/// the interpolated points' drift (`drift` per frame) plus the input's
+/// travel between the two (see `evaluate/drift.rs`); the distances at the
+/// ends are in `norms` (0 where not known: at the keys, or visited in an
+/// earlier call).
+fn unvisited_floor(
+    problem: &Problem<'_>,
+    start: usize,
+    intervals: &std::collections::VecDeque<(usize, usize)>,
+    norms: &[f64],
+    drift: f64,
+) -> f64 {
+    let mut floor = 0.0;
+    for &(low, high) in intervals {
+        let from_low = (norms[low - start] - FLOOR_MARGIN_CM).max(0.0);
+        let from_high = (norms[high - start] - FLOOR_MARGIN_CM).max(0.0);
+        if from_low == 0.0 && from_high == 0.0 {
+            continue;
+        }
+        for frame in low + 1..high {
+            let apart = |other: usize| {
+                let frames = frame.abs_diff(other) as f64;
+                drift * frames + problem.input_travel(frame, other).unwrap_or(f64::INFINITY)
+            };
+            let near = (from_low - apart(low)).max(from_high - apart(high));
+            if near > 0.0 {
+                floor += near * near;
+            }
+        }
+    }
+    floor * (1.0 - 1e-9)
 }
 
 /// The next `size` frames (fewer at the end) in bisection order into

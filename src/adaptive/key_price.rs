@@ -146,6 +146,8 @@ struct Entry {
     /// Frames visited, or [`OUT`]: over the limits for good.
     visited: u32,
     squared: f64,
+    /// A lower bound on its whole sum (at least `squared`).
+    floor: f64,
 }
 
 const OUT: u32 = u32::MAX;
@@ -228,6 +230,7 @@ impl<'p> Search<'p> {
                         start: start as u32,
                         visited: 0,
                         squared: 0.0,
+                        floor: 0.0,
                     })
                     .collect()
             })
@@ -309,7 +312,7 @@ impl<'p> Search<'p> {
                     .root
                     .as_ref()
                     .map_or(0.0, |r| r.squared_sum(start, end));
-                let known = entry.squared.max(floor);
+                let known = entry.floor.max(floor);
                 let from = pass.total[start];
                 if !from.is_finite() || from + known + price > current.total {
                     return None;
@@ -354,17 +357,19 @@ impl<'p> Search<'p> {
                 squared: entry.squared,
                 max: 0.0,
             },
+            floor: entry.floor,
         };
         let limits = Limits {
             worst: self.limits.worst,
             squared: room,
         };
         let stop = resume_within(self.problem, (start, end), &mut done, limits, scratch);
-        let out = stop == Stop::OverWorst || done.error.squared > self.limits.squared;
+        let out = stop == Stop::OverWorst || done.floor > self.limits.squared;
         Entry {
             start: entry.start,
             visited: if out { OUT } else { done.visited as u32 },
             squared: done.error.squared,
+            floor: done.floor,
         }
     }
 }
