@@ -1,14 +1,16 @@
 //! Adaptive key selection on 135_06-martialArts (3261 frames), per scheme:
 //! K = 80 keys (the assignment's N = 40 count) and every joint within 2 cm;
-//! and the exact K-key search on 131_04-dance (1086 frames) at the
-//! assignment's K = 52 (N = 20), within its work limit, for the exact
-//! schemes. Run with `cargo bench --bench adaptive`.
+//! the exact K-key search on 131_04-dance (1086 frames) at the assignment's
+//! K = 52 (N = 20), within its work limit, for the exact schemes; and the
+//! exact K-key search on the martial arts at K = 80 with the work limit
+//! lifted (past it, the selections above keep the local search's keys).
+//! Run with `cargo bench --bench adaptive`.
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mocap_interp::adaptive::{Budget, forget_shared_searches, is_exact, select_keys};
+use mocap_interp::adaptive::{Budget, Problem, forget_shared_searches, is_exact, select_keys};
 use mocap_interp::formats::{read_amc, read_asf};
 use mocap_interp::{Motion, Scheme, Skeleton};
 
@@ -39,6 +41,17 @@ fn adaptive(c: &mut Criterion) {
                 b.iter(|| select(&skeleton, &motion, scheme, budget))
             });
         }
+    }
+    for scheme in Scheme::ALL.into_iter().filter(|&scheme| is_exact(scheme)) {
+        let mut problem = Problem::new(&skeleton, &motion, scheme);
+        problem.work_limit = usize::MAX;
+        let name = format!("select martialArts {scheme} K=80 (exact, no work limit)");
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                forget_shared_searches();
+                problem.select(Budget::Keys(80)).unwrap().keys.len()
+            })
+        });
     }
     let (skeleton, motion) = clip("131-dance.asf.gz", "131_04-dance.amc.gz");
     for scheme in Scheme::ALL.into_iter().filter(|&scheme| is_exact(scheme)) {

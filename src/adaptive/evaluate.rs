@@ -172,6 +172,10 @@ pub struct Problem<'a> {
     /// How fast a segment's frame error can change, where the scheme and
     /// skeleton allow a bound (`drift`).
     drift: Option<drift::Drift>,
+    /// The most work, `frames² / keys`, for which a K-key search is run
+    /// exactly ([`super::WORK_LIMIT`] unless set); past it the local
+    /// search's keys stand, labelled heuristic.
+    pub work_limit: usize,
     /// Where the exact search counts the first keys it has done, if anywhere.
     pub progress: Option<indicatif::ProgressBar>,
     /// [`Problem::input_fingerprint`], once made.
@@ -230,6 +234,7 @@ impl<'a> Problem<'a> {
             slot_of,
             input_positions,
             input_rotations,
+            work_limit: super::WORK_LIMIT,
             progress: None,
             fingerprint: std::sync::OnceLock::new(),
         }

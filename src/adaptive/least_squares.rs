@@ -53,9 +53,10 @@ const ROUNDING: f64 = 1e-9;
 /// the local search's keys, labelled heuristic.
 pub const WORK_LIMIT: usize = 50_000;
 
-/// Whether the K-key search runs for `count` keys on `frames` frames.
-pub fn within_work_limit(frames: usize, count: usize) -> bool {
-    frames.saturating_mul(frames) / count.max(1) <= WORK_LIMIT
+/// Whether the K-key search runs for `count` keys on `frames` frames
+/// within `limit` (see [`WORK_LIMIT`]).
+pub fn within_work_limit(frames: usize, count: usize, limit: usize) -> bool {
+    frames.saturating_mul(frames) / count.max(1) <= limit
 }
 
 /// `count` keys with the least summed squared error among those with no

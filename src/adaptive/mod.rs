@@ -37,6 +37,7 @@ use rayon::prelude::*;
 
 pub use evaluate::{FrameError, Problem};
 pub use exact::{RootBound, is_exact};
+pub use least_squares::WORK_LIMIT;
 pub use progress::stage_bar;
 pub use shared::forget_shared_searches;
 pub use study::{
@@ -190,6 +191,7 @@ impl Problem<'_> {
         };
         let mut linear_problem = Problem::new(self.skeleton, self.motion, linear);
         linear_problem.progress = self.progress.clone();
+        linear_problem.work_limit = self.work_limit;
         let seeds = seed_budgets(budget)
             .into_iter()
             .map(|seed| Ok(linear_problem.select(seed)?.keys.frames().to_vec()))
@@ -264,7 +266,8 @@ impl Problem<'_> {
     /// [`least_squares`]), searched
     /// once per process for the same input, scheme and budget ([`shared`]).
     fn exact(&self, budget: Budget) -> Result<Selection, SelectionError> {
-        let key = shared::SearchKey::new(self.input_fingerprint(), self.scheme, budget);
+        let input = self.input_fingerprint();
+        let key = shared::SearchKey::new(input, self.scheme, budget, self.work_limit);
         let (keys, proof) = shared::shared(key, || self.exact_keys(budget));
         Schedule::new(self, keys).selection(proof)
     }
@@ -279,7 +282,7 @@ impl Problem<'_> {
             Budget::MaxErrorCm(bound) => (exact::fewest_keys(self, bound), Proof::Optimal),
             Budget::Keys(count) => {
                 let local = self.local_search(budget, None);
-                if !least_squares::within_work_limit(self.frame_count(), count) {
+                if !least_squares::within_work_limit(self.frame_count(), count, self.work_limit) {
                     return (local.keys, Proof::Heuristic);
                 }
                 let (squared, worst) = local.score();

@@ -9,7 +9,7 @@
 //!
 //! A search is known by a fingerprint of what it reads (every input joint
 //! position and every channel value, bit for bit, with the frame and point
-//! counts and the length unit), the scheme and the budget.
+//! counts and the length unit), the scheme, the budget and the work limit.
 
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
@@ -18,17 +18,19 @@ use std::sync::{Mutex, OnceLock};
 use super::{Budget, Proof};
 use crate::interpolation::Scheme;
 
-/// Which search: the input's fingerprint, the scheme and the budget (its
-/// kind and bits).
+/// Which search: the input's fingerprint, the scheme, the budget (its
+/// kind and bits) and the work limit (which decides whether K keys are
+/// searched exactly).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) struct SearchKey {
     input: u64,
     scheme: Scheme,
     budget: (bool, u64),
+    work_limit: usize,
 }
 
 impl SearchKey {
-    pub(super) fn new(input: u64, scheme: Scheme, budget: Budget) -> SearchKey {
+    pub(super) fn new(input: u64, scheme: Scheme, budget: Budget, work_limit: usize) -> SearchKey {
         let budget = match budget {
             Budget::Keys(count) => (false, count as u64),
             Budget::MaxErrorCm(bound) => (true, bound.to_bits()),
@@ -37,6 +39,7 @@ impl SearchKey {
             input,
             scheme,
             budget,
+            work_limit,
         }
     }
 }

@@ -199,6 +199,29 @@ fn random_frames(values: Vec<[f64; 11]>) -> Vec<TinyFrame> {
         .collect()
 }
 
+/// The work limit decides whether K keys are searched exactly, and a search
+/// shared within the process is one run under the same limit: a problem
+/// whose limit rules the search out keeps the local search's keys, and one
+/// with the default limit still gets the exact keys afterwards.
+#[test]
+fn the_work_limit_decides_whether_k_keys_are_exact_and_is_part_of_a_shared_search() {
+    let skeleton = tiny_skeleton();
+    let motion = wiggly_motion(40, 11);
+    for scheme in EXACT_SCHEMES {
+        let mut limited = Problem::new(&skeleton, &motion, scheme);
+        limited.work_limit = 0;
+        let heuristic = limited.select(Budget::Keys(6)).unwrap();
+        assert_eq!(heuristic.proof, Proof::Heuristic, "{scheme}");
+        let local = limited.select_by_local_search(Budget::Keys(6)).unwrap();
+        assert_eq!(heuristic.keys.frames(), local.keys.frames(), "{scheme}");
+        let exact = Problem::new(&skeleton, &motion, scheme)
+            .select(Budget::Keys(6))
+            .unwrap();
+        assert_eq!(exact.proof, Proof::Optimal, "{scheme}");
+        assert!(exact.rms_cm <= heuristic.rms_cm + 1e-12, "{scheme}");
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(if in_ci() { 200 } else { 48 }))]
 
