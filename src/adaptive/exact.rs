@@ -225,7 +225,7 @@ fn segment_within(
 
 /// [`segment_within`] past the root bound: every frame by forward
 /// kinematics, in bisection order (middle, quarters, eighths, …),
-/// interpolated in batches of 1, 2, 4, … and stopping at the first frame
+/// interpolated in batches of 1, 2, 4 and then 8 frames, stopping at the first frame
 /// that puts the running totals over `limits` (they only grow, so where it
 /// stops changes nothing but the time). The order is made as it is used,
 /// so a segment dropped early costs only the frames it visited.
@@ -265,6 +265,14 @@ pub(super) enum Stop {
     OverSquared,
 }
 
+/// The most frames interpolated in one batch. Batches double from one
+/// frame up to this, and the floor is checked after each, so a segment
+/// stops within this many frames of where its floor first puts it over
+/// (measured on the martial arts at 80 keys, one after the other: 7.4–7.9 →
+/// 6.6–6.8 s for linear Euler, 6.1–7.0 → 5.3–5.9 s for SLERP, against
+/// doubling without end; the dance and the bound search unchanged).
+const LARGEST_BATCH: usize = 8;
+
 /// Rounding allowance on a frame's error distance in the floor, cm: far
 /// more than the reference's own rounding (about 1e-12 cm).
 const FLOOR_MARGIN_CM: f64 = 1e-6;
@@ -291,7 +299,7 @@ pub(super) fn resume_within(
     norms.clear();
     norms.resize(end - start + 1, 0.0);
     let mut drift = None;
-    let mut size = done.visited.max(1);
+    let mut size = done.visited.clamp(1, LARGEST_BATCH);
     let stop = loop {
         next_in_bisection_order(&mut intervals, &mut batch, size);
         if batch.is_empty() {
@@ -324,7 +332,7 @@ pub(super) fn resume_within(
                 }
             }
         }
-        size *= 2;
+        size = (size * 2).min(LARGEST_BATCH);
     };
     done.floor = done.floor.max(done.error.squared);
     scratch.bisection = intervals;
