@@ -79,6 +79,9 @@ pub struct Scratch {
     /// The error distance of each frame of that segment visited in this
     /// evaluation, cm (0 where not).
     pub(super) norms: Vec<f64>,
+    /// Each point's distance at the middle frame, where the last exact
+    /// evaluation began there (empty otherwise), cm.
+    pub(super) middle: Vec<f64>,
     /// The keys of the segment last interpolated by the prepared path.
     pair: pair::PairKeys,
 }
@@ -382,6 +385,22 @@ impl<'a> Problem<'a> {
         let error = self.compare(scratch.points[index].frame, &placements);
         scratch.placements.set(placements);
         error
+    }
+
+    /// Each point's distance from the input at `frame`, cm, in the pose the
+    /// last [`Problem::interpolated_error`] into `scratch` solved (which
+    /// must be that frame's).
+    pub(super) fn last_distances(&self, frame: usize, scratch: &Scratch, distances: &mut Vec<f64>) {
+        let placements = scratch.placements.take();
+        let points = placements.len();
+        let input = &self.input_positions[frame * points..(frame + 1) * points];
+        distances.clear();
+        distances.extend(
+            placements.iter().zip(input).map(|(placement, expected)| {
+                (placement.end - *expected).length() * self.centimetres
+            }),
+        );
+        scratch.placements.set(placements);
     }
 
     /// Every translated joint's translation at each point, point-major.
@@ -930,6 +949,54 @@ pub(super) mod tests {
         }
         frames.push(input(end));
         frames
+    }
+
+    /// The middle frames of two segments from one key (linear Euler, the
+    /// dance as ASF and as BVH) are no further apart, point by point, than
+    /// [`Problem::middles_apart`] allows, and neither are the points' errors.
+    #[test]
+    fn two_middle_poses_from_one_key_are_no_further_apart_than_allowed() {
+        let (skeleton, motion) = dance();
+        let text = crate::formats::bvh_text(&skeleton, &motion);
+        let path = std::path::Path::new("dance.bvh");
+        let units = crate::skeleton::Units::in_centimetres(1.0);
+        let (bvh_skeleton, bvh_motion) = crate::formats::parse_bvh(path, &text, units).unwrap();
+        let mut checked = 0;
+        for (skeleton, motion) in [(&skeleton, &motion), (&bvh_skeleton, &bvh_motion)] {
+            let problem = Problem::new(skeleton, motion, Scheme::LinearEuler);
+            for start in [0, 300, 700] {
+                let ends = [start + 2, start + 9, start + 40, start + 41, start + 120];
+                let middles: Vec<Vec<DVec3>> = ends
+                    .iter()
+                    .map(|&end| {
+                        interpolated_points(&problem, start, end)[(end - start) / 2].clone()
+                    })
+                    .collect();
+                let points = problem.kinematics.point_count();
+                let input = |frame: usize, point: usize| {
+                    problem.input_positions[frame * points + point] * problem.centimetres
+                };
+                for (a, &there) in ends.iter().enumerate() {
+                    for (b, &here) in ends.iter().enumerate() {
+                        let apart = problem.middles_apart(start, there, here).unwrap();
+                        let (m_there, m_here) = ((start + there) / 2, (start + here) / 2);
+                        for point in 0..points {
+                            let (p, q) = (middles[a][point], middles[b][point]);
+                            let error = |pose: DVec3, frame| (pose - input(frame, point)).length();
+                            let errors = error(p, m_there) - error(q, m_here);
+                            let case =
+                                format!("start {start}, ends {there} and {here}, point {point}");
+                            assert!((p - q).length() <= apart[point], "{case}");
+                            assert!(errors.abs() <= apart[point], "{case}");
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 4_000, "{checked}");
+        let slerp = Problem::new(&skeleton, &motion, Scheme::Slerp);
+        assert!(slerp.middles_apart(0, 40, 50).is_none());
     }
 
     /// Where one joint alone turns, at a constant rate, the drift bound is

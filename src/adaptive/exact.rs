@@ -293,6 +293,9 @@ pub(super) fn resume_within(
     let mut intervals = std::mem::take(&mut scratch.bisection);
     let mut batch = std::mem::take(&mut scratch.batch);
     let mut norms = std::mem::take(&mut scratch.norms);
+    let mut middle = std::mem::take(&mut scratch.middle);
+    middle.clear();
+    let from_middle = done.visited == 0;
     intervals.clear();
     intervals.push_back((start, end));
     next_in_bisection_order(&mut intervals, &mut batch, done.visited);
@@ -309,6 +312,9 @@ pub(super) fn resume_within(
         let over = (0..batch.len()).find_map(|index| {
             let error = problem.interpolated_error(index, scratch);
             norms[batch[index] - start] = error.squared.sqrt();
+            if from_middle && done.visited == 0 {
+                problem.last_distances(batch[index], scratch, &mut middle);
+            }
             let total = &mut done.error;
             total.squared += error.squared;
             total.max = total.max.max(error.max);
@@ -338,6 +344,7 @@ pub(super) fn resume_within(
     scratch.bisection = intervals;
     scratch.batch = batch;
     scratch.norms = norms;
+    scratch.middle = middle;
     stop
 }
 

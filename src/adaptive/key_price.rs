@@ -159,7 +159,23 @@ struct Search<'p> {
     root: Option<RootBound>,
     limits: Limits,
     into: Vec<Vec<Entry>>,
+    /// By first key, the last segment from it evaluated from its middle
+    /// frame, with each point's distance there.
+    middles: Vec<Option<Middle>>,
 }
+
+/// A segment's end and each point's distance at its middle frame, cm: a
+/// segment from the same first key whose middle pose is near enough has a
+/// joint over the worst too (see [`Search::ruled_out_by_middle`]).
+#[derive(Clone, Debug)]
+struct Middle {
+    end: usize,
+    distances: Vec<f64>,
+}
+
+/// Rounding allowance when a segment is ruled out by another's middle
+/// frame, cm.
+const MIDDLE_MARGIN_CM: f64 = 1e-6;
 
 /// One pass's best totals (error plus price) into each frame, with the
 /// segments they use and the start of their last segment.
@@ -240,6 +256,7 @@ impl<'p> Search<'p> {
             root,
             limits,
             into,
+            middles: vec![None; frames],
         }
     }
 
@@ -252,10 +269,14 @@ impl<'p> Search<'p> {
             previous: vec![0; frames],
         };
         pass.total[0] = 0.0;
+        let mut middles = Vec::new();
         for end in 1..frames {
             let mut entries = std::mem::take(&mut self.into[end]);
-            let best = self.best_into(end, &mut entries, &pass, price);
+            let best = self.best_into(end, &mut entries, &pass, price, &mut middles);
             self.into[end] = entries;
+            for (start, middle) in middles.drain(..) {
+                self.middles[start] = Some(middle);
+            }
             pass.total[end] = best.total;
             pass.used[end] = best.used;
             pass.previous[end] = best.start;
@@ -264,12 +285,20 @@ impl<'p> Search<'p> {
     }
 
     /// The best offer into `end` over `entries` (updated with what their
-    /// sums reach).
-    fn best_into(&self, end: usize, entries: &mut [Entry], pass: &Pass, price: f64) -> Best {
+    /// sums reach); the middle frames evaluated go to `middles`.
+    fn best_into(
+        &self,
+        end: usize,
+        entries: &mut [Entry],
+        pass: &Pass,
+        price: f64,
+        middles: &mut Vec<(usize, Middle)>,
+    ) -> Best {
         let mut best = Best::NONE;
         let predicted = pass.previous[end - 1];
         if let Ok(index) = entries.binary_search_by(|entry| predicted.cmp(&entry.start)) {
-            self.sum_within(end, &mut entries[index..index + 1], pass, price, &mut best);
+            let one = &mut entries[index..index + 1];
+            self.sum_within(end, one, (pass, price), &mut best, middles);
         }
         for entry in entries.iter() {
             if self.complete(entry, end) && pass.total[entry.start as usize].is_finite() {
@@ -280,7 +309,8 @@ impl<'p> Search<'p> {
         let mut size = 4;
         while first < entries.len() {
             let last = (first + size).min(entries.len());
-            self.sum_within(end, &mut entries[first..last], pass, price, &mut best);
+            let some = &mut entries[first..last];
+            self.sum_within(end, some, (pass, price), &mut best, middles);
             first = last;
             size *= 2;
         }
@@ -292,54 +322,80 @@ impl<'p> Search<'p> {
     }
 
     /// Sums the `entries` that might still beat `best` (in parallel), as far
-    /// as needed to tell, and offers those summed in full.
+    /// as needed to tell, and offers those summed in full. A segment not
+    /// yet evaluated is first held against the last middle frame evaluated
+    /// from its first key.
     fn sum_within(
         &self,
         end: usize,
         entries: &mut [Entry],
-        pass: &Pass,
-        price: f64,
+        (pass, price): (&Pass, f64),
         best: &mut Best,
+        middles: &mut Vec<(usize, Middle)>,
     ) {
         let current = *best;
-        let open: Vec<(usize, f64)> = entries
-            .iter()
-            .enumerate()
-            .filter(|(_, entry)| entry.visited != OUT && !self.complete(entry, end))
-            .filter_map(|(index, entry)| {
-                let start = entry.start as usize;
-                let floor = self
-                    .root
-                    .as_ref()
-                    .map_or(0.0, |r| r.squared_sum(start, end));
-                let known = entry.floor.max(floor);
-                let from = pass.total[start];
-                if !from.is_finite() || from + known + price > current.total {
-                    return None;
-                }
-                let room = current.total - from - price;
-                let slack = ROUNDING * (current.total.abs() + from.abs() + price);
-                Some((index, (room + slack).min(self.limits.squared)))
-            })
-            .collect();
-        let summed: Vec<(usize, Entry)> = open
+        let mut open: Vec<(usize, f64)> = Vec::new();
+        for (index, entry) in entries.iter_mut().enumerate() {
+            if entry.visited == OUT || self.complete(entry, end) {
+                continue;
+            }
+            let start = entry.start as usize;
+            let root = self.root.as_ref();
+            let known = entry
+                .floor
+                .max(root.map_or(0.0, |root| root.squared_sum(start, end)));
+            let from = pass.total[start];
+            if !from.is_finite() || from + known + price > current.total {
+                continue;
+            }
+            if entry.visited == 0 && self.ruled_out_by_middle(start, end) {
+                entry.visited = OUT;
+                continue;
+            }
+            let room = current.total - from - price;
+            let slack = ROUNDING * (current.total.abs() + from.abs() + price);
+            open.push((index, (room + slack).min(self.limits.squared)));
+        }
+        let summed: Vec<(usize, Entry, Option<Vec<f64>>)> = open
             .par_iter()
             .map_init(
                 || self.problem.scratch(),
                 |scratch, &(index, room)| {
-                    let entry = entries[index];
-                    (index, self.resume(entry, end, room, scratch))
+                    let entry = self.resume(entries[index], end, room, scratch);
+                    let middle = (!scratch.middle.is_empty()).then(|| scratch.middle.clone());
+                    (index, entry, middle)
                 },
             )
             .collect();
-        for (index, entry) in summed {
+        for (index, entry, middle) in summed {
             entries[index] = entry;
+            if let Some(distances) = middle {
+                middles.push((entry.start as usize, Middle { end, distances }));
+            }
         }
         for entry in entries.iter() {
             if self.complete(entry, end) && pass.total[entry.start as usize].is_finite() {
                 best.offer(offer(entry, pass, price));
             }
         }
+    }
+
+    /// Whether segment (`start`, `end`) surely has a joint over the worst at
+    /// its middle frame: some point of the last middle frame evaluated from
+    /// `start` is further over the worst than the two middle poses can be
+    /// apart there ([`Problem::middles_apart`]).
+    fn ruled_out_by_middle(&self, start: usize, end: usize) -> bool {
+        let Some(middle) = &self.middles[start] else {
+            return false;
+        };
+        if middle.end == end || end - start < 2 {
+            return false;
+        }
+        let Some(apart) = self.problem.middles_apart(start, middle.end, end) else {
+            return false;
+        };
+        let worst = self.limits.worst + MIDDLE_MARGIN_CM;
+        (middle.distances.iter().zip(&apart)).any(|(distance, apart)| distance - apart > worst)
     }
 
     /// `entry`'s sum resumed until it is complete or over `room`.

@@ -144,6 +144,75 @@ impl Problem<'_> {
         Some(per_frame * (1.0 + ALLOWANCE) + ALLOWANCE)
     }
 
+    /// The most each point can be apart, cm, between the middle frames of
+    /// segments (`start`, `reference`) and (`start`, `end`), one key shared:
+    /// the interpolated points' shift (each joint's turn between the two
+    /// middle poses, the sum of its angles' changes, times its levers, and
+    /// the root translation's shift) plus the input's. Linear Euler only
+    /// (`None` otherwise): the same bound for SLERP needs two arcs a joint,
+    /// and measured it cost more than the frames it saved.
+    pub(in crate::adaptive) fn middles_apart(
+        &self,
+        start: usize,
+        reference: usize,
+        end: usize,
+    ) -> Option<Vec<f64>> {
+        let drift = self.drift.as_ref()?;
+        if !matches!(drift.turning, Turning::EulerAngles) {
+            return None;
+        }
+        let middle = |end: usize| {
+            let middle = (start + end) / 2;
+            (middle, (middle - start) as f64 / (end - start) as f64)
+        };
+        let (there, t_there) = middle(reference);
+        let (here, t_here) = middle(end);
+        let turns: Vec<f64> = self
+            .moving
+            .iter()
+            .map(|&bone| {
+                let first = self.motion.rotation_channel(bone);
+                (first..first + 3)
+                    .map(|channel| {
+                        let at = |end: usize, t: f64| {
+                            let from = self.motion.channel(start, channel);
+                            from + (self.motion.channel(end, channel) - from) * t
+                        };
+                        (at(end, t_here) - at(reference, t_there))
+                            .abs()
+                            .to_radians()
+                    })
+                    .sum::<f64>()
+            })
+            .collect();
+        let translation = match self.motion.translation_count() {
+            0 => 0.0,
+            _ => {
+                let at = |end: usize, t: f64| {
+                    let from = self.motion.pose(start).translation(0);
+                    from + (self.motion.pose(end).translation(0) - from) * t
+                };
+                (at(end, t_here) - at(reference, t_there)).length() * self.centimetres
+            }
+        };
+        let points = self.kinematics.point_count();
+        let input = |frame: usize| &self.input_positions[frame * points..(frame + 1) * points];
+        let apart = drift
+            .levers
+            .iter()
+            .zip(input(there).iter().zip(input(here)))
+            .map(|(levers, (a, b))| {
+                let shifted: f64 = levers
+                    .iter()
+                    .map(|&(slot, lever)| turns[slot] * lever)
+                    .sum();
+                let moved = (*b - *a).length() * self.centimetres;
+                (translation + shifted + moved) * (1.0 + ALLOWANCE) + ALLOWANCE
+            })
+            .collect();
+        Some(apart)
+    }
+
     /// How far moving joint `slot` turns from key `start` to key `end`,
     /// radians.
     fn turn_rate(&self, turning: Turning, slot: usize, start: usize, end: usize) -> f64 {
