@@ -951,18 +951,23 @@ pub(super) mod tests {
         frames
     }
 
+    /// The dance as read, and as the BVH the tool writes of it, read back.
+    fn dance_as_asf_and_bvh() -> [(Skeleton, Motion); 2] {
+        let (skeleton, motion) = dance();
+        let text = crate::formats::bvh_text(&skeleton, &motion);
+        let path = std::path::Path::new("dance.bvh");
+        let units = crate::skeleton::Units::in_centimetres(1.0);
+        let bvh = crate::formats::parse_bvh(path, &text, units).unwrap();
+        [(skeleton, motion), bvh]
+    }
+
     /// The middle frames of two segments from one key (linear Euler, the
     /// dance as ASF and as BVH) are no further apart, point by point, than
     /// [`Problem::middles_apart`] allows, and neither are the points' errors.
     #[test]
     fn two_middle_poses_from_one_key_are_no_further_apart_than_allowed() {
-        let (skeleton, motion) = dance();
-        let text = crate::formats::bvh_text(&skeleton, &motion);
-        let path = std::path::Path::new("dance.bvh");
-        let units = crate::skeleton::Units::in_centimetres(1.0);
-        let (bvh_skeleton, bvh_motion) = crate::formats::parse_bvh(path, &text, units).unwrap();
         let mut checked = 0;
-        for (skeleton, motion) in [(&skeleton, &motion), (&bvh_skeleton, &bvh_motion)] {
+        for (skeleton, motion) in &dance_as_asf_and_bvh() {
             let problem = Problem::new(skeleton, motion, Scheme::LinearEuler);
             for start in [0, 300, 700] {
                 let ends = [start + 2, start + 9, start + 40, start + 41, start + 120];
@@ -995,6 +1000,7 @@ pub(super) mod tests {
             }
         }
         assert!(checked > 4_000, "{checked}");
+        let (skeleton, motion) = dance();
         let slerp = Problem::new(&skeleton, &motion, Scheme::Slerp);
         assert!(slerp.middles_apart(0, 40, 50).is_none());
     }
@@ -1050,13 +1056,8 @@ pub(super) mod tests {
     /// and the input's travel between them allow.
     #[test]
     fn a_segments_error_changes_no_faster_than_its_drift_allows() {
-        let (skeleton, motion) = dance();
-        let text = crate::formats::bvh_text(&skeleton, &motion);
-        let path = std::path::Path::new("dance.bvh");
-        let units = crate::skeleton::Units::in_centimetres(1.0);
-        let (bvh_skeleton, bvh_motion) = crate::formats::parse_bvh(path, &text, units).unwrap();
         let mut checked = 0;
-        for (skeleton, motion) in [(&skeleton, &motion), (&bvh_skeleton, &bvh_motion)] {
+        for (skeleton, motion) in &dance_as_asf_and_bvh() {
             for scheme in EXACT {
                 let problem = Problem::new(skeleton, motion, scheme);
                 for (start, end) in [(0, 40), (100, 107), (500, 700), (1000, 1085)] {
