@@ -129,7 +129,7 @@ impl AxisOrder {
         self.angles_from_ordered(near * sign)
     }
 
-    /// The permutation matrix P with P·e_{order[k]} = e_k, and det P.
+    /// The permutation matrix P with `P·e_{order[k]} = e_k`, and det P.
     fn to_xyz(self) -> (DMat3, f64) {
         let mut columns = [DVec3::ZERO; 3];
         for (k, axis) in self.0.into_iter().enumerate() {

@@ -18,9 +18,9 @@ use crate::video::VideoOutput;
 /// A stage of the report run that `--only` can pick.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Stage {
-    /// The spec's joint-angle graphs: out/graphs/<name>.{png,svg,csv}.
+    /// The spec's joint-angle graphs: `out/graphs/<name>.{png,svg,csv}`.
     Graphs,
-    /// The spec's overlay videos: out/videos/<name>/frame-00000.png …, out/videos/<name>.mp4.
+    /// The spec's overlay videos: `out/videos/<name>/frame-00000.png` …, `out/videos/<name>.mp4`.
     Videos,
     /// Error figures, timings and the written report: out/report.html, out/report.md, out/summary.json.
     Report,

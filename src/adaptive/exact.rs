@@ -460,7 +460,7 @@ pub(super) fn segments_within(
 /// with fewer evaluations: first the fewest keys from frame 0 to each
 /// frame and from each frame to the last, by breadth-first sweeps that stop
 /// at a frame's first feasible segment; then the least summed squared error
-/// over the frames on some shortest path only (see [`least_squared_path`]).
+/// over the frames on some shortest path only (see `Search::least_squared_path`).
 pub fn fewest_keys(problem: &Problem<'_>, bound: f64) -> Vec<usize> {
     let limits = Limits {
         worst: bound,

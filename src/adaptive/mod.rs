@@ -35,7 +35,7 @@ mod study;
 
 use rayon::prelude::*;
 
-pub use evaluate::{FrameError, Problem};
+pub use evaluate::{FAST_MARGIN_CM, FastCheck, FrameError, Problem};
 pub use exact::{RootBound, is_exact};
 pub use least_squares::WORK_LIMIT;
 pub use progress::stage_bar;
@@ -63,7 +63,7 @@ pub enum Budget {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Proof {
-    /// No keys do better (see [`exact`]): the fewest within the bound, or
+    /// No keys do better (see docs/exact-keys.md): the fewest within the bound, or
     /// for K keys the least summed squared error among the placements whose
     /// worst joint is no worse than the local search's.
     Optimal,

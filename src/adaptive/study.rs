@@ -40,7 +40,7 @@ pub struct KeyCountResult {
 pub struct BoundKeys {
     pub scheme: Scheme,
     pub bound_cm: f64,
-    /// Adaptive keys ([`select_keys`] with the bound).
+    /// Adaptive keys ([`super::select_keys`] with the bound).
     pub adaptive: usize,
     /// Whether that count is proven the fewest ("optimal") or not.
     #[serde(default)]

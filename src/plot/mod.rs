@@ -7,7 +7,7 @@
 //! - this module: the joint-angle figure and the keyframe study's figure;
 //! - [`writer`]: the one PNG/SVG writer every figure draws through;
 //! - [`charts`]: the report's summary charts;
-//! - [`csv_text`]: the one CSV writer.
+//! - [`csv_text`](mod@csv_text): the one CSV writer.
 
 pub mod charts;
 pub mod csv_text;
