@@ -22,7 +22,10 @@
 //! the frame before, extended by one frame; then every segment already
 //! summed in full; then the others nearest first, in rounds of doubling
 //! size. A segment is left once its running sum (bisection order, frames
-//! added one by one) puts it over the best total so far. What each
+//! added one by one), or that sum and the floor on the frames not yet
+//! summed, puts it over the best total so far; with linear Euler a segment
+//! not yet evaluated is first held against the last middle frame evaluated
+//! from its first key ([`Search::ruled_out_by_middle`]). What each
 //! segment's evaluation reached is kept from pass to pass and resumed where
 //! a later price asks for more, so the passes after the first mostly read
 //! sums they already have. A segment left lowers no total: the totals are
