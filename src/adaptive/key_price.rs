@@ -39,6 +39,12 @@ use super::exact::{Limits, Partial, RootBound, Stop, resume_within};
 /// Passes (prices tried) at most before the search gives up.
 const MAX_PASSES: usize = 40;
 
+/// The most segments the search keeps (24 bytes each, about 100 MB): a
+/// longer motion whose root bound rules out too few of its segments (a root
+/// that barely moves) is left to the recurrence over (frame, keys used),
+/// which keeps none. The martial arts (3,261 frames) keeps about a million.
+const MOST_SEGMENTS: usize = 4_000_000;
+
 /// Relative allowance on a total compared while a segment is being summed:
 /// its evaluation stops only when it is surely over.
 const ROUNDING: f64 = 1e-12;
@@ -65,7 +71,7 @@ pub fn least_squared_error(
         worst,
         squared: squared * (1.0 + 1e-9) + 1e-9,
     };
-    let mut search = Search::new(problem, limits);
+    let mut search = Search::new(problem, limits, MOST_SEGMENTS)?;
     let mut prices = PriceSearch::new(segments, squared);
     for _ in 0..MAX_PASSES {
         let price = prices.next()?;
@@ -229,22 +235,30 @@ impl Best {
 }
 
 impl<'p> Search<'p> {
-    /// Every segment into each frame that the root bound does not rule out.
-    fn new(problem: &'p Problem<'p>, limits: Limits) -> Search<'p> {
+    /// Every segment into each frame that the root bound does not rule out;
+    /// `None` where there are more than `most` (counted before any is kept).
+    fn new(problem: &'p Problem<'p>, limits: Limits, most: usize) -> Option<Search<'p>> {
         let root = RootBound::new(problem);
         let frames = problem.frame_count();
+        let kept = |start: usize, end: usize| {
+            !root.as_ref().is_some_and(|root| {
+                root.rules_out_max(start, end, limits.worst)
+                    || root.squared_sum(start, end) > limits.squared
+            })
+        };
+        let count: usize = (0..frames)
+            .into_par_iter()
+            .map(|end| (0..end).filter(|&start| kept(start, end)).count())
+            .sum();
+        if count > most {
+            return None;
+        }
         let into = (0..frames)
             .into_par_iter()
             .map(|end| {
                 (0..end)
                     .rev()
-                    .filter(|&start| {
-                        let root = root.as_ref();
-                        !root.is_some_and(|root| {
-                            root.rules_out_max(start, end, limits.worst)
-                                || root.squared_sum(start, end) > limits.squared
-                        })
-                    })
+                    .filter(|&start| kept(start, end))
                     .map(|start| Entry {
                         start: start as u32,
                         visited: 0,
@@ -254,13 +268,13 @@ impl<'p> Search<'p> {
                     .collect()
             })
             .collect();
-        Search {
+        Some(Search {
             problem,
             root,
             limits,
             into,
             middles: vec![None; frames],
-        }
+        })
     }
 
     /// The recurrence over frames at `price` per segment.
@@ -477,5 +491,20 @@ mod tests {
             priced + 2 >= cases,
             "a price gave K keys in {priced} of {cases} cases"
         );
+    }
+
+    /// A search that would keep more segments than allowed keeps none and
+    /// says so (the caller falls back to the recurrence).
+    #[test]
+    fn a_search_over_its_most_segments_is_not_made() {
+        let (skeleton, motion) = dance_window(0, 200);
+        let problem = Problem::new(&skeleton, &motion, EXACT[0]);
+        let (squared, worst) = problem.local_search(Budget::Keys(8), None).score();
+        let limits = Limits { worst, squared };
+        let search = Search::new(&problem, limits, MOST_SEGMENTS).expect("within the most");
+        let kept: usize = search.into.iter().map(Vec::len).sum();
+        assert!(kept > 100, "{kept}");
+        assert!(Search::new(&problem, limits, kept).is_some());
+        assert!(Search::new(&problem, limits, kept - 1).is_none());
     }
 }
