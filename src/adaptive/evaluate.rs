@@ -370,21 +370,32 @@ impl<'a> Problem<'a> {
     /// The error of the `index`-th frame of the last interpolation into
     /// `scratch`, posed by forward kinematics.
     pub fn interpolated_error(&self, index: usize, scratch: &Scratch) -> FrameError {
+        let mut placements = scratch.placements.take();
+        self.pose_interpolated(index, scratch, &mut placements);
+        let error = self.compare(scratch.points[index].frame, &placements);
+        scratch.placements.set(placements);
+        error
+    }
+
+    /// The `index`-th frame of the last interpolation into `scratch`, posed
+    /// by forward kinematics into `placements`.
+    fn pose_interpolated(
+        &self,
+        index: usize,
+        scratch: &Scratch,
+        placements: &mut Vec<BonePlacement>,
+    ) {
         let moving_count = self.moving.len();
         let rotations = &scratch.rotations[index * moving_count..(index + 1) * moving_count];
         let translated = &scratch.translations[index * self.motion.translation_count()..];
-        let mut placements = scratch.placements.take();
         self.kinematics.solve_rotations_into(
             |slot| translated[slot],
             |bone| match self.slot_of[bone] {
                 Some(slot) => rotations[slot],
                 None => scratch.local[bone],
             },
-            &mut placements,
+            placements,
         );
-        let error = self.compare(scratch.points[index].frame, &placements);
-        scratch.placements.set(placements);
-        error
     }
 
     /// Each point's distance from the input at `frame`, cm, in the pose the
@@ -925,21 +936,10 @@ pub(super) mod tests {
         let inside: Vec<usize> = (start + 1..end).collect();
         let mut scratch = problem.scratch();
         problem.interpolate_pair(start, end, &inside, &mut scratch);
-        let moving = problem.moving.len();
-        let slots = problem.motion.translation_count();
         let mut frames = vec![input(start)];
         for index in 0..inside.len() {
-            let rotations = &scratch.rotations[index * moving..(index + 1) * moving];
-            let translated = &scratch.translations[index * slots..];
             let mut placements = Vec::new();
-            problem.kinematics.solve_rotations_into(
-                |slot| translated[slot],
-                |bone| match problem.slot_of[bone] {
-                    Some(slot) => rotations[slot],
-                    None => scratch.local[bone],
-                },
-                &mut placements,
-            );
+            problem.pose_interpolated(index, &scratch, &mut placements);
             frames.push(
                 placements
                     .iter()

@@ -389,10 +389,9 @@ impl<'p> Search<'p> {
             if let Some(distances) = middle {
                 middles.push((entry.start as usize, Middle { end, distances }));
             }
-        }
-        for entry in entries.iter() {
-            if self.complete(entry, end) && pass.total[entry.start as usize].is_finite() {
-                best.offer(offer(entry, pass, price));
+            // Those complete before were offered by the caller.
+            if self.complete(&entry, end) {
+                best.offer(offer(&entry, pass, price));
             }
         }
     }

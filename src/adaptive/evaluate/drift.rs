@@ -122,13 +122,8 @@ impl Problem<'_> {
         let rates: Vec<f64> = (0..self.moving.len())
             .map(|slot| self.turn_rate(drift.turning, slot, start, end))
             .collect();
-        let translation = match self.motion.translation_count() {
-            0 => 0.0,
-            _ => {
-                let at = |frame: usize| self.motion.pose(frame).translation(0);
-                (at(end) - at(start)).length() * self.centimetres
-            }
-        };
+        let translation =
+            (self.root_translation(end) - self.root_translation(start)).length() * self.centimetres;
         let squared: f64 = drift
             .levers
             .iter()
@@ -185,16 +180,9 @@ impl Problem<'_> {
                     .sum::<f64>()
             })
             .collect();
-        let translation = match self.motion.translation_count() {
-            0 => 0.0,
-            _ => {
-                let at = |end: usize, t: f64| {
-                    let from = self.motion.pose(start).translation(0);
-                    from + (self.motion.pose(end).translation(0) - from) * t
-                };
-                (at(end, t_here) - at(reference, t_there)).length() * self.centimetres
-            }
-        };
+        let from = self.root_translation(start);
+        let at = |end: usize, t: f64| from + (self.root_translation(end) - from) * t;
+        let translation = (at(end, t_here) - at(reference, t_there)).length() * self.centimetres;
         let points = self.kinematics.point_count();
         let input = |frame: usize| &self.input_positions[frame * points..(frame + 1) * points];
         let apart = drift
@@ -211,6 +199,15 @@ impl Problem<'_> {
             })
             .collect();
         Some(apart)
+    }
+
+    /// The root translation at `frame` (zero where the motion has none), in
+    /// skeleton units.
+    fn root_translation(&self, frame: usize) -> DVec3 {
+        match self.motion.translation_count() {
+            0 => DVec3::ZERO,
+            _ => self.motion.pose(frame).translation(0),
+        }
     }
 
     /// How far moving joint `slot` turns from key `start` to key `end`,
