@@ -18,6 +18,15 @@ const SHADE_SPAN: f32 = 1.6;
 /// fastest (0.19 ms with the Sub filter) but 1.33× the size.
 const DEFLATE_LEVEL: u8 = 2;
 
+/// Pixels compared at once by [`ScenePalette::indices`].
+const RUN: usize = 8;
+
+/// The last colour looked up, repeated over [`RUN`] pixels, and its index.
+struct Last {
+    repeated: [u8; 3 * RUN],
+    index: u8,
+}
+
 /// The fixed palette and its colour cache.
 pub struct ScenePalette {
     colours: Vec<[u8; 3]>,
@@ -85,21 +94,58 @@ impl ScenePalette {
         index as u16
     }
 
-    /// Palette indices of RGB8 pixels.
+    /// Palette indices of RGB8 pixels. Most of a frame comes in runs of one
+    /// colour (sky, ground, the inside of a bone: about 30 pixels a run), so
+    /// pixels are taken [`RUN`] at a time, and a group that repeats the last
+    /// colour takes its index without a lookup.
     pub fn indices(&mut self, rgb: &[u8]) -> Vec<u8> {
-        rgb.chunks_exact(3)
-            .map(|pixel| {
-                let key = ((pixel[0] as usize >> 3) << 10)
-                    | ((pixel[1] as usize >> 3) << 5)
-                    | (pixel[2] as usize >> 3);
-                if self.cache[key] == u16::MAX {
-                    // The cell's centre decides for every colour in it.
-                    let centre = [pixel[0] | 4, pixel[1] | 4, pixel[2] | 4];
-                    self.cache[key] = self.nearest(centre);
-                }
-                self.cache[key] as u8
-            })
-            .collect()
+        let mut indices = vec![0u8; rgb.len() / 3];
+        let Some(first) = rgb.first_chunk::<3>() else {
+            return indices;
+        };
+        let mut last = self.last(*first);
+        let (groups, _) = rgb.as_chunks::<{ 3 * RUN }>();
+        for (slots, pixels) in indices.chunks_exact_mut(RUN).zip(groups) {
+            if *pixels == last.repeated {
+                slots.fill(last.index);
+            } else {
+                self.index_each(slots, pixels, &mut last);
+            }
+        }
+        let whole = indices.len() / RUN * RUN;
+        self.index_each(&mut indices[whole..], &rgb[whole * 3..], &mut last);
+        indices
+    }
+
+    /// Indices of `pixels` one by one into `slots`, keeping `last` current.
+    fn index_each(&mut self, slots: &mut [u8], pixels: &[u8], last: &mut Last) {
+        for (slot, pixel) in slots.iter_mut().zip(pixels.chunks_exact(3)) {
+            if *pixel != last.repeated[..3] {
+                *last = self.last([pixel[0], pixel[1], pixel[2]]);
+            }
+            *slot = last.index;
+        }
+    }
+
+    /// `colour` as the last colour looked up.
+    fn last(&mut self, colour: [u8; 3]) -> Last {
+        Last {
+            repeated: std::array::from_fn(|byte| colour[byte % 3]),
+            index: self.index_of(colour),
+        }
+    }
+
+    /// The palette index of one colour, through the cache.
+    fn index_of(&mut self, pixel: [u8; 3]) -> u8 {
+        let key = ((pixel[0] as usize >> 3) << 10)
+            | ((pixel[1] as usize >> 3) << 5)
+            | (pixel[2] as usize >> 3);
+        if self.cache[key] == u16::MAX {
+            // The cell's centre decides for every colour in it.
+            let centre = [pixel[0] | 4, pixel[1] | 4, pixel[2] | 4];
+            self.cache[key] = self.nearest(centre);
+        }
+        self.cache[key] as u8
     }
 
     /// Encodes RGB8 pixels as an indexed PNG in this palette.
@@ -123,5 +169,34 @@ impl ScenePalette {
             writer.finish()?;
         }
         Ok(png_bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pixels_in_runs_get_the_index_each_would_get_alone() {
+        // Runs of 1 to 19 pixels of colours all over the cube, 1,003 pixels
+        // in all (not a whole number of groups).
+        let mut rgb = Vec::new();
+        let mut state = 12345u32;
+        while rgb.len() < 3 * 1003 {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let [red, green, blue, run] = state.to_le_bytes();
+            for _ in 0..1 + run % 19 {
+                rgb.extend_from_slice(&[red, green, blue]);
+            }
+        }
+        rgb.truncate(3 * 1003);
+        let indices = ScenePalette::new().indices(&rgb);
+        let mut alone = ScenePalette::new();
+        let one_by_one: Vec<u8> = rgb
+            .chunks_exact(3)
+            .map(|pixel| alone.indices(pixel)[0])
+            .collect();
+        assert_eq!(indices, one_by_one);
+        assert!(ScenePalette::new().indices(&[]).is_empty());
     }
 }
