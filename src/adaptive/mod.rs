@@ -41,8 +41,8 @@ pub use least_squares::WORK_LIMIT;
 pub use progress::stage_bar;
 pub use shared::forget_shared_searches;
 pub use study::{
-    BoundKeys, Error, KeyCountResult, StudyResult, keyframe_study, keyframe_study_with_progress,
-    n_for_key_count,
+    BoundKeys, Error, KeyCountResult, StudyResult, StudyWatch, keyframe_study,
+    keyframe_study_with_progress, n_for_key_count,
 };
 
 use crate::interpolation::{KeyframeError, Keyframes, Scheme};
@@ -123,6 +123,9 @@ pub enum SelectionError {
     BadBound(f64),
     #[error(transparent)]
     Keyframes(#[from] KeyframeError),
+    /// A study's caller no longer wanted its result ([`StudyWatch::stop`]).
+    #[error("stopped: another stage failed")]
+    Stopped,
 }
 
 /// Passes of moves at most.

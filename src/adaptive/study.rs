@@ -2,6 +2,8 @@
 //! per scheme (the rate–distortion curve), and how many keys each needs to
 //! keep every joint within a few bounds.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -81,20 +83,45 @@ pub fn keyframe_study(
     key_counts: &[usize],
     bounds_cm: &[f64],
 ) -> Result<StudyResult, SelectionError> {
-    let hidden = indicatif::ProgressBar::hidden();
-    keyframe_study_with_progress(skeleton, motion, schemes, key_counts, bounds_cm, &hidden)
+    let watch = StudyWatch {
+        progress: &indicatif::ProgressBar::hidden(),
+        stop: &AtomicBool::new(false),
+    };
+    keyframe_study_with_progress(skeleton, motion, schemes, key_counts, bounds_cm, watch)
 }
 
-/// [`keyframe_study`], counting the cases done (one per scheme and key
-/// count or bound) on `progress`, whose length it sets.
+/// How a caller follows a study it runs beside other work.
+#[derive(Clone, Copy)]
+pub struct StudyWatch<'a> {
+    /// Counts the cases done (one per scheme and key count or bound); the
+    /// study sets its length.
+    pub progress: &'a indicatif::ProgressBar,
+    /// Raised by the caller when the study's result is no longer wanted
+    /// (another stage failed): the study then ends at its next case with
+    /// [`SelectionError::Stopped`].
+    pub stop: &'a AtomicBool,
+}
+
+impl StudyWatch<'_> {
+    /// An error if the caller has asked the study to stop.
+    fn go_on(&self) -> Result<(), SelectionError> {
+        match self.stop.load(Ordering::Relaxed) {
+            true => Err(SelectionError::Stopped),
+            false => Ok(()),
+        }
+    }
+}
+
+/// [`keyframe_study`], followed by `watch`.
 pub fn keyframe_study_with_progress(
     skeleton: &Skeleton,
     motion: &Motion,
     schemes: &[Scheme],
     key_counts: &[usize],
     bounds_cm: &[f64],
-    progress: &indicatif::ProgressBar,
+    watch: StudyWatch<'_>,
 ) -> Result<StudyResult, SelectionError> {
+    let progress = watch.progress;
     progress.set_length((schemes.len() * (key_counts.len() + bounds_cm.len())) as u64);
     progress.set_message("cases");
     // The input is posed once per scheme and shared by all its selections.
@@ -110,7 +137,7 @@ pub fn keyframe_study_with_progress(
             counts.chain(bounds).map(move |budget| (problem, budget))
         })
         .collect();
-    let selections = select_all(&cases, progress)?;
+    let selections = select_all(&cases, watch)?;
     let mut points = Vec::new();
     let mut bounds = Vec::new();
     for (&(problem, budget), adaptive) in cases.iter().zip(selections) {
@@ -135,7 +162,7 @@ pub fn keyframe_study_with_progress(
 /// see [`super::shared`]).
 fn select_all(
     cases: &[(&Problem<'_>, Budget)],
-    progress: &indicatif::ProgressBar,
+    watch: StudyWatch<'_>,
 ) -> Result<Vec<Selection>, SelectionError> {
     let counterpart = |problem: &Problem<'_>| {
         let linear = problem.exact_counterpart()?;
@@ -165,14 +192,16 @@ fn select_all(
             }
         }
     }
-    searches
-        .par_iter()
-        .try_for_each(|&(problem, budget)| problem.select(budget).map(drop))?;
+    searches.par_iter().try_for_each(|&(problem, budget)| {
+        watch.go_on()?;
+        problem.select(budget).map(drop)
+    })?;
     cases
         .par_iter()
         .map(|&(problem, budget)| {
+            watch.go_on()?;
             let selection = problem.select(budget)?;
-            progress.inc(1);
+            watch.progress.inc(1);
             Ok(selection)
         })
         .collect()

@@ -100,4 +100,8 @@ impl Progress for Printed {
     fn video_bar(&mut self, name: &str, frames: usize) -> indicatif::ProgressBar {
         self.bars.add(video_progress_bar(name, frames))
     }
+
+    fn stage_bar(&mut self, stage: &str) -> indicatif::ProgressBar {
+        self.bars.add(mocap_interp::adaptive::stage_bar(stage, 0))
+    }
 }

@@ -32,6 +32,7 @@ mod thumbnails;
 pub mod videos;
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Result;
 
@@ -50,7 +51,7 @@ pub use graphs::{make_graphs, series_for, write_graph};
 pub use interpolations::{Interpolated, Interpolations};
 pub use measure::{TIMING_BUDGET, analyse, time_schemes};
 pub use strips::make_strips;
-pub use studies::{run_studies, write_studies};
+pub use studies::{run_studies, run_studies_beside, write_studies};
 pub use summary_charts::make_summary_charts;
 pub use thumbnails::make_thumbnails;
 pub use videos::{
@@ -107,6 +108,14 @@ pub trait Progress {
     /// A bar for rendering a video's frames (hidden unless a caller shows it).
     fn video_bar(&mut self, name: &str, frames: usize) -> indicatif::ProgressBar {
         let _ = (name, frames);
+        indicatif::ProgressBar::hidden()
+    }
+
+    /// A bar for a stage counted in cases, such as a keyframe study; the
+    /// stage sets its length (hidden unless a caller shows it). It may be
+    /// drawn while video bars are.
+    fn stage_bar(&mut self, stage: &str) -> indicatif::ProgressBar {
+        let _ = stage;
         indicatif::ProgressBar::hidden()
     }
 }
@@ -188,10 +197,13 @@ fn run_locked(
         ));
     }
     let mut outcome = RunOutcome::default();
-    let studies_run = options.runs(Stage::Graphs) || options.runs(Stage::Report);
-    if studies_run && !spec.studies.is_empty() {
-        outcome.studies = timed("keyframe studies", &mut times, || run_studies(spec, &reuse))?;
-    }
+    let run = Stages {
+        spec,
+        options,
+        reuse: &reuse,
+        interpolations: &interpolations,
+    };
+    outcome.studies = run.front_with_studies(&mut outcome, &mut times, progress)?;
     for study in &outcome.studies {
         progress.line(&match study.reused {
             true => format!("  reused the results of keyframe study '{}'", study.name),
@@ -203,17 +215,8 @@ fn run_locked(
             ),
         });
     }
-    let run = Stages {
-        spec,
-        options,
-        reuse: &reuse,
-        interpolations: &interpolations,
-    };
     if options.runs(Stage::Graphs) {
-        run.graphs(&mut outcome, &mut times, progress)?;
-    }
-    if options.runs(Stage::Videos) && !spec.videos.is_empty() {
-        run.videos(&mut outcome, &mut times, progress)?;
+        run.study_figures(&mut outcome, progress)?;
     }
     if options.runs(Stage::Report) {
         run.earlier_outputs(&mut outcome);
@@ -257,7 +260,89 @@ fn verb(made: Made) -> &'static str {
 }
 
 impl Stages<'_> {
-    /// The graphs and the keyframe studies' figures.
+    /// Whether the run makes the keyframe studies: the graphs show their
+    /// figures, the report their tables.
+    fn runs_studies(&self) -> bool {
+        let options = self.options;
+        let shown = options.runs(Stage::Graphs) || options.runs(Stage::Report);
+        shown && !self.spec.studies.is_empty()
+    }
+
+    /// The graphs and the videos in front, the keyframe studies in the
+    /// background meanwhile ([`run_studies_beside`]); the studies' results
+    /// once all are done. A failure in front stops the studies at their next
+    /// case, and it is the error returned.
+    fn front_with_studies(
+        &self,
+        outcome: &mut RunOutcome,
+        times: &mut Vec<StageTime>,
+        progress: &mut impl Progress,
+    ) -> Result<Vec<StudyOutput>> {
+        let (spec, reuse) = (self.spec, self.reuse);
+        let bars: Vec<_> = match self.runs_studies() {
+            true => spec
+                .studies
+                .iter()
+                .map(|study| progress.stage_bar(&format!("study {}", study.name)))
+                .collect(),
+            false => Vec::new(),
+        };
+        let stop = AtomicBool::new(false);
+        let (studies, front) = std::thread::scope(|scope| {
+            let background = self.runs_studies().then(|| {
+                scope.spawn(|| {
+                    let mut own = Vec::new();
+                    let name = match self.runs_videos() {
+                        true => "keyframe studies (beside the videos)",
+                        false => "keyframe studies",
+                    };
+                    let studies = timed(name, &mut own, || {
+                        run_studies_beside(spec, reuse, &bars, &stop)
+                    });
+                    (studies, own)
+                })
+            });
+            let front = self.front(outcome, times, progress);
+            if front.is_err() {
+                stop.store(true, Ordering::Relaxed);
+            }
+            let studies = background.map(|handle| {
+                handle
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            });
+            (studies, front)
+        });
+        front?;
+        let Some((studies, own)) = studies else {
+            return Ok(Vec::new());
+        };
+        times.extend(own);
+        studies
+    }
+
+    /// The stages made in front of the studies: the graphs and the videos.
+    fn front(
+        &self,
+        outcome: &mut RunOutcome,
+        times: &mut Vec<StageTime>,
+        progress: &mut impl Progress,
+    ) -> Result<()> {
+        if self.options.runs(Stage::Graphs) {
+            self.graphs(outcome, times, progress)?;
+        }
+        if self.runs_videos() {
+            self.videos(outcome, times, progress)?;
+        }
+        Ok(())
+    }
+
+    /// Whether the run renders the videos.
+    fn runs_videos(&self) -> bool {
+        self.options.runs(Stage::Videos) && !self.spec.videos.is_empty()
+    }
+
+    /// The spec's graphs.
     fn graphs(
         &self,
         outcome: &mut RunOutcome,
@@ -268,14 +353,15 @@ impl Stages<'_> {
         outcome.graphs = timed("graphs", times, || {
             make_graphs(spec, self.interpolations, out, reuse)
         })?;
+        say_graphs(&outcome.graphs, progress);
+        Ok(())
+    }
+
+    /// The keyframe studies' figures.
+    fn study_figures(&self, outcome: &mut RunOutcome, progress: &mut impl Progress) -> Result<()> {
+        let (spec, out, reuse) = (self.spec, self.options.out.as_path(), self.reuse);
         outcome.study_figures = write_studies(spec, &outcome.studies, out, reuse)?;
-        for graph in outcome.graphs.iter().chain(&outcome.study_figures) {
-            progress.line(&format!(
-                "  {} {} (and .svg, .csv)",
-                verb(graph.made),
-                graph.files.png.display()
-            ));
-        }
+        say_graphs(&outcome.study_figures, progress);
         Ok(())
     }
 
@@ -404,6 +490,17 @@ impl Stages<'_> {
             progress.line(&format!("  {line}"));
         }
         Ok(thumbnails)
+    }
+}
+
+/// A line per graph written or kept.
+fn say_graphs(graphs: &[Output<GraphFiles>], progress: &mut impl Progress) {
+    for graph in graphs {
+        progress.line(&format!(
+            "  {} {} (and .svg, .csv)",
+            verb(graph.made),
+            graph.files.png.display()
+        ));
     }
 }
 

@@ -5,7 +5,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use crate::adaptive::{StudyResult, keyframe_study_with_progress, stage_bar};
+use std::sync::atomic::AtomicBool;
+
+use crate::adaptive::{StudyResult, StudyWatch, keyframe_study_with_progress};
 use crate::output::write_bytes_atomically;
 use crate::plot::RateDistortion;
 use crate::reuse::{OutputKind, Reuse};
@@ -13,10 +15,17 @@ use crate::spec::Spec;
 use crate::stage::{GraphFiles, Made, Output, StudyOutput};
 
 /// Runs every keyframe study of the spec (each in parallel inside), but
-/// for those whose results `reuse` holds up to date.
-pub fn run_studies(spec: &Spec, reuse: &Reuse) -> Result<Vec<StudyOutput>> {
+/// for those whose results `reuse` holds up to date; `bars` holds one bar
+/// per study (see [`crate::pipeline::Progress::stage_bar`]), and the studies
+/// end early, with an error, once `stop` is raised.
+pub fn run_studies(
+    spec: &Spec,
+    reuse: &Reuse,
+    bars: &[indicatif::ProgressBar],
+    stop: &AtomicBool,
+) -> Result<Vec<StudyOutput>> {
     let mut outputs = Vec::new();
-    for study in &spec.studies {
+    for (study, progress) in spec.studies.iter().zip(bars) {
         let kind = OutputKind::StudyResults;
         let key = reuse.study_key(spec, study, kind);
         let reused = reuse.reuse_results::<StudyResult>(kind, &study.name, key.as_ref());
@@ -27,19 +36,18 @@ pub fn run_studies(spec: &Spec, reuse: &Reuse) -> Result<Vec<StudyOutput>> {
             reused,
         };
         if let Some(result) = reused {
+            progress.finish_and_clear();
             outputs.push(output(result, true));
             continue;
         }
         let motion = &spec.motions[study.motion];
-        // A bar on a terminal only (see adaptive::stage_bar).
-        let progress = stage_bar(&format!("study {}", study.name), 0);
         let result = keyframe_study_with_progress(
             &motion.skeleton,
             &motion.motion,
             &study.schemes,
             &study.key_counts,
             &study.bounds_cm,
-            &progress,
+            StudyWatch { progress, stop },
         )
         .with_context(|| format!("keyframe study '{}'", study.name));
         progress.finish_and_clear();
@@ -51,6 +59,39 @@ pub fn run_studies(spec: &Spec, reuse: &Reuse) -> Result<Vec<StudyOutput>> {
     reuse.save()?;
     Ok(outputs)
 }
+
+/// [`run_studies`] in a thread pool of its own whose threads run at the
+/// lowest CPU priority (nice 19, Linux), for a run that makes the videos
+/// meanwhile. The video pipeline leaves part of the cores idle while it
+/// waits on the renderer; the studies take that part, and all of the cores
+/// once the videos are done, without slowing the videos down. The pool
+/// keeps the studies off rayon's global pool, which other stages use.
+pub fn run_studies_beside(
+    spec: &Spec,
+    reuse: &Reuse,
+    bars: &[indicatif::ProgressBar],
+    stop: &AtomicBool,
+) -> Result<Vec<StudyOutput>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .thread_name(|index| format!("study-{index}"))
+        .start_handler(|_| lowest_cpu_priority())
+        .build()
+        .context("starting the keyframe studies' threads")?;
+    pool.install(|| run_studies(spec, reuse, bars, stop))
+}
+
+/// Lowers the calling thread's CPU priority to the least (on Linux the
+/// nice value is a thread's own). A thread left at its priority only
+/// competes harder for the cores, so a refusal is not an error.
+#[cfg(target_os = "linux")]
+fn lowest_cpu_priority() {
+    // SAFETY: setpriority reads its three integers and nothing else; with
+    // PRIO_PROCESS and 0 it changes the calling thread alone.
+    let _ = unsafe { libc::setpriority(libc::PRIO_PROCESS, 0, 19) };
+}
+
+#[cfg(not(target_os = "linux"))]
+fn lowest_cpu_priority() {}
 
 /// Writes each study's rate–distortion figure into `<out>/graphs/`, but
 /// for those `reuse` finds up to date.

@@ -382,6 +382,25 @@ fn a_studys_uniform_schedule_has_the_closest_key_count() {
     }
 }
 
+#[test]
+fn a_study_asked_to_stop_ends_with_stopped_and_one_not_asked_runs_to_the_end() {
+    use mocap_interp::adaptive::{StudyWatch, keyframe_study_with_progress};
+    use std::sync::atomic::AtomicBool;
+    let (skeleton, motion) = (tiny_skeleton(), wiggly_motion(40, 7));
+    let progress = indicatif::ProgressBar::hidden();
+    let study = |stop: bool| {
+        let watch = StudyWatch {
+            progress: &progress,
+            stop: &AtomicBool::new(stop),
+        };
+        keyframe_study_with_progress(&skeleton, &motion, &Scheme::ALL, &[6], &[2.0], watch)
+    };
+    assert!(matches!(study(true), Err(SelectionError::Stopped)));
+    let done = study(false).expect("the study runs");
+    assert_eq!(done.points.len() + done.bounds.len(), 2 * Scheme::ALL.len());
+    assert_eq!(progress.position(), 2 * Scheme::ALL.len() as u64);
+}
+
 // ---- Exact selection (issue 21): brute force, never worse than the local
 // search, and the bound checked by the independent Python forward kinematics.
 
