@@ -274,11 +274,23 @@ impl<'a> Problem<'a> {
         if end - start < 2 {
             return Vec::new();
         }
+        let frames: Vec<usize> = (start + 1..end).collect();
+        self.frame_errors(keys, segment, &frames)
+    }
+
+    /// The errors of `frames`, strictly inside segment `segment` of `keys`
+    /// (increasing key frames): each the same as [`Problem::segment_errors`]
+    /// gives it.
+    pub fn frame_errors(
+        &self,
+        keys: &[usize],
+        segment: usize,
+        frames: &[usize],
+    ) -> Vec<FrameError> {
         let reach = self.scheme.reach();
         let first = segment.saturating_sub(reach);
         let last = (segment + 1 + reach).min(keys.len() - 1);
-        let frames: Vec<usize> = (start + 1..end).collect();
-        self.window_errors(&keys[first..=last], segment - first, &frames)
+        self.window_errors(&keys[first..=last], segment - first, frames)
     }
 
     /// The errors of `frames` (strictly between `start` and `end`) when
