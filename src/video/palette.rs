@@ -141,8 +141,9 @@ impl ScenePalette {
             | ((pixel[1] as usize >> 3) << 5)
             | (pixel[2] as usize >> 3);
         if self.cache[key] == u16::MAX {
-            // The cell's centre decides for every colour in it.
-            let centre = [pixel[0] | 4, pixel[1] | 4, pixel[2] | 4];
+            // The cell's centre decides for every colour in it, whichever
+            // colour of the cell came first.
+            let centre = pixel.map(|channel| (channel & !7) | 4);
             self.cache[key] = self.nearest(centre);
         }
         self.cache[key] as u8
@@ -198,5 +199,22 @@ mod tests {
             .collect();
         assert_eq!(indices, one_by_one);
         assert!(ScenePalette::new().indices(&[]).is_empty());
+    }
+
+    #[test]
+    fn a_colours_index_does_not_depend_on_the_colours_looked_up_before() {
+        // Every colour of a few cells (8 values a channel), in two orders:
+        // the first colour of a cell to be looked up must not decide the
+        // cell's index for the others (frames are written by two threads,
+        // each with its own cache, in no fixed order).
+        let colours: Vec<u8> = [0u8, 96, 200]
+            .iter()
+            .flat_map(|&base| (0..8u8).flat_map(move |low| [base + low, 120 + low, 64 + 7 - low]))
+            .collect();
+        let reversed: Vec<u8> = colours.chunks_exact(3).rev().flatten().copied().collect();
+        let forward = ScenePalette::new().indices(&colours);
+        let mut backward = ScenePalette::new().indices(&reversed);
+        backward.reverse();
+        assert_eq!(forward, backward);
     }
 }
