@@ -39,7 +39,7 @@ use crate::render::{
     SharedFrame,
 };
 use crate::skeleton::Skeleton;
-use caption::{Span, TEXT, draw_caption, input_colour, interpolated_colour};
+use caption::{Captioner, Span, TEXT, input_colour, interpolated_colour};
 use palette::ScenePalette;
 use view::{Poser, head_joint, scene_view};
 
@@ -187,6 +187,14 @@ type Mp4Queues = Vec<Option<SyncSender<Composed>>>;
 /// A rendered picture for the PNG writers: which video, which of its frames.
 type Picture = (usize, usize, Vec<u8>);
 
+/// What one PNG writer keeps from picture to picture: the palette's colour
+/// cache and the captions' rasterised spans.
+#[derive(Default)]
+struct WriterCaches {
+    palette: ScenePalette,
+    captioner: Captioner,
+}
+
 /// Composes (caption) and writes PNGs as pictures arrive, each into its
 /// video's partial folder (messages name the final one); forwards each
 /// composed frame to its video's MP4 encoder if there is one. Returns the
@@ -198,7 +206,7 @@ fn png_stage(
     pictures: &Mutex<Receiver<Picture>>,
     stop: &AtomicBool,
 ) -> Result<Vec<u64>> {
-    let mut palette = ScenePalette::new();
+    let mut kept = WriterCaches::default();
     let mut bytes = vec![0u64; lanes.len()];
     loop {
         // Take the next picture; the lock is held only while waiting for it.
@@ -217,7 +225,7 @@ fn png_stage(
             lane,
             to_mp4[video].as_ref(),
             size,
-            &mut palette,
+            &mut kept,
             (index, &rgba),
         );
         match written {
@@ -249,7 +257,7 @@ fn write_png(
     lane: &VideoLane<'_, '_>,
     to_mp4: Option<&SyncSender<Composed>>,
     size: (u32, u32),
-    palette: &mut ScenePalette,
+    kept: &mut WriterCaches,
     (index, rgba): (usize, &[u8]),
 ) -> Result<u64> {
     let frame = lane.request.frames[index];
@@ -260,11 +268,13 @@ fn write_png(
         ),
         None => {
             let mut rgb = rgba_to_rgb(rgba);
-            draw_caption(&mut rgb, size, &caption_lines(lane.request, frame))?;
+            kept.captioner
+                .draw(&mut rgb, size, &caption_lines(lane.request, frame))?;
             (rgb, size)
         }
     };
-    let png = palette
+    let png = kept
+        .palette
         .encode_png(&rgb, size.0, size.1)
         .context("encoding a frame PNG")?;
     let name = frame_file_name(frame);
