@@ -187,8 +187,8 @@ type Mp4Queues = Vec<Option<SyncSender<Composed>>>;
 /// A rendered picture for the PNG writers: which video, which of its frames.
 type Picture = (usize, usize, Vec<u8>);
 
-/// What one PNG writer keeps from picture to picture: the palette's colour
-/// cache and the captions' rasterised spans.
+/// What one PNG writer keeps from picture to picture: the palette and the
+/// captions' rasterised spans.
 #[derive(Default)]
 struct WriterCaches {
     palette: ScenePalette,

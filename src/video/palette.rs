@@ -1,8 +1,10 @@
 //! Small PNGs for rendered frames: every pixel is mapped to a fixed scene
 //! palette (greys for ground, sky, shadows and text; a shade ramp for each
 //! skeleton colour), which makes the frame an exact 8-bit indexed image. That
-//! compresses to about a third of the RGB PNG, and a 32768-entry cache makes
-//! the mapping cost well under a millisecond per frame.
+//! compresses to about a third of the RGB PNG. A table of the nearest
+//! palette colour for each 15-bit colour (5 bits a channel, the cell's centre
+//! deciding), made once per process (about 15 ms), makes the mapping a
+//! lookup a pixel: 0.32 ms for a rendered 640×480 frame (2-core EPYC).
 
 use crate::render::{INPUT_STYLE, INTERPOLATED_STYLE};
 
@@ -18,20 +20,32 @@ const SHADE_SPAN: f32 = 1.6;
 /// fastest (0.19 ms with the Sub filter) but 1.33× the size.
 const DEFLATE_LEVEL: u8 = 2;
 
-/// Pixels compared at once by [`ScenePalette::indices`].
-const RUN: usize = 8;
-
-/// The last colour looked up, repeated over [`RUN`] pixels, and its index.
-struct Last {
-    repeated: [u8; 3 * RUN],
-    index: u8,
-}
-
-/// The fixed palette and its colour cache.
+/// The fixed palette.
 pub struct ScenePalette {
     colours: Vec<[u8; 3]>,
-    /// Palette index per 15-bit colour (5 bits a channel), `u16::MAX` = not yet known.
-    cache: Vec<u16>,
+}
+
+/// Colour cells: 5 bits a channel.
+const CELLS: usize = 1 << 15;
+
+/// The cell of an RGB8 colour.
+fn cell(pixel: &[u8; 3]) -> usize {
+    ((pixel[0] as usize >> 3) << 10) | ((pixel[1] as usize >> 3) << 5) | (pixel[2] as usize >> 3)
+}
+
+/// The palette index of every cell: that of the colour nearest the cell's
+/// centre.
+fn cell_indices() -> &'static [u8; CELLS] {
+    static TABLE: std::sync::OnceLock<Box<[u8; CELLS]>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let palette = ScenePalette::new();
+        let mut table = Box::new([0u8; CELLS]);
+        for (index, slot) in table.iter_mut().enumerate() {
+            let channel = |shift: usize| ((((index >> shift) & 31) as u8) << 3) | 4;
+            *slot = palette.nearest([channel(10), channel(5), channel(0)]);
+        }
+        table
+    })
 }
 
 fn shade_ramp(base: [f32; 3]) -> impl Iterator<Item = [u8; 3]> {
@@ -66,17 +80,14 @@ impl ScenePalette {
             .chain(shade_ramp(INTERPOLATED_STYLE.colour))
             .collect();
         debug_assert!(colours.len() <= 256);
-        ScenePalette {
-            colours,
-            cache: vec![u16::MAX; 1 << 15],
-        }
+        ScenePalette { colours }
     }
 
     pub fn colours(&self) -> &[[u8; 3]] {
         &self.colours
     }
 
-    fn nearest(&self, pixel: [u8; 3]) -> u16 {
+    fn nearest(&self, pixel: [u8; 3]) -> u8 {
         let distance = |colour: &[u8; 3]| -> i32 {
             (0..3)
                 .map(|channel| {
@@ -91,67 +102,20 @@ impl ScenePalette {
             .enumerate()
             .min_by_key(|(_, colour)| distance(colour))
             .expect("the palette is not empty");
-        index as u16
+        index as u8
     }
 
-    /// Palette indices of RGB8 pixels. Most of a frame comes in runs of one
-    /// colour (sky, ground, the inside of a bone: about 30 pixels a run), so
-    /// pixels are taken [`RUN`] at a time, and a group that repeats the last
-    /// colour takes its index without a lookup.
-    pub fn indices(&mut self, rgb: &[u8]) -> Vec<u8> {
-        let mut indices = vec![0u8; rgb.len() / 3];
-        let Some(first) = rgb.first_chunk::<3>() else {
-            return indices;
-        };
-        let mut last = self.last(*first);
-        let (groups, _) = rgb.as_chunks::<{ 3 * RUN }>();
-        for (slots, pixels) in indices.chunks_exact_mut(RUN).zip(groups) {
-            if *pixels == last.repeated {
-                slots.fill(last.index);
-            } else {
-                self.index_each(slots, pixels, &mut last);
-            }
-        }
-        let whole = indices.len() / RUN * RUN;
-        self.index_each(&mut indices[whole..], &rgb[whole * 3..], &mut last);
-        indices
-    }
-
-    /// Indices of `pixels` one by one into `slots`, keeping `last` current.
-    fn index_each(&mut self, slots: &mut [u8], pixels: &[u8], last: &mut Last) {
-        for (slot, pixel) in slots.iter_mut().zip(pixels.chunks_exact(3)) {
-            if *pixel != last.repeated[..3] {
-                *last = self.last([pixel[0], pixel[1], pixel[2]]);
-            }
-            *slot = last.index;
-        }
-    }
-
-    /// `colour` as the last colour looked up.
-    fn last(&mut self, colour: [u8; 3]) -> Last {
-        Last {
-            repeated: std::array::from_fn(|byte| colour[byte % 3]),
-            index: self.index_of(colour),
-        }
-    }
-
-    /// The palette index of one colour, through the cache.
-    fn index_of(&mut self, pixel: [u8; 3]) -> u8 {
-        let key = ((pixel[0] as usize >> 3) << 10)
-            | ((pixel[1] as usize >> 3) << 5)
-            | (pixel[2] as usize >> 3);
-        if self.cache[key] == u16::MAX {
-            // The cell's centre decides for every colour in it, whichever
-            // colour of the cell came first.
-            let centre = pixel.map(|channel| (channel & !7) | 4);
-            self.cache[key] = self.nearest(centre);
-        }
-        self.cache[key] as u8
+    /// Palette indices of RGB8 pixels: each that of the nearest palette
+    /// colour to the centre of its cell.
+    pub fn indices(&self, rgb: &[u8]) -> Vec<u8> {
+        let table = cell_indices();
+        let (pixels, _) = rgb.as_chunks::<3>();
+        pixels.iter().map(|pixel| table[cell(pixel)]).collect()
     }
 
     /// Encodes RGB8 pixels as an indexed PNG in this palette.
     pub fn encode_png(
-        &mut self,
+        &self,
         rgb: &[u8],
         width: u32,
         height: u32,
@@ -178,7 +142,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn pixels_in_runs_get_the_index_each_would_get_alone() {
+    fn a_pictures_indices_are_those_of_its_pixels_alone() {
         // Runs of 1 to 19 pixels of colours all over the cube, 1,003 pixels
         // in all (not a whole number of groups).
         let mut rgb = Vec::new();
@@ -192,7 +156,7 @@ mod tests {
         }
         rgb.truncate(3 * 1003);
         let indices = ScenePalette::new().indices(&rgb);
-        let mut alone = ScenePalette::new();
+        let alone = ScenePalette::new();
         let one_by_one: Vec<u8> = rgb
             .chunks_exact(3)
             .map(|pixel| alone.indices(pixel)[0])
@@ -205,8 +169,8 @@ mod tests {
     fn a_colours_index_does_not_depend_on_the_colours_looked_up_before() {
         // Every colour of a few cells (8 values a channel), in two orders:
         // the first colour of a cell to be looked up must not decide the
-        // cell's index for the others (frames are written by two threads,
-        // each with its own cache, in no fixed order).
+        // cell's index for the others (frames are written by two threads in
+        // no fixed order, and two runs must write the same PNGs).
         let colours: Vec<u8> = [0u8, 96, 200]
             .iter()
             .flat_map(|&base| (0..8u8).flat_map(move |low| [base + low, 120 + low, 64 + 7 - low]))
