@@ -203,7 +203,8 @@ fn run_locked(
         reuse: &reuse,
         interpolations: &interpolations,
     };
-    outcome.studies = run.front_with_studies(&mut outcome, &mut times, progress)?;
+    let (studies, figures) = run.front_with_studies(&mut outcome, &mut times, progress)?;
+    outcome.studies = studies;
     for study in &outcome.studies {
         progress.line(&match study.reused {
             true => format!("  reused the results of keyframe study '{}'", study.name),
@@ -218,9 +219,9 @@ fn run_locked(
     if options.runs(Stage::Graphs) {
         run.study_figures(&mut outcome, progress)?;
     }
-    if options.runs(Stage::Report) {
+    if let Some(figures) = figures {
         run.earlier_outputs(&mut outcome);
-        run.report(&mut outcome, &mut times, progress)?;
+        run.report(&mut outcome, &mut times, progress, figures)?;
     }
     outcome.stages = times;
     Ok(outcome)
@@ -240,6 +241,11 @@ fn cases_for(spec: &Spec, options: &RunOptions) -> Vec<AnalysisCase> {
         cases.extend(spec.video_cases());
     }
     cases
+}
+
+/// The report's figures, made in front of the keyframe studies.
+struct Figures {
+    errors: Vec<crate::analysis::ErrorFigures>,
 }
 
 /// What every stage of a run reads.
@@ -268,16 +274,18 @@ impl Stages<'_> {
         shown && !self.spec.studies.is_empty()
     }
 
-    /// The graphs and the videos in front, the keyframe studies in the
-    /// background meanwhile ([`run_studies_beside`]); the studies' results
-    /// once all are done. A failure in front stops the studies at their next
-    /// case, and it is the error returned.
+    /// The graphs, the videos and the report's figures in front, the
+    /// keyframe studies in the background meanwhile
+    /// ([`run_studies_beside`]); the studies' results and the report's
+    /// figures (when the run writes the report) once all are done. A failure
+    /// in front stops the studies at their next case, and it is the error
+    /// returned.
     fn front_with_studies(
         &self,
         outcome: &mut RunOutcome,
         times: &mut Vec<StageTime>,
         progress: &mut impl Progress,
-    ) -> Result<Vec<StudyOutput>> {
+    ) -> Result<(Vec<StudyOutput>, Option<Figures>)> {
         let (spec, reuse) = (self.spec, self.reuse);
         let bars: Vec<_> = match self.runs_studies() {
             true => spec
@@ -313,28 +321,32 @@ impl Stages<'_> {
             });
             (studies, front)
         });
-        front?;
+        let figures = front?;
         let Some((studies, own)) = studies else {
-            return Ok(Vec::new());
+            return Ok((Vec::new(), figures));
         };
         times.extend(own);
-        studies
+        Ok((studies?, figures))
     }
 
-    /// The stages made in front of the studies: the graphs and the videos.
+    /// The stages made in front of the studies: the graphs, the videos and
+    /// the report's figures (when the run writes the report).
     fn front(
         &self,
         outcome: &mut RunOutcome,
         times: &mut Vec<StageTime>,
         progress: &mut impl Progress,
-    ) -> Result<()> {
+    ) -> Result<Option<Figures>> {
         if self.options.runs(Stage::Graphs) {
             self.graphs(outcome, times, progress)?;
         }
         if self.runs_videos() {
             self.videos(outcome, times, progress)?;
         }
-        Ok(())
+        if !self.options.runs(Stage::Report) {
+            return Ok(None);
+        }
+        self.report_figures(outcome, times, progress).map(Some)
     }
 
     /// Whether the run renders the videos.
@@ -398,19 +410,18 @@ impl Stages<'_> {
         }
     }
 
-    /// Error figures, timings, the summary charts, the thumbnails and the
-    /// written report.
-    fn report(
+    /// The report's figures: the error figures, the summary charts, the
+    /// thumbnails and the strips (none needs the keyframe studies).
+    fn report_figures(
         &self,
         outcome: &mut RunOutcome,
         times: &mut Vec<StageTime>,
         progress: &mut impl Progress,
-    ) -> Result<()> {
+    ) -> Result<Figures> {
         let (spec, out) = (self.spec, self.options.out.as_path());
         let errors = timed("error figures", times, || {
             Ok(analyse(spec, self.interpolations))
         })?;
-        let timings = timed("timing", times, || time_schemes(spec))?;
         let headlines = headlines(spec, &errors);
         let force = self.options.force;
         outcome.charts = timed("summary charts", times, || {
@@ -426,6 +437,21 @@ impl Stages<'_> {
             }
         }
         outcome.thumbnails = self.thumbnails(&errors, &headlines, times, progress)?;
+        Ok(Figures { errors })
+    }
+
+    /// The timings and the written report, from the report's `figures`.
+    /// The timings are taken once nothing else runs (the studies are done),
+    /// so that no other work disturbs them.
+    fn report(
+        &self,
+        outcome: &mut RunOutcome,
+        times: &mut Vec<StageTime>,
+        progress: &mut impl Progress,
+        Figures { errors }: Figures,
+    ) -> Result<()> {
+        let (spec, out) = (self.spec, self.options.out.as_path());
+        let timings = timed("timing", times, || time_schemes(spec))?;
         // The report lists the stages before it (its own time is printed below).
         let stages = times.clone();
         let report = Report::build(
