@@ -575,10 +575,11 @@ fn run_pipeline(
         let mp4_workers: Vec<_> = requests
             .iter()
             .zip(mp4_queues)
-            .map(|(request, queue)| {
+            .enumerate()
+            .map(|(video, (request, queue))| {
                 let fps = mp4_frames_per_second(&request.frames, request.motion_fps);
                 queue.map(|queue| {
-                    scope.spawn(move || {
+                    spawn_named(scope, format!("mp4-{video}"), move || {
                         let encoded = mp4_stage(size, fps, queue);
                         stop.fetch_or(encoded.is_err(), Ordering::Relaxed);
                         encoded
@@ -587,9 +588,11 @@ fn run_pipeline(
             })
             .collect();
         let png_workers: Vec<_> = (0..PNG_WRITERS)
-            .map(|_| {
+            .map(|writer| {
                 let (pictures, to_mp4) = (Arc::clone(&png_pictures), to_mp4.clone());
-                scope.spawn(move || png_stage(lanes, to_mp4, size, &pictures, stop))
+                spawn_named(scope, format!("png-{writer}"), move || {
+                    png_stage(lanes, to_mp4, size, &pictures, stop)
+                })
             })
             .collect();
         // The writers alone hold the queues now: each closes when they stop.
@@ -626,6 +629,20 @@ fn run_pipeline(
             None => Ok((png_bytes, mp4s)),
         }
     })
+}
+
+/// Starts a pipeline stage on a thread of its own, named for profilers
+/// and debuggers (`png-0`, `mp4-2`).
+fn spawn_named<'scope, T: Send + 'scope>(
+    scope: &'scope std::thread::Scope<'scope, '_>,
+    name: String,
+    stage: impl FnOnce() -> Result<T> + Send + 'scope,
+) -> std::thread::ScopedJoinHandle<'scope, Result<T>> {
+    let builder = std::thread::Builder::new().name(name);
+    match builder.spawn_scoped(scope, stage) {
+        Ok(handle) => handle,
+        Err(error) => scope.spawn(move || Err(anyhow!("a video thread could not start: {error}"))),
+    }
 }
 
 /// What a frame folder may hold, for messages.
