@@ -189,6 +189,23 @@ impl Problem<'_> {
         if is_exact(self.scheme) {
             return self.exact(budget);
         }
+        let key = self.search_key(budget);
+        let (keys, proof) = shared::shared::<SelectionError>(key, || {
+            let chosen = self.select_by_local_searches(budget)?;
+            Ok((chosen.keys.frames().to_vec(), chosen.proof))
+        })?;
+        Schedule::new(self, keys).selection(proof)
+    }
+
+    /// What a selection of this problem for `budget` is shared by.
+    fn search_key(&self, budget: Budget) -> shared::SearchKey {
+        let input = self.input_fingerprint();
+        shared::SearchKey::new(input, self.scheme, budget, self.work_limit)
+    }
+
+    /// [`Problem::select`] for a scheme that is not exact: the local
+    /// searches, from the end frames and from the seeds.
+    fn select_by_local_searches(&self, budget: Budget) -> Result<Selection, SelectionError> {
         let Some(linear) = self.exact_counterpart() else {
             return self.local_search(budget, None).selection(Proof::Heuristic);
         };
@@ -269,9 +286,8 @@ impl Problem<'_> {
     /// [`least_squares`]), searched
     /// once per process for the same input, scheme and budget ([`shared`]).
     fn exact(&self, budget: Budget) -> Result<Selection, SelectionError> {
-        let input = self.input_fingerprint();
-        let key = shared::SearchKey::new(input, self.scheme, budget, self.work_limit);
-        let (keys, proof) = shared::shared(key, || self.exact_keys(budget));
+        let key = self.search_key(budget);
+        let (keys, proof) = shared::shared::<SelectionError>(key, || Ok(self.exact_keys(budget)))?;
         Schedule::new(self, keys).selection(proof)
     }
 

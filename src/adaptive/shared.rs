@@ -1,15 +1,17 @@
-//! Exact searches shared within a process. The same motion, scheme and
+//! Key selections shared within a process. The same motion, scheme and
 //! budget always give the same keys, and a report asks for the same ones
-//! more than once: an `[[analysis]]` with adaptive keys and a keyframe
-//! study at the same count, a graph's adaptive curve, and each smooth
-//! scheme's seed (its exact counterpart's keys). So each exact search runs
-//! once; a caller that asks while another is still at the same search
-//! runs it too rather than wait (waiting inside rayon's pool could block a
-//! worker that the other search needs), and both get the same keys.
+//! more than once: an `[[analysis]]` with adaptive keys, a video's adaptive
+//! keys and a keyframe study at the same count, a graph's adaptive curve,
+//! and each smooth scheme's seed (its exact counterpart's keys). So each
+//! selection, exact or by local search, runs once; a caller that asks
+//! while another is still at the same selection runs it too rather than
+//! wait (waiting inside rayon's pool could block a worker that the other
+//! needs), and both get the same keys.
 //!
-//! A search is known by a fingerprint of what it reads (every input joint
-//! position and every channel value, bit for bit, with the frame and point
-//! counts and the length unit), the scheme, the budget and the work limit.
+//! A selection is known by a fingerprint of what it reads (every input
+//! joint position and every channel value, bit for bit, with the frame and
+//! point counts and the length unit), the scheme, the budget and the work
+//! limit.
 
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
@@ -54,7 +56,7 @@ pub(super) fn fingerprint(values: impl IntoIterator<Item = f64>, counts: &[usize
     hasher.finish()
 }
 
-/// Each search done: its keys and what is proven of them.
+/// Each selection done: its keys and what is proven of them.
 type Searches = HashMap<SearchKey, (Vec<usize>, Proof)>;
 
 fn locked() -> std::sync::MutexGuard<'static, Searches> {
@@ -66,16 +68,17 @@ fn locked() -> std::sync::MutexGuard<'static, Searches> {
 }
 
 /// The keys and proof of the search `key`: from an earlier caller, or from
-/// `search` now (the lock is not held while it runs).
-pub(super) fn shared(
+/// `search` now (the lock is not held while it runs; a search that fails
+/// is not kept).
+pub(super) fn shared<E>(
     key: SearchKey,
-    search: impl FnOnce() -> (Vec<usize>, Proof),
-) -> (Vec<usize>, Proof) {
+    search: impl FnOnce() -> Result<(Vec<usize>, Proof), E>,
+) -> Result<(Vec<usize>, Proof), E> {
     if let Some(found) = locked().get(&key) {
-        return found.clone();
+        return Ok(found.clone());
     }
-    let found = search();
-    locked().entry(key).or_insert(found).clone()
+    let found = search()?;
+    Ok(locked().entry(key).or_insert(found).clone())
 }
 
 /// Forgets every shared search: the next one of each runs again (to

@@ -8,7 +8,9 @@ use std::path::Path;
 
 use crate::util::*;
 use glam::{DMat3, DVec3};
-use mocap_interp::adaptive::{Budget, Problem, Proof, SelectionError, evenly_spread, select_keys};
+use mocap_interp::adaptive::{
+    Budget, Problem, Proof, SelectionError, evenly_spread, forget_shared_searches, select_keys,
+};
 use mocap_interp::formats::read_amc;
 use mocap_interp::{Keyframes, Motion, Scheme, Skeleton, interpolate};
 use proptest::prelude::*;
@@ -219,6 +221,40 @@ fn the_work_limit_decides_whether_k_keys_are_exact_and_is_part_of_a_shared_searc
             .unwrap();
         assert_eq!(exact.proof, Proof::Optimal, "{scheme}");
         assert!(exact.rms_cm <= heuristic.rms_cm + 1e-12, "{scheme}");
+    }
+}
+
+/// A smooth scheme's selection is shared within the process too, and each
+/// scheme gets its own: asked again for the same motion and budget, each
+/// scheme's keys are those it chose when nothing was shared.
+#[test]
+fn a_smooth_schemes_shared_selection_is_its_own() {
+    let skeleton = tiny_skeleton();
+    let motion = wiggly_motion(40, 5);
+    let smooth = [Scheme::BezierEuler, Scheme::BezierSlerp, Scheme::Squad];
+    let select = |scheme| {
+        let selection = Problem::new(&skeleton, &motion, scheme)
+            .select(Budget::Keys(7))
+            .unwrap();
+        (selection.keys.frames().to_vec(), selection.rms_cm)
+    };
+    let alone: Vec<_> = smooth
+        .iter()
+        .map(|&scheme| {
+            forget_shared_searches();
+            select(scheme)
+        })
+        .collect();
+    assert!(
+        alone.windows(2).any(|pair| pair[0].0 != pair[1].0),
+        "the schemes choose different keys here, so a mix-up would show"
+    );
+    forget_shared_searches();
+    for &scheme in &smooth {
+        select(scheme);
+    }
+    for (&scheme, alone) in smooth.iter().zip(&alone) {
+        assert_eq!(&select(scheme), alone, "{scheme}");
     }
 }
 
