@@ -2,10 +2,9 @@
 //! its rate–distortion figure, `<out>/graphs/<name>.{png,svg,csv}`.
 
 use std::path::Path;
+use std::sync::atomic::AtomicBool;
 
 use anyhow::{Context, Result};
-
-use std::sync::atomic::AtomicBool;
 
 use crate::adaptive::{StudyResult, StudyWatch, keyframe_study_with_progress};
 use crate::output::write_bytes_atomically;
