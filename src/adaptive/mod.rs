@@ -183,18 +183,26 @@ impl Problem<'_> {
     /// Chooses keys within `budget`, as [`select_keys`] does: exactly where
     /// [`is_exact`] holds; for other schemes, the local search from both
     /// today's start and the exact keys of their linear counterpart, the
-    /// better of the two.
+    /// better of the two. Each selection runs once per process for the same
+    /// input, scheme, budget and work limit ([`shared`]); a later one takes
+    /// its keys.
     pub fn select(&self, budget: Budget) -> Result<Selection, SelectionError> {
         check_budget(self.frame_count(), budget)?;
         if is_exact(self.scheme) {
             return self.exact(budget);
         }
         let key = self.search_key(budget);
+        let mut made_now = None;
         let (keys, proof) = shared::shared::<SelectionError>(key, || {
             let chosen = self.select_by_local_searches(budget)?;
-            Ok((chosen.keys.frames().to_vec(), chosen.proof))
+            let found = (chosen.keys.frames().to_vec(), chosen.proof);
+            made_now = Some(chosen);
+            Ok(found)
         })?;
-        Schedule::new(self, keys).selection(proof)
+        match made_now {
+            Some(chosen) => Ok(chosen),
+            None => Schedule::new(self, keys).selection(proof),
+        }
     }
 
     /// What a selection of this problem for `budget` is shared by.
