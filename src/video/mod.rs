@@ -578,15 +578,16 @@ fn run_pipeline(
             .enumerate()
             .map(|(video, (request, queue))| {
                 let fps = mp4_frames_per_second(&request.frames, request.motion_fps);
-                queue.map(|queue| {
+                let encoder = queue.map(|queue| {
                     spawn_named(scope, format!("mp4-{video}"), move || {
                         let encoded = mp4_stage(size, fps, queue);
                         stop.fetch_or(encoded.is_err(), Ordering::Relaxed);
                         encoded
                     })
-                })
+                });
+                encoder.transpose()
             })
-            .collect();
+            .collect::<Result<_>>()?;
         let png_workers: Vec<_> = (0..PNG_WRITERS)
             .map(|writer| {
                 let (pictures, to_mp4) = (Arc::clone(&png_pictures), to_mp4.clone());
@@ -594,7 +595,7 @@ fn run_pipeline(
                     png_stage(lanes, to_mp4, size, &pictures, stop)
                 })
             })
-            .collect();
+            .collect::<Result<_>>()?;
         // The writers alone hold the queues now: each closes when they stop.
         drop((png_pictures, to_mp4));
         let rendered = renderer.render_shared(frames, |index, pictures| {
@@ -632,17 +633,17 @@ fn run_pipeline(
 }
 
 /// Starts a pipeline stage on a thread of its own, named for profilers
-/// and debuggers (`png-0`, `mp4-2`).
+/// and debuggers (`png-0`, `mp4-2`); an error if the system has no thread
+/// to give (the stages already started stop once their queues close).
 fn spawn_named<'scope, T: Send + 'scope>(
     scope: &'scope std::thread::Scope<'scope, '_>,
     name: String,
     stage: impl FnOnce() -> Result<T> + Send + 'scope,
-) -> std::thread::ScopedJoinHandle<'scope, Result<T>> {
-    let builder = std::thread::Builder::new().name(name);
-    match builder.spawn_scoped(scope, stage) {
-        Ok(handle) => handle,
-        Err(error) => scope.spawn(move || Err(anyhow!("a video thread could not start: {error}"))),
-    }
+) -> Result<std::thread::ScopedJoinHandle<'scope, Result<T>>> {
+    let builder = std::thread::Builder::new().name(name.clone());
+    builder
+        .spawn_scoped(scope, stage)
+        .with_context(|| format!("starting the video thread {name}"))
 }
 
 /// What a frame folder may hold, for messages.

@@ -144,7 +144,8 @@ mod tests {
     #[test]
     fn a_pictures_indices_are_those_of_its_pixels_alone() {
         // Runs of 1 to 19 pixels of colours all over the cube, 1,003 pixels
-        // in all (not a whole number of groups).
+        // in all: a lookup that carried anything from pixel to pixel (the
+        // last colour, a group of pixels) would show here.
         let mut rgb = Vec::new();
         let mut state = 12345u32;
         while rgb.len() < 3 * 1003 {
