@@ -597,10 +597,8 @@ impl<'p> Schedule<'p> {
             // Most removals leave the dropped key's own frame over the
             // bound (97% of those tried on the martial arts within 2 cm),
             // and that one frame is enough to say so.
-            let [alone] = self.problem.frame_errors(&keys, index - 1, &[frame])[..] else {
-                unreachable!("one frame asked, one error")
-            };
-            if alone.max > bound {
+            let alone = self.problem.frame_errors(&keys, index - 1, &[frame]);
+            if alone.first().is_some_and(|error| error.max > bound) {
                 index += 1;
                 continue;
             }
