@@ -312,6 +312,12 @@ impl SlerpArc {
         2.0 * self.theta * self.laps
     }
 
+    /// The arc's angle θ between the two 4-vectors with its sine and
+    /// cosine, where it is one lap (not a half turn walked as two).
+    pub fn angle(&self) -> Option<(f64, f64, f64)> {
+        (self.laps == 1.0).then_some((self.theta, self.sin_theta, self.cos_theta))
+    }
+
     /// The shorter arc: `to` is negated first when `from·to < 0`.
     pub fn new(from: DQuat, to: DQuat) -> SlerpArc {
         SlerpArc::plain(from, same_hemisphere(to, from))

@@ -15,6 +15,7 @@
 
 mod drift;
 mod pair;
+mod strided;
 
 use std::cell::Cell;
 
@@ -72,6 +73,9 @@ pub struct Scratch {
     fast_steps: Vec<f64>,
     fast_frames: Vec<DMat3>,
     fast_ends: Vec<DVec3>,
+    /// For the strided evaluation, every turn at the middle frame and its
+    /// steps of 1, 2, 4, … frames ([`strided`]).
+    strided: strided::Turns,
     /// The exact search's frames still to visit, as intervals in bisection
     /// order, and the batch it interpolates next.
     pub(super) bisection: std::collections::VecDeque<(usize, usize)>,
@@ -858,11 +862,10 @@ impl ArcKeys {
     fn new(from: DQuat, to: DQuat) -> ArcKeys {
         let arc = SlerpArc::new(from, to);
         let to = same_hemisphere(to, from);
-        let (half_cos, half_sin) = ((from + to).length(), (from - to).length());
-        let theta = 2.0 * half_sin.atan2(half_cos);
+        let half_cos = (from + to).length();
+        let (theta, sin_theta, cos_theta) = arc.angle().unwrap_or((0.0, 0.0, 1.0));
         // Far from SlerpArc's own special cases (nlerp, opposite keys).
         let regular = half_cos > 1e-6 && theta > 1e-6;
-        let (sin_theta, cos_theta) = theta.sin_cos();
         ArcKeys {
             arc,
             from,
@@ -887,6 +890,7 @@ impl ArcKeys {
 /// `m · M` for `M = R_third · R_second · R_first` (angles' sines and cosines
 /// by position in the axis order), one axis at a time; an axis that never
 /// turns is skipped.
+#[inline(always)]
 fn euler_turn(m: DMat3, angles: &[AngleKeys; 3], turns: &[Rotor]) -> DMat3 {
     let mut m = m;
     for k in (0..3).rev() {
@@ -898,6 +902,7 @@ fn euler_turn(m: DMat3, angles: &[AngleKeys; 3], turns: &[Rotor]) -> DMat3 {
 }
 
 /// `m · R_axis(θ)` from `(sin θ, cos θ)`: two columns mixed, one kept.
+#[inline(always)]
 fn axis_turn(m: DMat3, axis: Axis, (s, c): (f64, f64)) -> DMat3 {
     let (x, y, z) = (m.x_axis, m.y_axis, m.z_axis);
     match axis {

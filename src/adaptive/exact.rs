@@ -38,7 +38,7 @@
 
 use rayon::prelude::*;
 
-use super::evaluate::{FastCheck, Scratch};
+use super::evaluate::{FAST_MARGIN_CM, FastCheck, Scratch};
 use super::{FrameError, Problem};
 use crate::interpolation::Scheme;
 
@@ -243,6 +243,21 @@ pub(super) fn frames_within(
     }
 }
 
+/// [`frames_within`], screened first by the fast kernel ([`screen`]): the
+/// reference sums only the segments the screen cannot rule out.
+pub(super) fn screened_frames_within(
+    problem: &Problem<'_>,
+    start: usize,
+    end: usize,
+    limits: Limits,
+    scratch: &mut Scratch,
+) -> Option<FrameError> {
+    match screen(problem, (start, end), limits, scratch) {
+        Some(Screen::OverWorst | Screen::OverSquared { .. }) => None,
+        Some(Screen::Open) | None => frames_within(problem, start, end, limits, scratch),
+    }
+}
+
 /// A segment's evaluation so far: the first `visited` frames of its
 /// bisection order and their totals, and a lower bound on its whole summed
 /// squared error (at least `error.squared`).
@@ -331,7 +346,8 @@ pub(super) fn resume_within(
         if limits.squared.is_finite() {
             let drift = *drift.get_or_insert_with(|| problem.interpolated_drift(start, end));
             if let Some(drift) = drift {
-                let floor = unvisited_floor(problem, start, &intervals, &norms, drift);
+                let floor =
+                    unvisited_floor(problem, start, intervals.iter().copied(), &norms, drift);
                 done.floor = done.floor.max(done.error.squared + floor);
                 if done.floor > limits.squared {
                     break Stop::OverSquared;
@@ -348,6 +364,163 @@ pub(super) fn resume_within(
     stop
 }
 
+/// What the fast kernel tells of a segment before the reference sums it
+/// ([`screen`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Screen {
+    /// Some joint surely over the worst.
+    OverWorst,
+    /// The reference's summed squared error is surely over the limit: it is
+    /// at least `floor`.
+    OverSquared { floor: f64 },
+    /// Not ruled out: only the reference can tell.
+    Open,
+}
+
+/// The coarsest stride of [`screen`] is about this fraction of the
+/// segment (a power of two).
+const SCREEN_GRID: usize = 4;
+
+/// Screens segment (`start`, `end`) against `limits` by the fast kernel,
+/// before the reference sums it: the middle frame, then every frame a
+/// stride away from it, strides halving to 1. Each frame's reference error
+/// is bounded from below by the fast one less its margin
+/// ([`FAST_MARGIN_CM`] per point), and after each stride the frames not
+/// yet visited by the floor ([`unvisited_floor`]). Each point's distance at
+/// the middle frame, less the margin, goes to `scratch.middle`. `None`
+/// where there is no fast kernel.
+pub(super) fn screen(
+    problem: &Problem<'_>,
+    (start, end): (usize, usize),
+    limits: Limits,
+    scratch: &mut Scratch,
+) -> Option<Screen> {
+    let span = end - start;
+    if span < 2 || !problem.strided_begin(start, end, scratch) {
+        return (span < 2).then_some(Screen::Open);
+    }
+    let mut tally = ScreenTally::new(problem, (start, end), limits, scratch);
+    let middle = tally.middle;
+    let past = span.next_power_of_two();
+    problem.strided_errors(
+        (start, end),
+        (middle, past),
+        scratch,
+        |frame, error, scratch| tally.visit(problem, frame, error, scratch),
+    );
+    let coarsest = 1 << (span / SCREEN_GRID).max(1).ilog2();
+    let drift = problem.interpolated_drift(start, end);
+    let mut stride = coarsest;
+    while tally.verdict.is_none() {
+        // The frames on this stride's grid not on the coarser one's.
+        let on_grid = grid_first(start, middle, stride);
+        let (first, step) = match stride == coarsest {
+            true => (on_grid, stride),
+            false if ((middle - on_grid) / stride).is_multiple_of(2) => {
+                (on_grid + stride, 2 * stride)
+            }
+            false => (on_grid, 2 * stride),
+        };
+        problem.strided_errors(
+            (start, end),
+            (first, step),
+            scratch,
+            |frame, error, scratch| frame == middle || tally.visit(problem, frame, error, scratch),
+        );
+        if tally.verdict.is_some() || stride == 1 {
+            break;
+        }
+        if let Some(drift) = drift {
+            let visited = std::iter::once(start)
+                .chain((on_grid..end).step_by(stride))
+                .chain(std::iter::once(end));
+            let intervals = visited.clone().zip(visited.skip(1));
+            let floor = tally.sum + unvisited_floor(problem, start, intervals, &tally.norms, drift);
+            if surely_over(floor, limits.squared) {
+                tally.verdict = Some(Screen::OverSquared { floor });
+            }
+        }
+        stride /= 2;
+    }
+    scratch.norms = tally.norms;
+    scratch.middle = tally.middle_distances;
+    Some(tally.verdict.unwrap_or(Screen::Open))
+}
+
+/// What [`screen`] has found so far: the lower bounds on the reference's
+/// error distances of the frames visited, their sum of squares, and the
+/// verdict once there is one.
+struct ScreenTally {
+    start: usize,
+    middle: usize,
+    limits: Limits,
+    /// The fast kernel's allowance on a frame's error distance, cm.
+    slack: f64,
+    norms: Vec<f64>,
+    sum: f64,
+    middle_distances: Vec<f64>,
+    verdict: Option<Screen>,
+}
+
+impl ScreenTally {
+    fn new(
+        problem: &Problem<'_>,
+        (start, end): (usize, usize),
+        limits: Limits,
+        scratch: &mut Scratch,
+    ) -> ScreenTally {
+        let mut norms = std::mem::take(&mut scratch.norms);
+        norms.clear();
+        norms.resize(end - start + 1, 0.0);
+        ScreenTally {
+            start,
+            middle: (start + end) / 2,
+            limits,
+            slack: (problem.joints_per_frame() as f64).sqrt() * FAST_MARGIN_CM,
+            norms,
+            sum: 0.0,
+            middle_distances: std::mem::take(&mut scratch.middle),
+            verdict: None,
+        }
+    }
+
+    /// Adds the fast kernel's `error` at `frame`; whether to go on.
+    fn visit(
+        &mut self,
+        problem: &Problem<'_>,
+        frame: usize,
+        error: FrameError,
+        scratch: &Scratch,
+    ) -> bool {
+        if frame == self.middle {
+            problem.fast_distances(frame, scratch, &mut self.middle_distances);
+            for distance in &mut self.middle_distances {
+                *distance = (*distance - FAST_MARGIN_CM).max(0.0);
+            }
+        }
+        let norm = (error.squared.sqrt() - self.slack).max(0.0);
+        self.norms[frame - self.start] = norm;
+        self.sum += norm * norm;
+        if error.max > self.limits.worst + FAST_MARGIN_CM {
+            self.verdict = Some(Screen::OverWorst);
+        } else if surely_over(self.sum, self.limits.squared) {
+            self.verdict = Some(Screen::OverSquared { floor: self.sum });
+        }
+        self.verdict.is_none()
+    }
+}
+
+/// The first frame after `start` a multiple of `stride` from `middle`.
+fn grid_first(start: usize, middle: usize, stride: usize) -> usize {
+    middle - (middle - start - 1) / stride * stride
+}
+
+/// Whether a lower bound on a sum of squares is over `limit` by more than
+/// the rounding of the reference's own sum.
+fn surely_over(bound: f64, limit: f64) -> bool {
+    bound * (1.0 - 1e-12) > limit
+}
+
 /// A lower bound on the summed squared error of the frames inside the
 /// `intervals` still to visit (their ends visited, or keys). A frame's
 /// error distance differs from that of an end of its interval by at most
@@ -358,12 +531,12 @@ pub(super) fn resume_within(
 fn unvisited_floor(
     problem: &Problem<'_>,
     start: usize,
-    intervals: &std::collections::VecDeque<(usize, usize)>,
+    intervals: impl IntoIterator<Item = (usize, usize)>,
     norms: &[f64],
     drift: f64,
 ) -> f64 {
     let mut floor = 0.0;
-    for &(low, high) in intervals {
+    for (low, high) in intervals {
         let from_low = (norms[low - start] - FLOOR_MARGIN_CM).max(0.0);
         let from_high = (norms[high - start] - FLOOR_MARGIN_CM).max(0.0);
         if from_low == 0.0 && from_high == 0.0 {
@@ -827,4 +1000,61 @@ fn path_to(previous: &[usize], last: usize) -> Vec<usize> {
     }
     keys.reverse();
     keys
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::adaptive::evaluate::tests::{EXACT, dance};
+
+    /// The screen's verdicts, on segments of the dance of 2 to 120 frames
+    /// against limits from loose to tight, hold for the reference's sums:
+    /// a segment said over the worst has a joint over it, one said over
+    /// the limit sums to at least its floor and over the limit. And it
+    /// rules out some of each kind, so that it does work.
+    #[test]
+    fn the_screens_verdicts_hold_for_the_reference() {
+        let (skeleton, motion) = dance();
+        for scheme in EXACT {
+            let problem = Problem::new(&skeleton, &motion, scheme);
+            let mut scratch = problem.scratch();
+            let (mut over_worst, mut over_squared, mut open) = (0, 0, 0);
+            for start in (0..960).step_by(37) {
+                for span in [2, 3, 7, 16, 33, 64, 120] {
+                    let end = start + span;
+                    let frames: Vec<usize> = (start + 1..end).collect();
+                    let reference = problem.pair_errors(start, end, &frames);
+                    let squared: f64 = reference.iter().map(|error| error.squared).sum();
+                    let max = reference.iter().map(|error| error.max).fold(0.0, f64::max);
+                    for (worst, limit) in [(50.0, 1e5), (20.0, 3e3), (8.0, 300.0), (4.0, 30.0)] {
+                        let limits = Limits {
+                            worst,
+                            squared: limit,
+                        };
+                        let case =
+                            format!("{scheme} ({start}, {end}) within {worst} cm, {limit} cm²");
+                        match screen(&problem, (start, end), limits, &mut scratch) {
+                            Some(Screen::OverWorst) => {
+                                assert!(max > worst, "{case}: max {max}");
+                                over_worst += 1;
+                            }
+                            Some(Screen::OverSquared { floor }) => {
+                                assert!(
+                                    floor <= squared && squared > limit,
+                                    "{case}: {floor}, {squared}"
+                                );
+                                over_squared += 1;
+                            }
+                            Some(Screen::Open) => open += 1,
+                            None => panic!("{case}: no fast kernel"),
+                        }
+                    }
+                }
+            }
+            assert!(
+                over_worst > 50 && over_squared > 50 && open > 50,
+                "{scheme}: {over_worst} {over_squared} {open}"
+            );
+        }
+    }
 }

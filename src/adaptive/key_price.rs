@@ -20,21 +20,27 @@
 //!
 //! Each pass, at each frame: first the segment that ends the best path into
 //! the frame before, extended by one frame; then every segment already
-//! summed in full; then the others nearest first, in rounds of doubling
-//! size. A segment is left once its running sum (bisection order, frames
-//! added one by one), or that sum and the floor on the frames not yet
-//! summed, puts it over the best total so far; with linear Euler a segment
-//! not yet evaluated is first held against the last middle frame evaluated
-//! from its first key ([`Search::ruled_out_by_middle`]). What each
-//! segment's evaluation reached is kept from pass to pass and resumed where
-//! a later price asks for more, so the passes after the first mostly read
-//! sums they already have. A segment left lowers no total: the totals are
-//! those of the recurrence over every segment.
+//! summed in full; then all the others at once, in parallel, the threads
+//! sharing the least total found so far. A segment not yet evaluated is
+//! first held against the last middle frame evaluated from its first key
+//! (with linear Euler, [`Search::ruled_out_by_middle`]), then screened by
+//! the fast kernel ([`super::exact::screen`]), which rules most segments
+//! out without the reference; the reference sums only what the screen
+//! leaves open, until its running sum (bisection order), or that sum and
+//! the floor on the frames not yet summed, puts it over the best total so
+//! far. What each segment's evaluation reached is kept from pass to pass
+//! and resumed where a later price asks for more, so the passes after the
+//! first mostly read sums they already have. A segment left lowers no
+//! total, and the bound shared only falls, so the totals are those of the
+//! recurrence over every segment whatever the threads' order.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
 use super::Problem;
-use super::exact::{Limits, Partial, RootBound, Stop, resume_within};
+use super::exact::{Limits, Partial, RootBound, Screen, Stop, resume_within, screen};
 
 /// Passes (prices tried) at most before the search gives up.
 const MAX_PASSES: usize = 40;
@@ -171,6 +177,8 @@ struct Search<'p> {
     /// By first key, the last segment from it evaluated from its middle
     /// frame, with each point's distance there.
     middles: Vec<Option<Middle>>,
+    /// Scratch buffers, one for each thread of the pool.
+    scratches: Vec<Mutex<super::evaluate::Scratch>>,
 }
 
 /// A segment's end and each point's distance at its middle frame, cm: a
@@ -274,6 +282,9 @@ impl<'p> Search<'p> {
             limits,
             into,
             middles: vec![None; frames],
+            scratches: (0..rayon::current_num_threads().max(1))
+                .map(|_| Mutex::new(problem.scratch()))
+                .collect(),
         })
     }
 
@@ -322,15 +333,7 @@ impl<'p> Search<'p> {
                 best.offer(offer(entry, pass, price));
             }
         }
-        let mut first = 0;
-        let mut size = 4;
-        while first < entries.len() {
-            let last = (first + size).min(entries.len());
-            let some = &mut entries[first..last];
-            self.sum_within(end, some, (pass, price), &mut best, middles);
-            first = last;
-            size *= 2;
-        }
+        self.sum_within(end, entries, (pass, price), &mut best, middles);
         best
     }
 
@@ -339,9 +342,10 @@ impl<'p> Search<'p> {
     }
 
     /// Sums the `entries` that might still beat `best` (in parallel), as far
-    /// as needed to tell, and offers those summed in full. A segment not
-    /// yet evaluated is first held against the last middle frame evaluated
-    /// from its first key.
+    /// as needed to tell, and offers those summed in full. The threads
+    /// share the least total found so far, so each segment is held against
+    /// the best bound known when it starts (a bound only falls, and a
+    /// segment is left only when over it, so the order changes no total).
     fn sum_within(
         &self,
         end: usize,
@@ -350,50 +354,68 @@ impl<'p> Search<'p> {
         best: &mut Best,
         middles: &mut Vec<(usize, Middle)>,
     ) {
-        let current = *best;
-        let mut open: Vec<(usize, f64)> = Vec::new();
-        for (index, entry) in entries.iter_mut().enumerate() {
-            if entry.visited == OUT || self.complete(entry, end) {
-                continue;
-            }
-            let start = entry.start as usize;
-            let root = self.root.as_ref();
-            let known = entry
-                .floor
-                .max(root.map_or(0.0, |root| root.squared_sum(start, end)));
-            let from = pass.total[start];
-            if !from.is_finite() || from + known + price > current.total {
-                continue;
-            }
-            if entry.visited == 0 && self.ruled_out_by_middle(start, end) {
-                entry.visited = OUT;
-                continue;
-            }
-            let room = current.total - from - price;
-            let slack = ROUNDING * (current.total.abs() + from.abs() + price);
-            open.push((index, (room + slack).min(self.limits.squared)));
-        }
-        let summed: Vec<(usize, Entry, Option<Vec<f64>>)> = open
-            .par_iter()
-            .map_init(
-                || self.problem.scratch(),
-                |scratch, &(index, room)| {
-                    let entry = self.resume(entries[index], end, room, scratch);
-                    let middle = (!scratch.middle.is_empty()).then(|| scratch.middle.clone());
-                    (index, entry, middle)
-                },
-            )
+        let bound = AtomicU64::new(best.total.to_bits());
+        let found: Vec<(usize, Middle)> = entries
+            .par_iter_mut()
+            .filter_map(|entry| self.sum_one(end, entry, (pass, price), &bound))
             .collect();
-        for (index, entry, middle) in summed {
-            entries[index] = entry;
-            if let Some(distances) = middle {
-                middles.push((entry.start as usize, Middle { end, distances }));
-            }
-            // Those complete before were offered by the caller.
-            if self.complete(&entry, end) {
-                best.offer(offer(&entry, pass, price));
+        middles.extend(found);
+        for entry in entries.iter() {
+            if self.complete(entry, end) && pass.total[entry.start as usize].is_finite() {
+                best.offer(offer(entry, pass, price));
             }
         }
+    }
+
+    /// Sums `entry` if it might still beat the shared `bound` (the bits of
+    /// a total, which is never negative), and lowers the bound where it is
+    /// summed in full. A segment not yet evaluated is first held against
+    /// the last middle frame evaluated from its first key. Returns the
+    /// middle frame's distances where its evaluation began there.
+    fn sum_one(
+        &self,
+        end: usize,
+        entry: &mut Entry,
+        (pass, price): (&Pass, f64),
+        bound: &AtomicU64,
+    ) -> Option<(usize, Middle)> {
+        if entry.visited == OUT || self.complete(entry, end) {
+            return None;
+        }
+        let start = entry.start as usize;
+        let current = f64::from_bits(bound.load(Ordering::Relaxed));
+        let root = self.root.as_ref();
+        let known = entry
+            .floor
+            .max(root.map_or(0.0, |root| root.squared_sum(start, end)));
+        let from = pass.total[start];
+        if !from.is_finite() || from + known + price > current {
+            return None;
+        }
+        if entry.visited == 0 && self.ruled_out_by_middle(start, end) {
+            entry.visited = OUT;
+            return None;
+        }
+        let slack = ROUNDING * (current.abs() + from.abs() + price);
+        let room = (current - from - price + slack).min(self.limits.squared);
+        self.with_scratch(|scratch| {
+            *entry = self.resume(*entry, end, room, scratch);
+            if self.complete(entry, end) {
+                let total = offer(entry, pass, price).total;
+                bound.fetch_min(total.to_bits(), Ordering::Relaxed);
+            }
+            let distances = (!scratch.middle.is_empty()).then(|| scratch.middle.clone());
+            distances.map(|distances| (start, Middle { end, distances }))
+        })
+    }
+
+    /// Runs `work` with this thread's scratch buffers.
+    fn with_scratch<T>(&self, work: impl FnOnce(&mut super::evaluate::Scratch) -> T) -> T {
+        let index = rayon::current_thread_index().unwrap_or(0) % self.scratches.len();
+        let mut scratch = self.scratches[index]
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        work(&mut scratch)
     }
 
     /// Whether segment (`start`, `end`) surely has a joint over the worst at
@@ -423,6 +445,31 @@ impl<'p> Search<'p> {
         scratch: &mut super::evaluate::Scratch,
     ) -> Entry {
         let start = entry.start as usize;
+        let limits = Limits {
+            worst: self.limits.worst,
+            squared: room,
+        };
+        if entry.visited == 0 {
+            match screen(self.problem, (start, end), limits, scratch) {
+                Some(Screen::OverWorst) => {
+                    return Entry {
+                        visited: OUT,
+                        ..entry
+                    };
+                }
+                Some(Screen::OverSquared { floor }) => {
+                    let floor = floor.max(entry.floor);
+                    let out = floor > self.limits.squared;
+                    let visited = if out { OUT } else { 0 };
+                    return Entry {
+                        visited,
+                        floor,
+                        ..entry
+                    };
+                }
+                Some(Screen::Open) | None => {}
+            }
+        }
         let mut done = Partial {
             visited: entry.visited as usize,
             error: super::FrameError {
@@ -430,10 +477,6 @@ impl<'p> Search<'p> {
                 max: 0.0,
             },
             floor: entry.floor,
-        };
-        let limits = Limits {
-            worst: self.limits.worst,
-            squared: room,
         };
         let stop = resume_within(self.problem, (start, end), &mut done, limits, scratch);
         let out = stop == Stop::OverWorst || done.floor > self.limits.squared;

@@ -39,7 +39,7 @@
 use rayon::prelude::*;
 
 use super::Problem;
-use super::exact::{Limits, RootBound, Segment, frames_within, segments_within};
+use super::exact::{Limits, RootBound, Segment, screened_frames_within, segments_within};
 
 /// Relative allowance on a total the recurrence compares: a segment or a
 /// state is dropped only when it is over by more than rounding.
@@ -128,7 +128,7 @@ impl Search<'_> {
                         worst,
                         squared: room,
                     };
-                    let error = frames_within(self.problem, start, end, limits, scratch)?;
+                    let error = screened_frames_within(self.problem, start, end, limits, scratch)?;
                     Some((start, end, error.squared))
                 },
             )
