@@ -254,7 +254,7 @@ pub(super) fn screened_frames_within(
 ) -> Option<FrameError> {
     match screen(problem, (start, end), limits, scratch) {
         Some(Screen::OverWorst | Screen::OverSquared { .. }) => None,
-        Some(Screen::Open) | None => frames_within(problem, start, end, limits, scratch),
+        Some(Screen::Open { .. }) | None => frames_within(problem, start, end, limits, scratch),
     }
 }
 
@@ -373,8 +373,10 @@ pub(super) enum Screen {
     /// The reference's summed squared error is surely over the limit: it is
     /// at least `floor`.
     OverSquared { floor: f64 },
-    /// Not ruled out: only the reference can tell.
-    Open,
+    /// Not ruled out: only the reference can tell. Every frame was
+    /// visited, and the reference's summed squared error is at most
+    /// `upper`.
+    Open { upper: f64 },
 }
 
 /// The coarsest stride of [`screen`] is about this fraction of the
@@ -397,7 +399,7 @@ pub(super) fn screen(
 ) -> Option<Screen> {
     let span = end - start;
     if span < 2 || !problem.strided_begin(start, end, scratch) {
-        return (span < 2).then_some(Screen::Open);
+        return (span < 2).then_some(Screen::Open { upper: 0.0 });
     }
     let mut tally = ScreenTally::new(problem, (start, end), limits, scratch);
     let middle = tally.middle;
@@ -444,7 +446,8 @@ pub(super) fn screen(
     }
     scratch.norms = tally.norms;
     scratch.middle = tally.middle_distances;
-    Some(tally.verdict.unwrap_or(Screen::Open))
+    let upper = tally.upper * (1.0 + 1e-12);
+    Some(tally.verdict.unwrap_or(Screen::Open { upper }))
 }
 
 /// What [`screen`] has found so far: the lower bounds on the reference's
@@ -458,6 +461,8 @@ struct ScreenTally {
     slack: f64,
     norms: Vec<f64>,
     sum: f64,
+    /// The sum of squares of upper bounds on the same distances.
+    upper: f64,
     middle_distances: Vec<f64>,
     verdict: Option<Screen>,
 }
@@ -479,6 +484,7 @@ impl ScreenTally {
             slack: (problem.joints_per_frame() as f64).sqrt() * FAST_MARGIN_CM,
             norms,
             sum: 0.0,
+            upper: 0.0,
             middle_distances: std::mem::take(&mut scratch.middle),
             verdict: None,
         }
@@ -501,6 +507,7 @@ impl ScreenTally {
         let norm = (error.squared.sqrt() - self.slack).max(0.0);
         self.norms[frame - self.start] = norm;
         self.sum += norm * norm;
+        self.upper += (error.squared.sqrt() + self.slack).powi(2);
         if error.max > self.limits.worst + FAST_MARGIN_CM {
             self.verdict = Some(Screen::OverWorst);
         } else if surely_over(self.sum, self.limits.squared) {
@@ -1010,7 +1017,8 @@ mod tests {
     /// The screen's verdicts, on segments of the dance of 2 to 120 frames
     /// against limits from loose to tight, hold for the reference's sums:
     /// a segment said over the worst has a joint over it, one said over
-    /// the limit sums to at least its floor and over the limit. And it
+    /// the limit sums to at least its floor and over the limit, one left
+    /// open to at most its upper bound. And it
     /// rules out some of each kind, so that it does work.
     #[test]
     fn the_screens_verdicts_hold_for_the_reference() {
@@ -1045,7 +1053,10 @@ mod tests {
                                 );
                                 over_squared += 1;
                             }
-                            Some(Screen::Open) => open += 1,
+                            Some(Screen::Open { upper }) => {
+                                assert!(squared <= upper, "{case}: {squared}, at most {upper}");
+                                open += 1;
+                            }
                             None => panic!("{case}: no fast kernel"),
                         }
                     }

@@ -18,10 +18,11 @@
 //! `U` sums to more), so the result is the K-key optimum among those whose
 //! worst joint is no worse than the local search's.
 //!
-//! Each pass, at each frame: first the segment that ends the best path into
-//! the frame before, extended by one frame; then every segment already
-//! summed in full; then all the others at once, in parallel, the threads
-//! sharing the least total found so far. A segment not yet evaluated is
+//! Each pass, at each frame: first every segment already summed in full;
+//! then the fast kernel's upper bound on the segment that ends the best
+//! path into the frame before, extended by one frame (most often the best
+//! here too); then all the others at once, in parallel, the threads sharing
+//! the least bound found so far. A segment not yet evaluated is
 //! first held against the last middle frame evaluated from its first key
 //! (with linear Euler, [`Search::ruled_out_by_middle`]), then screened by
 //! the fast kernel ([`super::exact::screen`]), which rules most segments
@@ -323,38 +324,67 @@ impl<'p> Search<'p> {
         middles: &mut Vec<(usize, Middle)>,
     ) -> Best {
         let mut best = Best::NONE;
-        let predicted = pass.previous[end - 1];
-        if let Ok(index) = entries.binary_search_by(|entry| predicted.cmp(&entry.start)) {
-            let one = &mut entries[index..index + 1];
-            self.sum_within(end, one, (pass, price), &mut best, middles);
-        }
         for entry in entries.iter() {
             if self.complete(entry, end) && pass.total[entry.start as usize].is_finite() {
                 best.offer(offer(entry, pass, price));
             }
         }
-        self.sum_within(end, entries, (pass, price), &mut best, middles);
+        let predicted = pass.previous[end - 1];
+        let bound = match entries.binary_search_by(|entry| predicted.cmp(&entry.start)) {
+            Ok(index) => self.predicted_bound(end, &mut entries[index], (pass, price)),
+            Err(_) => None,
+        };
+        let bound = bound.map_or(best.total, |bound| bound.min(best.total));
+        self.sum_within(end, entries, (pass, price), bound, &mut best, middles);
         best
+    }
+
+    /// An upper bound on the total into `end` by `entry`, the segment that
+    /// extends the best path into the frame before, from the fast kernel
+    /// alone (so that the others are held to it from the start, and the
+    /// reference sums it beside them): `None` where it is summed already,
+    /// ruled out (`entry` updated), or there is no fast kernel.
+    fn predicted_bound(
+        &self,
+        end: usize,
+        entry: &mut Entry,
+        (pass, price): (&Pass, f64),
+    ) -> Option<f64> {
+        let from = pass.total[entry.start as usize];
+        if entry.visited != 0 || !from.is_finite() {
+            return None;
+        }
+        let room = self.limits.squared;
+        match self.with_scratch(|scratch| self.screen(*entry, end, room, scratch)) {
+            Ok(upper) => upper.map(|upper| from + upper + price),
+            Err(screened) => {
+                *entry = screened;
+                None
+            }
+        }
     }
 
     fn complete(&self, entry: &Entry, end: usize) -> bool {
         entry.visited as usize == end - entry.start as usize - 1
     }
 
-    /// Sums the `entries` that might still beat `best` (in parallel), as far
-    /// as needed to tell, and offers those summed in full. The threads
-    /// share the least total found so far, so each segment is held against
-    /// the best bound known when it starts (a bound only falls, and a
+    /// Sums the `entries` that might still beat `bound` (at least the least
+    /// total into `end`) in parallel, as far as needed to tell, and offers
+    /// those summed in full to `best`. The threads share the bound: a
+    /// segment summed in full lowers it to its total, and one the screen
+    /// leaves open to the upper bound on its total, so each segment is held
+    /// against the least bound known when it starts (it only falls, and a
     /// segment is left only when over it, so the order changes no total).
     fn sum_within(
         &self,
         end: usize,
         entries: &mut [Entry],
         (pass, price): (&Pass, f64),
+        bound: f64,
         best: &mut Best,
         middles: &mut Vec<(usize, Middle)>,
     ) {
-        let bound = AtomicU64::new(best.total.to_bits());
+        let bound = AtomicU64::new(bound.to_bits());
         let found: Vec<(usize, Middle)> = entries
             .par_iter_mut()
             .filter_map(|entry| self.sum_one(end, entry, (pass, price), &bound))
@@ -399,7 +429,21 @@ impl<'p> Search<'p> {
         let slack = ROUNDING * (current.abs() + from.abs() + price);
         let room = (current - from - price + slack).min(self.limits.squared);
         self.with_scratch(|scratch| {
-            *entry = self.resume(*entry, end, room, scratch);
+            if entry.visited == 0 {
+                match self.screen(*entry, end, room, scratch) {
+                    Err(screened) => *entry = screened,
+                    Ok(upper) => {
+                        if let Some(upper) = upper {
+                            // Its total is at most this: the others may be held to it now.
+                            let total = from + upper + price;
+                            bound.fetch_min(total.to_bits(), Ordering::Relaxed);
+                        }
+                        *entry = self.resume(*entry, end, room, scratch);
+                    }
+                }
+            } else {
+                *entry = self.resume(*entry, end, room, scratch);
+            }
             if self.complete(entry, end) {
                 let total = offer(entry, pass, price).total;
                 bound.fetch_min(total.to_bits(), Ordering::Relaxed);
@@ -436,6 +480,39 @@ impl<'p> Search<'p> {
         (middle.distances.iter().zip(&apart)).any(|(distance, apart)| distance - apart > worst)
     }
 
+    /// The fast kernel's screen of `entry` (not yet evaluated) against
+    /// `room`: `Err` with the entry updated where it rules the segment out,
+    /// else an upper bound on its summed squared error where there is one.
+    fn screen(
+        &self,
+        entry: Entry,
+        end: usize,
+        room: f64,
+        scratch: &mut super::evaluate::Scratch,
+    ) -> Result<Option<f64>, Entry> {
+        let limits = Limits {
+            worst: self.limits.worst,
+            squared: room,
+        };
+        match screen(self.problem, (entry.start as usize, end), limits, scratch) {
+            Some(Screen::OverWorst) => Err(Entry {
+                visited: OUT,
+                ..entry
+            }),
+            Some(Screen::OverSquared { floor }) => {
+                let floor = floor.max(entry.floor);
+                let visited = if floor > self.limits.squared { OUT } else { 0 };
+                Err(Entry {
+                    visited,
+                    floor,
+                    ..entry
+                })
+            }
+            Some(Screen::Open { upper }) => Ok(Some(upper)),
+            None => Ok(None),
+        }
+    }
+
     /// `entry`'s sum resumed until it is complete or over `room`.
     fn resume(
         &self,
@@ -449,27 +526,6 @@ impl<'p> Search<'p> {
             worst: self.limits.worst,
             squared: room,
         };
-        if entry.visited == 0 {
-            match screen(self.problem, (start, end), limits, scratch) {
-                Some(Screen::OverWorst) => {
-                    return Entry {
-                        visited: OUT,
-                        ..entry
-                    };
-                }
-                Some(Screen::OverSquared { floor }) => {
-                    let floor = floor.max(entry.floor);
-                    let out = floor > self.limits.squared;
-                    let visited = if out { OUT } else { 0 };
-                    return Entry {
-                        visited,
-                        floor,
-                        ..entry
-                    };
-                }
-                Some(Screen::Open) | None => {}
-            }
-        }
         let mut done = Partial {
             visited: entry.visited as usize,
             error: super::FrameError {
