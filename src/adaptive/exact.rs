@@ -379,13 +379,14 @@ pub(super) enum Screen {
     Open { upper: f64 },
 }
 
-/// The coarsest stride of [`screen`] is about this fraction of the
-/// segment (a power of two).
+/// The coarsest stride of [`screen`]: the largest power of two within this
+/// fraction of the segment (an eighth to a quarter of it).
 const SCREEN_GRID: usize = 4;
 
 /// Screens segment (`start`, `end`) against `limits` by the fast kernel,
 /// before the reference sums it: the middle frame, then every frame a
-/// stride away from it, strides halving to 1. Each frame's reference error
+/// multiple of a stride from it (an eighth to a quarter of the segment), strides
+/// halving to 1. Each frame's reference error
 /// is bounded from below by the fast one less its margin
 /// ([`FAST_MARGIN_CM`] per point), and after each stride the frames not
 /// yet visited by the floor ([`unvisited_floor`]). Each point's distance at
@@ -403,38 +404,28 @@ pub(super) fn screen(
     }
     let mut tally = ScreenTally::new(problem, (start, end), limits, scratch);
     let middle = tally.middle;
-    let past = span.next_power_of_two();
-    problem.strided_errors(
-        (start, end),
-        (middle, past),
-        scratch,
-        |frame, error, scratch| tally.visit(problem, frame, error, scratch),
-    );
+    if let Some(error) = problem.strided_middle((start, end), scratch) {
+        tally.visit(problem, middle, error, scratch);
+    }
     let coarsest = 1 << (span / SCREEN_GRID).max(1).ilog2();
     let drift = problem.interpolated_drift(start, end);
     let mut stride = coarsest;
     while tally.verdict.is_none() {
-        // The frames on this stride's grid not on the coarser one's.
-        let on_grid = grid_first(start, middle, stride);
-        let (first, step) = match stride == coarsest {
-            true => (on_grid, stride),
-            false if ((middle - on_grid) / stride).is_multiple_of(2) => {
-                (on_grid + stride, 2 * stride)
-            }
-            false => (on_grid, 2 * stride),
+        // The frames a multiple of this stride from the middle not visited
+        // at the coarser one.
+        let ring = match stride == coarsest {
+            true => (stride, stride),
+            false => (stride, 2 * stride),
         };
-        problem.strided_errors(
-            (start, end),
-            (first, step),
-            scratch,
-            |frame, error, scratch| frame == middle || tally.visit(problem, frame, error, scratch),
-        );
+        problem.strided_ring((start, end), ring, scratch, |frame, error, scratch| {
+            tally.visit(problem, frame, error, scratch)
+        });
         if tally.verdict.is_some() || stride == 1 {
             break;
         }
         if let Some(drift) = drift {
             let visited = std::iter::once(start)
-                .chain((on_grid..end).step_by(stride))
+                .chain((grid_first(start, middle, stride)..end).step_by(stride))
                 .chain(std::iter::once(end));
             let intervals = visited.clone().zip(visited.skip(1));
             let floor = tally.sum + unvisited_floor(problem, start, intervals, &tally.norms, drift);
