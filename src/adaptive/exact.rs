@@ -33,8 +33,10 @@
 //! length, is so either judged or ruled out by the root bound: the bound
 //! case needs no cap on a segment's length.
 //!
-//! The K-key search is in `least_squares`; it shares this module's segment
-//! evaluation ([`segments_within`], [`frames_within`]) and root bound.
+//! The K-key searches are in `key_price` and `least_squares`; they share
+//! this module's segment evaluation ([`segments_within`], [`frames_within`]),
+//! its screen by the fast kernel before the reference sums a segment
+//! ([`screen`]), and its root bound.
 
 use rayon::prelude::*;
 

@@ -49,8 +49,9 @@ const ROUNDING: f64 = 1e-9;
 /// each key, then this recurrence) is run for: its time grows about as that
 /// does (measured on two cores with the price search and the floor on the
 /// frames not yet summed: 1,086 frames and 26 keys, 45,000, in 1.4–2.0 s;
-/// 3,261 frames and 80 keys, 133,000, in 4.9–6.0 s). A larger one keeps
-/// the local search's keys, labelled heuristic.
+/// 3,261 frames and 80 keys, 133,000, in 4.9–6.0 s; with the fast
+/// kernel's screen, 3.1 s for linear Euler and 4.3 s for SLERP). A larger
+/// one keeps the local search's keys, labelled heuristic.
 pub const WORK_LIMIT: usize = 50_000;
 
 /// Whether the K-key search runs for `count` keys on `frames` frames
