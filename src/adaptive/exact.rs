@@ -387,13 +387,13 @@ const SCREEN_GRID: usize = 4;
 
 /// Screens segment (`start`, `end`) against `limits` by the fast kernel,
 /// before the reference sums it: the middle frame, then every frame a
-/// multiple of a stride from it (an eighth to a quarter of the segment), strides
-/// halving to 1. Each frame's reference error
-/// is bounded from below by the fast one less its margin
-/// ([`FAST_MARGIN_CM`] per point), and after each stride the frames not
-/// yet visited by the floor ([`unvisited_floor`]). Each point's distance at
-/// the middle frame, less the margin, goes to `scratch.middle`. `None`
-/// where there is no fast kernel.
+/// multiple of a stride from it (an eighth to a quarter of the segment),
+/// strides halving to 1. Each frame's reference error is bounded from below
+/// by the fast one less its margin ([`FAST_MARGIN_CM`] per point), and
+/// after each stride the frames not yet visited by the floor
+/// ([`unvisited_floor`]). Each point's distance at the middle frame, less
+/// the margin, goes to `scratch.middle`. `None` where there is no fast
+/// kernel.
 pub(super) fn screen(
     problem: &Problem<'_>,
     (start, end): (usize, usize),
@@ -430,7 +430,8 @@ pub(super) fn screen(
                 .chain((grid_first(start, middle, stride)..end).step_by(stride))
                 .chain(std::iter::once(end));
             let intervals = visited.clone().zip(visited.skip(1));
-            let floor = tally.sum + unvisited_floor(problem, start, intervals, &tally.norms, drift);
+            let floor =
+                tally.floor() + unvisited_floor(problem, start, intervals, &tally.norms, drift);
             if surely_over(floor, limits.squared) {
                 tally.verdict = Some(Screen::OverSquared { floor });
             }
@@ -504,9 +505,16 @@ impl ScreenTally {
         if error.max > self.limits.worst + FAST_MARGIN_CM {
             self.verdict = Some(Screen::OverWorst);
         } else if surely_over(self.sum, self.limits.squared) {
-            self.verdict = Some(Screen::OverSquared { floor: self.sum });
+            let floor = self.floor();
+            self.verdict = Some(Screen::OverSquared { floor });
         }
         self.verdict.is_none()
+    }
+
+    /// A lower bound on the reference's sum over the frames visited, less
+    /// the rounding of either sum.
+    fn floor(&self) -> f64 {
+        self.sum * (1.0 - 1e-12)
     }
 }
 
