@@ -419,15 +419,25 @@ impl<'a> Problem<'a> {
     /// must be that frame's).
     pub(super) fn last_distances(&self, frame: usize, scratch: &Scratch, distances: &mut Vec<f64>) {
         let placements = scratch.placements.take();
-        let points = placements.len();
+        let ends = placements.iter().map(|placement| placement.end);
+        self.point_distances(frame, ends, distances);
+        scratch.placements.set(placements);
+    }
+
+    /// Each point's distance from the input at `frame`, cm, the points at
+    /// `ends` (every point, in order).
+    fn point_distances(
+        &self,
+        frame: usize,
+        ends: impl ExactSizeIterator<Item = DVec3>,
+        distances: &mut Vec<f64>,
+    ) {
+        let points = ends.len();
         let input = &self.input_positions[frame * points..(frame + 1) * points];
         distances.clear();
         distances.extend(
-            placements.iter().zip(input).map(|(placement, expected)| {
-                (placement.end - *expected).length() * self.centimetres
-            }),
+            (ends.zip(input)).map(|(end, expected)| (end - *expected).length() * self.centimetres),
         );
-        scratch.placements.set(placements);
     }
 
     /// Every translated joint's translation at each point, point-major.

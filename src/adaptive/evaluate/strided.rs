@@ -185,13 +185,7 @@ impl Problem<'_> {
         scratch: &Scratch,
         distances: &mut Vec<f64>,
     ) {
-        let points = scratch.fast_ends.len();
-        let input = &self.input_positions[frame * points..(frame + 1) * points];
-        distances.clear();
-        distances.extend(
-            (scratch.fast_ends.iter().zip(input))
-                .map(|(end, expected)| (*end - *expected).length() * self.centimetres),
-        );
+        self.point_distances(frame, scratch.fast_ends.iter().copied(), distances);
     }
 }
 
