@@ -498,10 +498,11 @@ impl ScreenTally {
                 *distance = (*distance - FAST_MARGIN_CM).max(0.0);
             }
         }
-        let norm = (error.squared.sqrt() - self.slack).max(0.0);
+        let distance = error.squared.sqrt();
+        let norm = (distance - self.slack).max(0.0);
         self.norms[frame - self.start] = norm;
         self.sum += norm * norm;
-        self.upper += (error.squared.sqrt() + self.slack).powi(2);
+        self.upper += (distance + self.slack).powi(2);
         if error.max > self.limits.worst + FAST_MARGIN_CM {
             self.verdict = Some(Screen::OverWorst);
         } else if surely_over(self.sum, self.limits.squared) {

@@ -334,16 +334,20 @@ impl<'p> Search<'p> {
             Ok(index) => self.predicted_bound(end, &mut entries[index], (pass, price)),
             Err(_) => None,
         };
-        let bound = bound.map_or(best.total, |bound| bound.min(best.total));
-        self.sum_within(end, entries, (pass, price), bound, &mut best, middles);
+        let round = Round {
+            bound: AtomicU64::new(bound.map_or(best.total, |b| b.min(best.total)).to_bits()),
+            screened: bound.is_some().then_some(predicted),
+        };
+        self.sum_within(end, entries, (pass, price), &round, &mut best, middles);
         best
     }
 
     /// An upper bound on the total into `end` by `entry`, the segment that
     /// extends the best path into the frame before, from the fast kernel
     /// alone (so that the others are held to it from the start, and the
-    /// reference sums it beside them): `None` where it is summed already,
-    /// ruled out (`entry` updated), or there is no fast kernel.
+    /// reference sums it beside them without screening it again): `None`
+    /// where it is summed already, ruled out (`entry` updated), or there is
+    /// no fast kernel.
     fn predicted_bound(
         &self,
         end: usize,
@@ -380,14 +384,13 @@ impl<'p> Search<'p> {
         end: usize,
         entries: &mut [Entry],
         (pass, price): (&Pass, f64),
-        bound: f64,
+        round: &Round,
         best: &mut Best,
         middles: &mut Vec<(usize, Middle)>,
     ) {
-        let bound = AtomicU64::new(bound.to_bits());
         let found: Vec<(usize, Middle)> = entries
             .par_iter_mut()
-            .filter_map(|entry| self.sum_one(end, entry, (pass, price), &bound))
+            .filter_map(|entry| self.sum_one(end, entry, (pass, price), round))
             .collect();
         middles.extend(found);
         for entry in entries.iter() {
@@ -397,9 +400,8 @@ impl<'p> Search<'p> {
         }
     }
 
-    /// Sums `entry` if it might still beat the shared `bound` (the bits of
-    /// a total, which is never negative), and lowers the bound where it is
-    /// summed in full. A segment not yet evaluated is first held against
+    /// Sums `entry` if it might still beat the round's bound, and lowers
+    /// the bound where it is summed in full. A segment not yet evaluated is first held against
     /// the last middle frame evaluated from its first key. Returns the
     /// middle frame's distances where its evaluation began there.
     fn sum_one(
@@ -407,8 +409,9 @@ impl<'p> Search<'p> {
         end: usize,
         entry: &mut Entry,
         (pass, price): (&Pass, f64),
-        bound: &AtomicU64,
+        round: &Round,
     ) -> Option<(usize, Middle)> {
+        let bound = &round.bound;
         if entry.visited == OUT || self.complete(entry, end) {
             return None;
         }
@@ -429,7 +432,7 @@ impl<'p> Search<'p> {
         let slack = ROUNDING * (current.abs() + from.abs() + price);
         let room = (current - from - price + slack).min(self.limits.squared);
         self.with_scratch(|scratch| {
-            if entry.visited == 0 {
+            if entry.visited == 0 && round.screened != Some(entry.start) {
                 match self.screen(*entry, end, room, scratch) {
                     Err(screened) => *entry = screened,
                     Ok(upper) => {
@@ -543,6 +546,16 @@ impl<'p> Search<'p> {
             floor: done.floor,
         }
     }
+}
+
+/// What the segments into one frame share while they are summed.
+struct Round {
+    /// The least bound on the total into the frame so far: the bits of a
+    /// total, which is never negative, so they order as the totals do.
+    bound: AtomicU64,
+    /// The first key of the segment the fast kernel has screened open
+    /// already (the predicted one): the reference sums it next.
+    screened: Option<u32>,
 }
 
 /// The offer of a summed segment into its end frame.

@@ -76,8 +76,9 @@ impl Turns {
 
 impl Problem<'_> {
     /// Prepares the fast kernel for segment (`start`, `end`) with every
-    /// turn at its middle frame and its power-of-two steps; `false` where
-    /// the scheme or skeleton has no fast kernel.
+    /// turn at its middle frame (its power-of-two steps follow when a ring
+    /// first asks for them); `false` where the scheme or skeleton has no
+    /// fast kernel.
     pub(in crate::adaptive) fn strided_begin(
         &self,
         start: usize,
